@@ -1,0 +1,1 @@
+"""Regression comparison of traces: csv-compare tube and gait-cycle comparison."""

@@ -1,0 +1,1 @@
+"""Gait optimization (paper section 2.3): staged fitness, PSO / CMA-ES, Dask evaluation."""
