@@ -1,0 +1,207 @@
+"""The `reflexwalk` command line: build, run, walk, report, compare, optimize.
+
+Exit status: 0 success (a fall is a result, not an error), 1 differences found (compare), 2 a user mistake
+(the message names the file, key or argument).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import tomllib
+
+from . import __version__
+from .errors import UserError
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+WALK_SCENARIO = REPO_ROOT / "scenarios" / "walk_flat.toml"
+
+EXAMPLES = """\
+examples:
+  reflexwalk walk                                   build if needed, walk 20 s on flat ground -> runs/walk/
+  reflexwalk run scenarios/push.toml --out runs/push
+  reflexwalk run scenarios/walk_slopes.toml --out runs/slopes --seed 3 --duration 30
+  reflexwalk run scenarios/walk_flat.toml --out runs/k --set reflex.G_VAS=1.2 --set reflex.k_d=0.2
+  reflexwalk report runs/push                       redraw report.png from trace.csv
+  reflexwalk compare runs/a runs/b --json cmp.json  regression-compare two traces
+  reflexwalk build                                  (re)build build/NeuromuscularController.fmu
+"""
+
+
+def _parse_set(items: Sequence[str]) -> dict[str, Any]:
+    """`--set NAME=VALUE` -> {NAME: value}, VALUE read as a TOML value (1.2, 3, true)."""
+    values: dict[str, Any] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        if not sep or not name.strip():
+            raise UserError(f"--set {item!r}: expected NAME=VALUE, e.g. --set reflex.G_SOL=1.3")
+        try:
+            values[name.strip()] = tomllib.loads(f"v = {text.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            raise UserError(f"--set {item!r}: {text!r} is not a number or true/false") from None
+    return values
+
+
+def _print_summary(summary: dict[str, Any], out_dir: Path) -> None:
+    def num(key: str, fmt: str = ".3f", unit: str = "") -> str:
+        value = summary.get(key)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
+            return "n/a"
+        return f"{value:{fmt}}{unit}"
+
+    if summary.get("fell"):
+        status = f"FELL at {num('fall_time_s', '.2f', ' s')}: {summary.get('fall_reason')}"
+    elif summary.get("stop_reason"):
+        status = f"STOPPED: {summary['stop_reason']}"
+    else:
+        status = f"walked {num('duration_s', '.1f', ' s')} without falling"
+    corr = summary.get("joint_angle_correlation") or {}
+    corr_text = ", ".join(f"{j} {v:.2f}" for j, v in corr.items() if isinstance(v, float) and v == v) or "n/a"
+    lines = [
+        status,
+        f"  distance        {num('distance_m', '.2f', ' m')}",
+        f"  steady speed    {num('steady_speed_m_s', '.3f', ' m/s')}",
+        f"  stride          {num('stride_length_m', '.3f', ' m')} in {num('stride_time_s', '.3f', ' s')}"
+        f" ({num('cadence_steps_per_min', '.0f', ' steps/min')}), duty factor {num('duty_factor', '.3f')}",
+        f"  gait harmony    gr0 {num('gr0', '.2f')}, gr1 {num('gr1', '.2f')}, gr2 {num('gr2', '.2f')}"
+        " (golden ratio 1.62)",
+        f"  energy          {num('metabolic_energy_j', '.0f', ' J')}, CoT {num('cot_j_per_kg_m', '.2f', ' J/(kg m)')}",
+        f"  vs human norm   {corr_text} (joint-angle correlation)",
+        f"  wall time       {num('wall_time_s', '.1f', ' s')} ({num('realtime_factor', '.1f', 'x real time')})",
+        f"  outputs         {out_dir}/",
+    ]
+    print("\n".join(lines))
+
+
+def cmd_build(args: argparse.Namespace) -> int:
+    from reflexwalk.fmu_build import build_fmu
+
+    print(build_fmu(REPO_ROOT / "build", force=args.force))
+    return 0
+
+
+def _run_and_write(scenario_path: Path, out_dir: Path, args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from .run_output import write_run
+    from .scenario import EXCHANGE_STEP_S, load_scenario
+    from .simulation import simulate
+
+    scenario = load_scenario(scenario_path)
+    changes: dict[str, Any] = {}
+    if getattr(args, "duration", None) is not None:
+        d = args.duration
+        if not (0 < d <= 3600) or abs(d / EXCHANGE_STEP_S - round(d / EXCHANGE_STEP_S)) > 1e-6:
+            raise UserError(f"--duration {d!r}: expected a whole number of ms in (0, 3600] s")
+        changes["duration_s"] = float(d)
+    if getattr(args, "seed", None) is not None:
+        if args.seed < 0:
+            raise UserError(f"--seed {args.seed}: expected an integer >= 0")
+        changes["seed"] = args.seed
+    if getattr(args, "params", None) is not None:
+        from .params import load_params
+
+        changes["params"] = load_params(Path(args.params))
+        changes["params_file"] = Path(args.params).resolve()
+    if changes:
+        scenario = dataclasses.replace(scenario, **changes)
+    overrides = _parse_set(getattr(args, "set", None) or [])
+    result = simulate(scenario, overrides=overrides, progress=sys.stderr.isatty() or scenario.duration_s > 5)
+    summary = write_run(out_dir, result, title=scenario.name)
+    _print_summary(summary, out_dir)
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    return _run_and_write(Path(args.scenario), Path(args.out), args)
+
+
+def cmd_walk(args: argparse.Namespace) -> int:
+    return _run_and_write(WALK_SCENARIO, Path(args.out), args)
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from .run_output import regenerate_report
+
+    run_dir = Path(args.run_dir)
+    if not (run_dir / "trace.csv").exists():
+        raise UserError(f"{run_dir}: no trace.csv here; expected the output folder of `reflexwalk run`")
+    print(regenerate_report(run_dir))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="reflexwalk",
+        description="Reflex-based (Geyer & Herr 2010) and CPG-extended (Dzeladini et al. 2014) human walking: "
+        "a controller FMU co-simulated with an exudyn body at 1 ms.",
+        epilog=EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"reflexwalk {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("build", help="build the controller FMU (build/NeuromuscularController.fmu)")
+    p.add_argument("--force", action="store_true", help="rebuild even if nothing changed")
+    p.set_defaults(func=cmd_build)
+
+    def run_options(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--params", metavar="FILE", help="controller parameter file (replaces the scenario's)")
+        p.add_argument("--duration", type=float, metavar="S", help="simulated time in seconds")
+        p.add_argument("--seed", type=int, metavar="N", help="seed (selects the random terrain)")
+        p.add_argument("--set", action="append", metavar="NAME=VALUE",
+                       help="set one FMU parameter on top of the parameter file (repeatable)")
+
+    p = sub.add_parser("run", help="run a scenario file", epilog=EXAMPLES,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file (see scenarios/)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder (created)")
+    run_options(p)
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("walk", help="the main job: build if needed and walk on flat ground")
+    p.add_argument("--out", default="runs/walk", metavar="DIR", help="output folder (default runs/walk)")
+    run_options(p)
+    p.set_defaults(func=cmd_walk)
+
+    p = sub.add_parser("report", help="regenerate a run's report.png from its trace.csv")
+    p.add_argument("run_dir", metavar="RUN_DIR")
+    p.set_defaults(func=cmd_report)
+
+    _add_optional(sub, "compare", "reflexwalk.compare", "regression-compare two traces (csv-compare tube, cycles)")
+    _add_optional(sub, "optimize", "reflexwalk.optimize.cli", "optimize the reflex parameters (PSO / CMA-ES on Dask)")
+    return parser
+
+
+def _add_optional(sub: Any, name: str, module: str, help_text: str) -> None:
+    """Subcommands implemented in their own modules: each provides configure_parser(p) and run(args)."""
+    import importlib
+
+    try:
+        mod = importlib.import_module(module)
+        configure, run = mod.configure_parser, mod.run
+    except (ImportError, AttributeError):
+        return
+    p = sub.add_parser(name, help=help_text, formatter_class=argparse.RawDescriptionHelpFormatter)
+    configure(p)
+    p.set_defaults(func=run)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except UserError as exc:
+        print(f"reflexwalk {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"reflexwalk {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,195 @@
+"""The controller FMU as the master drives it: instantiate, parametrise, initialise, step, free.
+
+The hot path (`step`) makes exactly one `fmi2SetReal`, one `fmi2DoStep` and one `fmi2GetReal` call through
+preallocated ctypes arrays (fmi_quality.md 3.1: the cost is per call, not per value), and checks the status
+codes itself, because fmpy's checked wrappers raise on `fmi2Discard` too.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import shutil
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+from fmpy import extract
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2Boolean,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+    fmi2Integer,
+    fmi2Real,
+    fmi2ValueReference,
+)
+from fmpy.fmi2 import calloc as _calloc
+from fmpy.fmi2 import free as _free
+
+from .fmu_interface import FmuInterface, read_interface
+
+FMI2_OK, FMI2_WARNING, FMI2_DISCARD, FMI2_ERROR, FMI2_FATAL = range(5)
+_STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
+
+
+class ControllerError(RuntimeError):
+    """The FMU refused a call; the message holds the FMU's own log lines."""
+
+
+class ControllerFmu:
+    """One instance of the controller FMU, driven at a fixed communication step."""
+
+    def __init__(
+        self,
+        fmu_path: Path,
+        input_names: Sequence[str],
+        output_names: Sequence[str],
+        instance_name: str = "controller",
+    ) -> None:
+        self.interface: FmuInterface = read_interface(Path(fmu_path))
+        self.messages: list[str] = []
+        self._unzip_dir = Path(tempfile.mkdtemp(prefix="reflexwalk-fmu-"))
+        extract(str(fmu_path), str(self._unzip_dir))
+        iface = self.interface
+        self._fmu = FMU2Slave(
+            guid=iface.guid,
+            unzipDirectory=str(self._unzip_dir),
+            modelIdentifier=iface.model_identifier,
+            instanceName=instance_name,
+        )
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(_free)
+        try:
+            from fmpy.logging import addLoggerProxy  # formats the variadic message natively
+
+            addLoggerProxy(ctypes.byref(self._callbacks))
+        except (ImportError, OSError, AttributeError):
+            pass
+        self._fmu.instantiate(callbacks=self._callbacks)
+        self._component = self._fmu.component
+        self._free_needed = True
+
+        self.input_names = list(input_names)
+        self.output_names = list(output_names)
+        self._vr_in = self._value_refs(self.input_names, "input", "Real")
+        self._vr_out = self._value_refs(self.output_names, None, "Real")
+        self._u = (fmi2Real * len(self._vr_in))()
+        self._y = (fmi2Real * len(self._vr_out))()
+        self.inputs = np.ctypeslib.as_array(self._u)  # write inputs here, then call step()
+        self.outputs = np.ctypeslib.as_array(self._y)  # read outputs here after step()
+        f = self._fmu._functions
+        self._set_real = f["fmi2SetReal"]
+        self._get_real = f["fmi2GetReal"]
+        self._do_step = f["fmi2DoStep"]
+        self._get_integer = f["fmi2GetInteger"]
+        self._n_in = len(self._vr_in)
+        self._n_out = len(self._vr_out)
+
+    # -- setup ---------------------------------------------------------------------------------------
+
+    def _log(self, component, instance_name, status, category, message) -> None:  # noqa: ANN001
+        text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+        cat = category.decode("utf-8", "replace") if isinstance(category, bytes) else str(category)
+        self.messages.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] {cat}: {text}")
+
+    def _value_refs(self, names: Sequence[str], causality: str | None, kind: str) -> ctypes.Array:
+        refs = []
+        for name in names:
+            var = self.interface.variables.get(name)
+            if var is None:
+                raise ControllerError(f"the controller FMU has no variable {name!r}")
+            if causality is not None and var.causality != causality:
+                raise ControllerError(f"FMU variable {name!r} is {var.causality}, expected {causality}")
+            if var.type != kind:
+                raise ControllerError(f"FMU variable {name!r} is {var.type}, expected {kind}")
+            refs.append(var.value_reference)
+        return (fmi2ValueReference * len(refs))(*refs)
+
+    def _check(self, status: int, call: str) -> None:
+        if status > FMI2_WARNING:
+            tail = "; ".join(self.messages[-3:]) or "no log message"
+            raise ControllerError(f"{call} returned {_STATUS[status] if status < 6 else status}: {tail}")
+
+    def set_parameters(self, values: Mapping[str, float | int | bool]) -> None:
+        """Set parameters (before initialisation); types follow the FMU's declaration."""
+        params = self.interface.parameters
+        f = self._fmu._functions
+        for name, value in values.items():
+            var = params[name]
+            vr = (fmi2ValueReference * 1)(var.value_reference)
+            if var.type == "Real":
+                status = f["fmi2SetReal"](self._component, vr, 1, (fmi2Real * 1)(float(value)))
+            elif var.type == "Integer":
+                status = f["fmi2SetInteger"](self._component, vr, 1, (fmi2Integer * 1)(int(value)))
+            else:
+                status = f["fmi2SetBoolean"](self._component, vr, 1, (fmi2Boolean * 1)(bool(value)))
+            self._check(status, f"fmi2Set{var.type}({name} = {value!r})")
+
+    def initialize(self, parameters: Mapping[str, float | int | bool], first_inputs: np.ndarray,
+                   stop_time: float | None = None) -> None:
+        """Setup experiment, set parameters and the first inputs, and leave initialisation mode.
+
+        The FMU computes its initial muscle equilibrium from the inputs set here.
+        """
+        f = self._fmu._functions
+        stop_defined = stop_time is not None
+        self._check(
+            f["fmi2SetupExperiment"](self._component, 0, 0.0, 0.0, int(stop_defined), stop_time or 0.0),
+            "fmi2SetupExperiment",
+        )
+        self._check(f["fmi2EnterInitializationMode"](self._component), "fmi2EnterInitializationMode")
+        self.set_parameters(parameters)
+        self.inputs[:] = first_inputs
+        self._check(self._set_real(self._component, self._vr_in, self._n_in, self._u), "fmi2SetReal(inputs)")
+        self._check(f["fmi2ExitInitializationMode"](self._component), "fmi2ExitInitializationMode")
+        self._check(self._get_real(self._component, self._vr_out, self._n_out, self._y), "fmi2GetReal")
+
+    # -- hot path ------------------------------------------------------------------------------------
+
+    def step(self, t: float, h: float) -> int:
+        """Send `inputs`, advance from t to t + h, fill `outputs`. Returns the fmi2DoStep status (0/1 ok,
+        2 discard); raises ControllerError on error or fatal."""
+        c = self._component
+        status = self._set_real(c, self._vr_in, self._n_in, self._u)
+        if status > FMI2_WARNING:
+            self._check(status, f"fmi2SetReal(inputs) at t = {t:.3f} s")
+        status = self._do_step(c, t, h, 1)
+        if status == FMI2_DISCARD:
+            return status
+        if status > FMI2_WARNING:
+            self._check(status, f"fmi2DoStep at t = {t:.3f} s")
+        status = self._get_real(c, self._vr_out, self._n_out, self._y)
+        if status > FMI2_WARNING:
+            self._check(status, f"fmi2GetReal at t = {t:.3f} s")
+        return FMI2_OK
+
+    def get_integers(self, names: Sequence[str]) -> list[int]:
+        refs = self._value_refs(names, None, "Integer")
+        values = (fmi2Integer * len(refs))()
+        self._check(self._get_integer(self._component, refs, len(refs), values), "fmi2GetInteger")
+        return list(values)
+
+    # -- teardown ------------------------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Terminate, free the instance and unload the binary (safe to call twice)."""
+        if self._free_needed:
+            self._free_needed = False
+            f = self._fmu._functions
+            try:
+                f["fmi2Terminate"](self._component)
+            finally:
+                f["fmi2FreeInstance"](self._component)
+                self._fmu.freeLibrary()
+                shutil.rmtree(self._unzip_dir, ignore_errors=True)
+
+    def __enter__(self) -> ControllerFmu:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

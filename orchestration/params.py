@@ -1,0 +1,111 @@
+"""Controller parameter files (`params/*.toml`): FMU parameter names as TOML tables.
+
+`[reflex]` / `G_SOL = 1.2` sets the FMU parameter `reflex.G_SOL`. Values are checked against the FMU's own
+declaration (type, min, max) before anything runs, so the FMU is the single source of truth for what a
+parameter means.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+import tomllib
+
+from .errors import ParamsError
+from .fmu_interface import FmuInterface
+
+ParamValue = float | int | bool
+
+
+def flatten(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Nested TOML tables -> dotted names (`{"reflex": {"G_SOL": 1.2}}` -> `{"reflex.G_SOL": 1.2}`)."""
+    flat: dict[str, Any] = {}
+    for key, value in table.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(flatten(value, f"{name}."))
+        else:
+            flat[name] = value
+    return flat
+
+
+def nest(values: Mapping[str, Any]) -> dict[str, Any]:
+    """Dotted names -> nested tables (inverse of `flatten`)."""
+    root: dict[str, Any] = {}
+    for name, value in sorted(values.items()):
+        *path, leaf = name.split(".")
+        node = root
+        for part in path:
+            node = node.setdefault(part, {})
+        node[leaf] = value
+    return root
+
+
+def load_params(path: Path) -> dict[str, ParamValue]:
+    """Read a parameter file into `{fmu_parameter_name: value}` (no range check; see `check_params`)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ParamsError(f"{path}: parameter file not found") from None
+    except OSError as exc:
+        raise ParamsError(f"{path}: cannot read parameter file ({exc.strerror})") from None
+    try:
+        table = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParamsError(f"{path}: not valid TOML ({exc})") from None
+    return flatten(table)
+
+
+def check_params(values: Mapping[str, Any], interface: FmuInterface, source: str) -> dict[str, ParamValue]:
+    """Refuse unknown names, wrong types, non-finite or out-of-range values; `source` names the origin."""
+    parameters = interface.parameters
+    checked: dict[str, ParamValue] = {}
+    for name, value in values.items():
+        var = parameters.get(name)
+        if var is None:
+            close = [p for p in parameters if p.split(".")[-1] == name.split(".")[-1]]
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ParamsError(f"{source}: {name!r} is not a parameter of the controller FMU{hint}")
+        if var.type == "Boolean":
+            if not isinstance(value, bool):
+                raise ParamsError(f"{source}: {name} = {value!r}; expected true or false")
+        elif var.type == "Integer":
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ParamsError(f"{source}: {name} = {value!r}; expected an integer")
+        else:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ParamsError(f"{source}: {name} = {value!r}; expected a number ({var.unit or '1'})")
+            value = float(value)
+            if not math.isfinite(value):
+                raise ParamsError(f"{source}: {name} = {value!r}; expected a finite number")
+        if not isinstance(value, bool):
+            low = var.min if var.min is not None else -math.inf
+            high = var.max if var.max is not None else math.inf
+            if not low <= value <= high:
+                unit = f" {var.unit}" if var.unit else ""
+                raise ParamsError(f"{source}: {name} = {value!r}; allowed range is [{low:g}, {high:g}]{unit}")
+        checked[name] = value
+    return checked
+
+
+def write_params(path: Path, values: Mapping[str, ParamValue], header: str = "") -> None:
+    """Write a parameter file atomically (temp file in the same folder, then rename)."""
+    path = Path(path)
+    body = tomli_w.dumps(nest(values))
+    comment = "".join(f"# {line}\n" if line else "#\n" for line in header.splitlines())
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(comment + ("\n" if comment else "") + body)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

@@ -1,0 +1,151 @@
+"""The one-page report of a run (`report.png`): kinematics against a human norm, ground forces, muscle
+activations over the gait cycle, a stick-figure strip of two strides, and speed over time."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from reflexwalk.mechanics import BodyParameters  # noqa: E402
+from reflexwalk.mechanics.kinematics import BodyLayout  # noqa: E402
+
+from .atomic import write_bytes_atomic  # noqa: E402
+from .channels import MUSCLES, SEGMENTS  # noqa: E402
+from .gait_cycles import CycleView  # noqa: E402
+from .human_norms import emg_on_periods, geyer_to_clinical_deg, joint_angle_band  # noqa: E402
+from .trace_io import Trace  # noqa: E402
+
+BODY_WEIGHT_N = 784.8  # 80 kg x 9.81 m/s^2 (model_facts 1.1)
+PCT = np.linspace(0.0, 100.0, 101)
+SIDE_STYLE = {"left": dict(color="tab:blue", ls="-"), "right": dict(color="tab:red", ls="--")}
+
+
+def _band(ax: Any, cycles: np.ndarray, transform: Any, side: str) -> None:
+    if len(cycles) == 0:
+        return
+    values = transform(cycles)
+    mean, sd = values.mean(axis=0), values.std(axis=0)
+    style = SIDE_STYLE[side]
+    ax.plot(PCT, mean, label=f"{side} (n={len(cycles)})", **style)
+    ax.fill_between(PCT, mean - sd, mean + sd, color=style["color"], alpha=0.15, lw=0)
+
+
+def _stick_figures(ax: Any, trace: Trace, views: dict[str, CycleView]) -> None:
+    """Poses every 50 ms over the last two left strides (or the last 2 s), at their true positions."""
+    layout = BodyLayout.from_parameters(BodyParameters())
+    left = views["left"]
+    if left.n >= 2:
+        t0, t1 = left.bounds[-2, 0], left.bounds[-1, 1]
+    else:
+        t1 = float(trace.time[-1])
+        t0 = max(0.0, t1 - 2.0)
+    times = np.arange(t0, t1 + 1e-9, 0.05)
+    poses = np.stack([[np.interp(times, trace.time, trace[f"pose.{seg}.{a}"]) for a in ("x", "y", "angle")]
+                      for seg in SEGMENTS])  # (7, 3, n)
+    cmap = plt.get_cmap("viridis")
+    for k in range(len(times)):
+        colour = cmap(k / max(1, len(times) - 1))
+        for b in range(7):
+            x, y, a = poses[b, :, k]
+            c, s = np.cos(a), np.sin(a)
+            pts = np.array([layout.proximal[b], layout.distal[b]])
+            if b in (3, 6):  # feet: draw heel to ball
+                pts = np.array([layout.heel, layout.ball])
+            wx = x + c * pts[:, 0] - s * pts[:, 1]
+            wy = y + s * pts[:, 0] + c * pts[:, 1]
+            ax.plot(wx, wy, color=colour, lw=1.0 if "right" in SEGMENTS[b] else 1.6, alpha=0.8)
+    ax.axhline(0.0, color="0.4", lw=0.8)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"Stick figures every 50 ms, t = {t0:.2f} to {t1:.2f} s (colour: time)")
+
+
+def render_report(trace: Trace, summary: dict[str, Any], title: str) -> bytes:
+    """Draw the report and return it as PNG bytes."""
+    views = {side: CycleView.of(trace, side) for side in ("left", "right")}
+    fig = plt.figure(figsize=(16, 15), constrained_layout=True)
+    grid = fig.add_gridspec(5, 4, height_ratios=[1, 1, 1, 1.1, 0.9])
+    fig.suptitle(title + _headline(summary), fontsize=12)
+
+    for i, joint in enumerate(("hip", "knee", "ankle")):
+        ax = fig.add_subplot(grid[0, i])
+        band = joint_angle_band(joint)
+        ax.fill_between(PCT, band.lower, band.upper, color="0.8", label="human norm (Schwartz 2008, free)")
+        for side, view in views.items():
+            _band(ax, view.normalised(trace, f"{side}.{joint}.angle"),
+                  lambda c, j=joint: geyer_to_clinical_deg(j, c), side)
+        label = {"hip": "hip flexion", "knee": "knee flexion", "ankle": "ankle dorsiflexion"}[joint]
+        ax.set_title(f"{label} (deg)")
+        ax.set_xlabel("gait cycle (%)")
+        if i == 0:
+            ax.legend(fontsize=7, loc="best")
+
+    ax = fig.add_subplot(grid[0, 3])
+    for side, view in views.items():
+        _band(ax, view.normalised(trace, f"{side}.ground_force"), lambda c: c / BODY_WEIGHT_N, side)
+    ax.set_title("vertical ground force (body weights)")
+    ax.set_xlabel("gait cycle (%)")
+
+    emg = emg_on_periods()
+    for m, muscle in enumerate(MUSCLES):
+        ax = fig.add_subplot(grid[1 + m // 4, m % 4])
+        for start, end in emg[muscle]:
+            ax.axvspan(start, end, color="0.85", lw=0)
+        for side, view in views.items():
+            channel = f"{side}.{muscle}.activation"
+            if trace.has(channel):
+                _band(ax, view.normalised(trace, channel), lambda c: c, side)
+        ax.set_ylim(0.0, 1.0)
+        ax.set_title(f"{muscle} activation (grey: human EMG on)", fontsize=9)
+        ax.set_xlabel("gait cycle (%)")
+
+    ax = fig.add_subplot(grid[2, 3])
+    for side in ("left", "right"):
+        if trace.has(f"{side}.ground_force_x"):
+            _band(ax, views[side].normalised(trace, f"{side}.ground_force_x"), lambda c: c / BODY_WEIGHT_N, side)
+    ax.set_title("horizontal ground force (body weights)")
+    ax.set_xlabel("gait cycle (%)")
+
+    ax = fig.add_subplot(grid[3, :])
+    _stick_figures(ax, trace, views)
+
+    ax = fig.add_subplot(grid[4, :])
+    vx = trace["body.com.vx"]
+    ax.plot(trace.time, vx, color="0.6", lw=0.7, label="centre of mass")
+    window = max(1, int(round(1.0 / np.median(np.diff(trace.time)))))
+    if len(vx) > window:
+        ax.plot(trace.time[window - 1:], np.convolve(vx, np.ones(window) / window, mode="valid"),
+                color="k", lw=1.5, label="1 s moving average")
+    for side, view in views.items():
+        for td in view.events.touchdown:
+            ax.axvline(td, color=SIDE_STYLE[side]["color"], lw=0.3, alpha=0.4)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("forward speed (m/s)")
+    ax.legend(fontsize=8, loc="lower right")
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=80)
+    plt.close(fig)
+    return buffer.getvalue()
+
+
+def _headline(summary: dict[str, Any]) -> str:
+    def f(key: str, fmt: str) -> str:
+        value = summary.get(key)
+        return format(value, fmt) if isinstance(value, (int, float)) and value == value else "n/a"
+
+    status = summary.get("fall_reason") or summary.get("stop_reason") or "no fall"
+    return (f"\n{f('duration_s', '.1f')} s, {status}; steady speed {f('steady_speed_m_s', '.2f')} m/s, "
+            f"stride {f('stride_length_m', '.2f')} m / {f('stride_time_s', '.2f')} s, "
+            f"CoT {f('cot_j_per_kg_m', '.2f')} J/(kg m)")
+
+
+def write_report(path: Path, trace: Trace, summary: dict[str, Any], title: str) -> None:
+    write_bytes_atomic(path, render_report(trace, summary, title))

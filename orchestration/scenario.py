@@ -1,0 +1,165 @@
+"""Scenarios are data: TOML files in `scenarios/` that say what to simulate.
+
+Layout of a scenario file (every key is checked; see `docs/scenarios.md`)::
+
+    name = "walk_flat"
+    description = "..."
+    duration_s = 20.0
+    seed = 1                        # selects the random terrain; recorded in the provenance
+    params = "../params/gh2010.toml" # controller parameter file, relative to this file
+    [terrain]      # reflexwalk.mechanics.TerrainConfig fields
+    [initial]      # reflexwalk.mechanics.InitialState fields
+    [[push]]       # reflexwalk.mechanics.Push fields, one table per push
+    [record]       # RecordConfig fields
+    [overrides]    # FMU parameters set on top of the parameter file, e.g. "reflex.G_SOL" = 1.3
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import tomllib
+from reflexwalk.mechanics import InitialState, Push, TerrainConfig
+
+from .config_tables import dataclass_from_table
+from .errors import ScenarioError
+from .params import ParamValue, flatten, load_params
+
+EXCHANGE_STEP_S = 1e-3  # the co-simulation exchange step (ARCHITECTURE.md); fixed by design
+
+
+@dataclass(frozen=True)
+class RecordConfig:
+    """What the trace keeps: every `interval_s` (a whole number of 1 ms steps), channels matching `channels`."""
+
+    interval_s: float = 0.001
+    channels: list[str] = field(default_factory=lambda: ["*"])
+
+    def __post_init__(self) -> None:
+        steps = self.interval_s / EXCHANGE_STEP_S
+        if not (1 <= steps <= 1000 and abs(steps - round(steps)) < 1e-9):
+            raise ValueError(
+                f"interval_s = {self.interval_s!r}; expected a whole number of 1 ms steps between 0.001 and 1 s"
+            )
+
+    @property
+    def every_n_steps(self) -> int:
+        return round(self.interval_s / EXCHANGE_STEP_S)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str
+    duration_s: float
+    seed: int
+    params_file: Path
+    params: dict[str, ParamValue]
+    terrain: TerrainConfig = field(default_factory=TerrainConfig)
+    pushes: tuple[Push, ...] = ()
+    initial: InitialState = field(default_factory=InitialState)
+    record: RecordConfig = field(default_factory=RecordConfig)
+    source: Path | None = None
+
+    @property
+    def n_steps(self) -> int:
+        return round(self.duration_s / EXCHANGE_STEP_S)
+
+    def to_provenance(self) -> dict[str, Any]:
+        """A JSON-friendly description of everything that determines the run."""
+        return {
+            "name": self.name,
+            "description": self.description,
+            "source": str(self.source) if self.source else None,
+            "duration_s": self.duration_s,
+            "seed": self.seed,
+            "params_file": str(self.params_file),
+            "terrain": dataclasses.asdict(self.terrain),
+            "pushes": [dataclasses.asdict(p) for p in self.pushes],
+            "initial": dataclasses.asdict(self.initial),
+            "record": dataclasses.asdict(self.record),
+        }
+
+
+_TOP_LEVEL = {
+    "name": str,
+    "description": str,
+    "duration_s": float,
+    "seed": int,
+    "params": str,
+    "terrain": dict,
+    "initial": dict,
+    "push": list,
+    "record": dict,
+    "overrides": dict,
+}
+
+
+def _check_top_level(path: Path, table: dict[str, Any]) -> None:
+    for key, value in table.items():
+        expected = _TOP_LEVEL.get(key)
+        if expected is None:
+            raise ScenarioError(f"{path}: unknown key {key!r}; allowed keys: {', '.join(sorted(_TOP_LEVEL))}")
+        ok = isinstance(value, expected) and not isinstance(value, bool)
+        if expected is float:
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+        if not ok:
+            raise ScenarioError(f"{path}: {key} = {value!r}; expected {expected.__name__}")
+    for required in ("duration_s", "params"):
+        if required not in table:
+            raise ScenarioError(f"{path}: missing key {required!r}")
+
+
+def load_scenario(path: Path) -> Scenario:
+    """Read and check a scenario file; raises ScenarioError / ParamsError naming the file and key."""
+    path = Path(path)
+    try:
+        table = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: scenario file not found") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read scenario file ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
+    _check_top_level(path, table)
+
+    duration = float(table["duration_s"])
+    if not (math.isfinite(duration) and 0.0 < duration <= 3600.0):
+        raise ScenarioError(f"{path}: duration_s = {duration!r}; expected a number in (0, 3600] s")
+    if abs(duration / EXCHANGE_STEP_S - round(duration / EXCHANGE_STEP_S)) > 1e-6:
+        raise ScenarioError(f"{path}: duration_s = {duration!r}; expected a whole number of 1 ms steps")
+    seed = table.get("seed", 0)
+    if seed < 0:
+        raise ScenarioError(f"{path}: seed = {seed!r}; expected an integer >= 0")
+
+    params_file = (path.parent / table["params"]).resolve()
+    params = load_params(params_file)
+    overrides = flatten(table.get("overrides", {}))
+    params.update(overrides)
+
+    if "seed" in table.get("terrain", {}):
+        raise ScenarioError(f"{path} [terrain]: 'seed' is set by the top-level key 'seed' (and --seed)")
+
+    pushes = []
+    for i, push_table in enumerate(table.get("push", [])):
+        if not isinstance(push_table, dict):
+            raise ScenarioError(f"{path}: push[{i}] must be a table ([[push]])")
+        pushes.append(dataclass_from_table(Push, push_table, f"{path} [[push]] #{i + 1}"))
+
+    return Scenario(
+        name=table.get("name", path.stem),
+        description=table.get("description", ""),
+        duration_s=duration,
+        seed=seed,
+        params_file=params_file,
+        params=params,
+        terrain=dataclass_from_table(TerrainConfig, table.get("terrain", {}), f"{path} [terrain]"),
+        pushes=tuple(pushes),
+        initial=dataclass_from_table(InitialState, table.get("initial", {}), f"{path} [initial]"),
+        record=dataclass_from_table(RecordConfig, table.get("record", {}), f"{path} [record]"),
+        source=path.resolve(),
+    )

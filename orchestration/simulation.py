@@ -1,0 +1,198 @@
+"""The co-simulation master: controller FMU (fmpy) + exudyn body, coupled at 1 ms exchange steps.
+
+One exchange step (docs/conventions.md): read the body's sensors at t_n, set the FMU inputs, `fmi2DoStep(t_n,
+h)`, read the muscle torques, advance the body from t_n to t_n+1 with the torques held. Time is t_n = n h,
+never accumulated. A fall, an FMU discard or error, or a solver failure ends the run early; the trace up to
+that point is kept and the reason is reported.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import fnmatch
+import math
+import time as wallclock
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from reflexwalk.mechanics import Mechanics, MechanicsConfig, MechanicsError
+
+from . import channels as ch
+from .controller import FMI2_DISCARD, ControllerError, ControllerFmu
+from .fmu_interface import read_interface
+from .gait_metrics import AnalysisSignals, summarise
+from .params import check_params
+from .scenario import EXCHANGE_STEP_S, Scenario
+from .trace_io import Trace
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+
+
+def default_fmu_path() -> Path:
+    """Build the controller FMU if its sources changed (cheap no-op otherwise) and return its path."""
+    from reflexwalk.fmu_build import build_fmu
+
+    return build_fmu(REPO_ROOT / "build")
+
+
+@dataclass
+class RunResult:
+    summary: dict[str, Any]
+    trace: Trace | None
+    stop_reason: str | None  # None when the run reached its duration
+    fmu_messages: list[str] = field(default_factory=list)
+    provenance: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def fell(self) -> bool:
+        return bool(self.summary["fell"])
+
+
+class _Recorder:
+    """Preallocated trace buffer; one row every `every` exchange steps."""
+
+    def __init__(self, names: list[str], n_rows: int, every: int) -> None:
+        self.names = names
+        self.every = every
+        self.time = np.empty(n_rows)
+        self.values = np.empty((n_rows, len(names)))
+        self.rows = 0
+
+    def trace(self) -> Trace:
+        return Trace(time=self.time[: self.rows].copy(), names=list(self.names),
+                     values=self.values[: self.rows].copy())
+
+
+def _select(names: list[str], patterns: list[str]) -> list[str]:
+    return [n for n in names if any(fnmatch.fnmatchcase(n, p) for p in patterns)]
+
+
+def simulate(
+    scenario: Scenario,
+    *,
+    overrides: Mapping[str, float | int | bool] | None = None,
+    fmu_path: Path | None = None,
+    record: bool = True,
+    progress: bool = False,
+) -> RunResult:
+    """Run one scenario and return its summary (always) and trace (if `record`)."""
+    fmu_path = Path(fmu_path) if fmu_path is not None else default_fmu_path()
+    interface = read_interface(fmu_path)
+    params = dict(scenario.params)
+    params.update(overrides or {})
+    source = str(scenario.source or scenario.name)
+    params = check_params(params, interface, f"{scenario.params_file} (via {source})")
+
+    terrain = scenario.terrain
+    if hasattr(terrain, "seed"):
+        terrain = dataclasses.replace(terrain, seed=scenario.seed)
+    mech = Mechanics(MechanicsConfig(terrain=terrain, pushes=list(scenario.pushes), initial=scenario.initial))
+
+    real_outputs = [v.name for v in interface.by_causality("output") if v.type == "Real"]
+    outputs = ch.TORQUES + [n for n in real_outputs if n not in ch.TORQUES]
+    i_energy = outputs.index(ch.METABOLIC_ENERGY)
+    fmu = ControllerFmu(fmu_path, ch.FMU_INPUTS, outputs)
+    h = EXCHANGE_STEP_S
+    n_steps = scenario.n_steps
+
+    recorder = None
+    if record:
+        all_names = ch.FMU_INPUTS + outputs + ch.LIMB_STATES + ch.MECHANICS_CHANNELS
+        names = _select(all_names, scenario.record.channels)
+        every = scenario.record.every_n_steps
+        recorder = _Recorder(names, n_steps // every + 1, every)
+        col = {n: i for i, n in enumerate(all_names)}
+        picks = np.array([col[n] for n in names], dtype=int)
+        row_buffer = np.empty(len(all_names))
+        n_fmu = len(ch.FMU_INPUTS) + len(outputs)
+
+    signals = AnalysisSignals.allocate(n_steps + 1)
+    stop_reason: str | None = None
+    fell = False
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=round(scenario.duration_s), unit="s", desc=scenario.name, leave=False)
+    started = wallclock.perf_counter()
+    u = fmu.inputs
+    y = fmu.outputs
+    n = 0
+    try:
+        s = mech.sensors()
+        _fill_inputs(u, s)
+        fmu.initialize(params, u.copy(), stop_time=n_steps * h)
+        while True:
+            t = n * h
+            signals.store(n, t, s, y[i_energy])
+            if recorder is not None and n % recorder.every == 0:
+                row_buffer[: len(ch.FMU_INPUTS)] = u
+                row_buffer[len(ch.FMU_INPUTS): n_fmu] = y
+                row_buffer[n_fmu: n_fmu + 2] = fmu.get_integers(ch.LIMB_STATES)
+                row_buffer[n_fmu + 2:] = _mechanics_row(s, mech)
+                recorder.time[recorder.rows] = t
+                recorder.values[recorder.rows] = row_buffer[picks]
+                recorder.rows += 1
+            reason = mech.fall_reason()
+            if reason is not None:
+                stop_reason, fell = f"fell at t = {t:.3f} s: {reason}", True
+                break
+            if n == n_steps:
+                break
+            _fill_inputs(u, s)
+            if fmu.step(t, h) == FMI2_DISCARD:
+                stop_reason = f"controller FMU discarded the step at t = {t:.3f} s"
+                break
+            if not np.all(np.isfinite(y[:6])):
+                stop_reason = f"controller FMU returned non-finite torques at t = {t:.3f} s"
+                break
+            mech.step(y[:6])
+            s = mech.sensors()
+            n += 1
+            if bar is not None and n % 1000 == 0:
+                bar.update(1)
+    except MechanicsError as exc:
+        stop_reason = f"mechanics solver failed at t = {n * h:.3f} s: {exc}"
+    except ControllerError as exc:
+        stop_reason = f"controller FMU error at t = {n * h:.3f} s: {exc}"
+    except KeyboardInterrupt:
+        stop_reason = f"interrupted by the user at t = {n * h:.3f} s"
+    finally:
+        if bar is not None:
+            bar.close()
+        messages = list(fmu.messages)
+        fmu.close()
+    wall = wallclock.perf_counter() - started
+
+    summary = summarise(signals.upto(n), fell=fell, stop_reason=stop_reason)
+    summary["wall_time_s"] = wall
+    summary["realtime_factor"] = (n * h) / wall if wall > 0 else math.inf
+    provenance = {
+        "scenario": scenario.to_provenance(),
+        "parameters": params,
+        "fmu": {"path": str(fmu_path), "guid": interface.guid},
+        "exchange_step_s": h,
+    }
+    trace = recorder.trace() if recorder is not None else None
+    return RunResult(summary=summary, trace=trace, stop_reason=stop_reason, fmu_messages=messages,
+                     provenance=provenance)
+
+
+def _fill_inputs(u: np.ndarray, s: Any) -> None:
+    u[ch.I_ANGLES] = s.joint_angle
+    u[ch.I_VELOCITIES] = s.joint_velocity
+    u[ch.I_PITCH] = s.trunk_pitch
+    u[ch.I_PITCH_RATE] = s.trunk_pitch_rate
+    u[ch.I_GRF_LEFT] = s.grf[0, 1]
+    u[ch.I_GRF_RIGHT] = s.grf[1, 1]
+
+
+def _mechanics_row(s: Any, mech: Mechanics) -> np.ndarray:
+    """The values of ch.MECHANICS_CHANNELS, in order."""
+    return np.concatenate((
+        s.com_position, s.com_velocity, (s.grf[0, 0], s.grf[1, 0]), np.ravel(s.contact_points),
+        (s.kinetic_energy, s.potential_energy), np.ravel(mech.segment_poses()),
+    ))
