@@ -38,6 +38,22 @@ def default_fmu_path() -> Path:
     return build_fmu(REPO_ROOT / "build")
 
 
+@dataclass(frozen=True)
+class StepTiming:
+    """Where the wall time of the stepping loop went (for the benchmark; measured on every run)."""
+
+    n_steps: int
+    wall_s: float
+    fmu_s: float  # fmi2SetReal + fmi2DoStep + fmi2GetReal
+    mechanics_s: float  # Mechanics.step + Mechanics.sensors
+
+    def per_step_us(self) -> dict[str, float]:
+        n = max(1, self.n_steps)
+        master = self.wall_s - self.fmu_s - self.mechanics_s
+        return {"total": 1e6 * self.wall_s / n, "fmu": 1e6 * self.fmu_s / n,
+                "mechanics": 1e6 * self.mechanics_s / n, "master": 1e6 * master / n}
+
+
 @dataclass
 class RunResult:
     summary: dict[str, Any]
@@ -45,6 +61,7 @@ class RunResult:
     stop_reason: str | None  # None when the run reached its duration
     fmu_messages: list[str] = field(default_factory=list)
     provenance: dict[str, Any] = field(default_factory=dict)
+    timing: StepTiming | None = None
 
     @property
     def fell(self) -> bool:
@@ -117,7 +134,9 @@ def simulate(
         from tqdm import tqdm
 
         bar = tqdm(total=round(scenario.duration_s), unit="s", desc=scenario.name, leave=False)
-    started = wallclock.perf_counter()
+    clock = wallclock.perf_counter
+    fmu_time = mech_time = 0.0
+    started = clock()
     u = fmu.inputs
     y = fmu.outputs
     n = 0
@@ -143,7 +162,11 @@ def simulate(
             if n == n_steps:
                 break
             _fill_inputs(u, s)
-            if fmu.step(t, h) == FMI2_DISCARD:
+            c0 = clock()
+            status = fmu.step(t, h)
+            c1 = clock()
+            fmu_time += c1 - c0
+            if status == FMI2_DISCARD:
                 stop_reason = f"controller FMU discarded the step at t = {t:.3f} s"
                 break
             if not np.all(np.isfinite(y[:6])):
@@ -151,6 +174,7 @@ def simulate(
                 break
             mech.step(y[:6])
             s = mech.sensors()
+            mech_time += clock() - c1
             n += 1
             if bar is not None and n % 1000 == 0:
                 bar.update(1)
@@ -170,6 +194,7 @@ def simulate(
     summary = summarise(signals.upto(n), fell=fell, stop_reason=stop_reason)
     summary["wall_time_s"] = wall
     summary["realtime_factor"] = (n * h) / wall if wall > 0 else math.inf
+    timing = StepTiming(n_steps=n, wall_s=wall, fmu_s=fmu_time, mechanics_s=mech_time)
     provenance = {
         "scenario": scenario.to_provenance(),
         "parameters": params,
@@ -178,7 +203,7 @@ def simulate(
     }
     trace = recorder.trace() if recorder is not None else None
     return RunResult(summary=summary, trace=trace, stop_reason=stop_reason, fmu_messages=messages,
-                     provenance=provenance)
+                     provenance=provenance, timing=timing)
 
 
 def _fill_inputs(u: np.ndarray, s: Any) -> None:

@@ -1,0 +1,43 @@
+"""A user mistake exits with status 2 and one line naming the problem, never a traceback."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+
+def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "reflexwalk.cli", *args], cwd=cwd, capture_output=True,
+                          text=True, timeout=120)
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (["run", "nope.toml", "--out", "o"], "nope.toml: scenario file not found"),
+        (["run", "bad.toml", "--out", "o"], "bad.toml: unknown key 'colour'"),
+        (["run", "ok.toml", "--out", "o", "--set", "G_SOL"], "expected NAME=VALUE"),
+        (["run", "ok.toml", "--out", "o", "--set", "reflex.G_SOL=high"], "is not a number or true/false"),
+        (["run", "ok.toml", "--out", "o", "--duration", "-3"], "--duration -3.0"),
+        (["run", "ok.toml", "--out", "o", "--seed", "-1"], "--seed -1"),
+        (["run", "ok.toml", "--out", "o", "--params", "missing.toml"], "missing.toml: parameter file not found"),
+        (["report", "."], "no trace.csv here"),
+    ],
+)
+def test_user_mistakes_exit_2_with_one_line(tmp_path: Path, args: list[str], fragment: str) -> None:
+    (tmp_path / "p.toml").write_text("[reflex]\nG_SOL = 1.2\n")
+    (tmp_path / "ok.toml").write_text('duration_s = 1.0\nparams = "p.toml"\n')
+    (tmp_path / "bad.toml").write_text('duration_s = 1.0\nparams = "p.toml"\ncolour = "red"\n')
+    proc = _cli(*args, cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and fragment in lines[0], proc.stderr
+    assert not (tmp_path / "o").exists(), "nothing is written for a refused run"
+
+
+def test_help_shows_examples(tmp_path: Path) -> None:
+    proc = _cli("--help", cwd=tmp_path)
+    assert proc.returncode == 0
+    assert "reflexwalk run scenarios/push.toml" in proc.stdout

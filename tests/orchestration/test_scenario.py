@@ -1,0 +1,77 @@
+"""Scenario files are refused before anything runs when a key, type or value is wrong."""
+
+from pathlib import Path
+
+import pytest
+
+from reflexwalk.errors import ParamsError, ScenarioError
+from reflexwalk.scenario import load_scenario
+
+REPO = Path(__file__).resolve().parents[2]
+GOOD = """
+name = "t"
+duration_s = 2.0
+seed = 3
+params = "p.toml"
+[terrain]
+kind = "flat"
+[initial]
+forward_speed_mps = 1.2
+[[push]]
+force_n = 40.0
+start_s = 1.0
+duration_s = 0.1
+[record]
+interval_s = 0.002
+channels = ["left.*", "body.com.x"]
+[overrides]
+"reflex.G_SOL" = 1.25
+"""
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    (tmp_path / "p.toml").write_text("[reflex]\nG_SOL = 1.2\nG_GAS = 1.1\n")
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    return path
+
+
+def test_good_scenario_loads(tmp_path: Path) -> None:
+    sc = load_scenario(_write(tmp_path, GOOD))
+    assert sc.duration_s == 2.0 and sc.n_steps == 2000 and sc.seed == 3
+    assert sc.params == {"reflex.G_SOL": 1.25, "reflex.G_GAS": 1.1}  # override wins over the file
+    assert sc.pushes[0].force_n == 40.0
+    assert sc.initial.forward_speed_mps == 1.2
+    assert sc.record.every_n_steps == 2
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "fragment"),
+    [
+        ('seed = 3', 'seed = 3\ncolour = "red"', "unknown key 'colour'"),
+        ('duration_s = 2.0', 'duration_s = "long"', "duration_s = 'long'; expected float"),
+        ('duration_s = 2.0', 'duration_s = -1.0', "duration_s = -1.0; expected a number in (0, 3600]"),
+        ('duration_s = 2.0', 'duration_s = 2.0005', "whole number of 1 ms steps"),
+        ('kind = "flat"', 'kind = "lava"', "[terrain]"),
+        ('kind = "flat"', 'kind = "flat"\nseed = 4', "set by the top-level key 'seed'"),
+        ('forward_speed_mps = 1.2', 'forward_speed_mps = "fast"', "[initial] forward_speed_mps: expected a number"),
+        ('force_n = 40.0', 'force_n = 40.0\nangle = 3.0', "[[push]] #1: unknown key 'angle'"),
+        ('interval_s = 0.002', 'interval_s = 0.0015', "whole number of 1 ms steps"),
+        ('params = "p.toml"', 'params = "missing.toml"', "parameter file not found"),
+    ],
+)
+def test_bad_scenarios_are_refused_with_file_and_key(tmp_path: Path, old: str, new: str, fragment: str) -> None:
+    assert old in GOOD
+    path = _write(tmp_path, GOOD.replace(old, new, 1))
+    with pytest.raises((ScenarioError, ParamsError)) as info:
+        load_scenario(path)
+    message = str(info.value)
+    assert "s.toml" in message or "missing.toml" in message
+    assert fragment in message
+
+
+def test_shipped_scenarios_load() -> None:
+    for name in ("walk_flat", "walk_slopes", "push"):
+        sc = load_scenario(REPO / "scenarios" / f"{name}.toml")
+        assert sc.name == name and sc.duration_s >= 20.0
+    assert load_scenario(REPO / "scenarios" / "walk_slopes.toml").terrain.kind == "random"
