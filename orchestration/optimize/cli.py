@@ -1,0 +1,73 @@
+"""`reflexwalk optimize CONFIG --out DIR [--scheduler ADDRESS] [--resume]`.
+
+The lead's `reflexwalk.cli` wires this in with `configure_parser` and `run`; `main` runs it standalone
+(`python -m reflexwalk.optimize.cli`). Mistakes in the CONFIG or the run folder print one line and exit 2;
+Ctrl-C exits 130 after the last complete generation is checkpointed (continue with --resume).
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+
+from ..errors import UserError
+from .config import load_config
+
+EXIT_USER_ERROR = 2
+EXIT_INTERRUPTED = 130
+
+
+def configure_parser(p: argparse.ArgumentParser) -> None:
+    p.add_argument("config", type=Path, metavar="CONFIG", help="optimization config (TOML), see docs/optimize.md")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR",
+                   help="run folder: history.jsonl, checkpoint.json, best.toml, convergence.png")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="address of a running Dask scheduler (default: an embedded LocalCluster, one worker "
+                        "process per core)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="worker processes of the embedded cluster (default: number of cores)")
+    p.add_argument("--resume", action="store_true", help="continue the run in DIR from its checkpoint")
+
+
+def _log_to_stderr() -> None:
+    """Warnings of the run (failed evaluations, restarted workers) go to stderr, once."""
+    logger = logging.getLogger("reflexwalk.optimize")
+    if not logger.handlers:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("%(levelname)s: %(message)s"))
+        logger.addHandler(handler)
+        logger.setLevel(logging.INFO)
+        logger.propagate = False
+
+
+def run(args: argparse.Namespace) -> int:
+    from .run import optimize
+
+    _log_to_stderr()
+    try:
+        config = load_config(args.config)
+        if args.workers is not None and args.workers < 1:
+            raise UserError(f"--workers {args.workers}: expected at least 1")
+        result = optimize(config, args.out, scheduler=args.scheduler, n_workers=args.workers,
+                          resume=args.resume, on_generation=lambda report: print(report.line(), flush=True))
+    except UserError as exc:
+        print(f"reflexwalk optimize: {exc}", file=sys.stderr)
+        return EXIT_USER_ERROR
+    except KeyboardInterrupt:
+        print(f"reflexwalk optimize: interrupted; continue with --resume (run folder {args.out})", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    print(f"best: stage {result.best.stage} ({result.best.stage_name}) value {result.best.value:.6g}; "
+          f"parameters in {result.out_dir / 'best.toml'}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="reflexwalk optimize", description=__doc__.splitlines()[0])
+    configure_parser(parser)
+    return run(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,331 @@
+"""The optimization CONFIG file (TOML): schema, defaults and strict validation.
+
+Every mistake (unknown key, wrong type, out-of-range value) is reported as one line naming the file, the key,
+the value and what is allowed (`OptimizeConfigError`, which the CLI turns into exit status 2). Relative paths
+in a CONFIG are resolved against the project root: the nearest folder above the CONFIG that holds a
+`pyproject.toml`, or the CONFIG's own folder when there is none. The layout is documented in
+`docs/optimize.md`; `studies/optimize/paper_fbl.toml` is the paper's study and holds the default list of open
+parameters.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import tomllib
+
+from ..errors import UserError
+
+ALGORITHMS = ("pso", "cmaes")
+PSO_TRANSFORMS = ("identity", "arctan")
+SIMULATION_EVALUATOR = "reflexwalk.optimize.simulation_evaluator:evaluate"
+DEFAULT_START = "params/gh2010.toml"
+# The one data file with the paper's 25 open parameters and the authors' ranges (model_facts.md 4.6).
+DEFAULT_PARAMETERS_FILE = "studies/optimize/paper_fbl.toml"
+
+
+class OptimizeConfigError(UserError):
+    """A CONFIG file (or a run folder) holds something that is not allowed; the message says what and where."""
+
+
+@dataclass(frozen=True)
+class OpenParameter:
+    """One optimized FMU parameter and its search range; the optimizer sees it normalised to [0, 1]."""
+
+    name: str
+    lower: float
+    upper: float
+
+    def to_unit(self, value: float) -> float:
+        return (value - self.lower) / (self.upper - self.lower)
+
+    def from_unit(self, u: float) -> float:
+        return self.lower + u * (self.upper - self.lower)
+
+
+@dataclass(frozen=True)
+class FitnessConfig:
+    """Stage constraints of the lexicographic fitness (paper 2.3; [HWN] `_stageExtensionNode.xml`)."""
+
+    d_lim_m: float = 10.0  # stage 1 -> 2: walked at least this far ([HWN]: 10 m)
+    require_no_fall: bool = True  # stage 1 -> 2 also needs the walker upright at the end of the run
+    target_speed_m_s: float = 1.3  # the paper's gaits walk at ~1.3 m/s
+    speed_tolerance_m_s: float = 0.07  # stage 2 -> 3: |v_target - v_steady| below this ([HWN]: 0.07 m/s)
+    # Stage 3 -> 4: knee overextension integral below this. Supplementary Table 4 of the paper (the real
+    # threshold) is not available; 0.1 rad s is "a few degrees for a few tens of ms per step" over 20 s.
+    knee_limit_rad_s: float = 0.1
+
+
+@dataclass(frozen=True)
+class PsoConfig:
+    """PSO settings in the constriction form of Clerc & Kennedy (2002), as used by the authors ([HWN])."""
+
+    cognitive: float = 2.05
+    social: float = 2.05
+    constriction: float = 0.729
+    transform: Literal["identity", "arctan"] = "identity"  # nevergrad's map between particle space and [0, 1]
+    include_start: bool = True  # the starting point is one particle of the first generation
+
+    @property
+    def inertia(self) -> float:
+        return self.constriction
+
+    @property
+    def phi_personal(self) -> float:
+        return self.constriction * self.cognitive
+
+    @property
+    def phi_global(self) -> float:
+        return self.constriction * self.social
+
+
+@dataclass(frozen=True)
+class CmaesConfig:
+    sigma0: float = 0.2  # initial step size, in units of the normalised [0, 1] ranges
+
+
+@dataclass(frozen=True)
+class EvaluatorConfig:
+    """`function` is "module:callable"; `options` are passed to it as keyword arguments."""
+
+    function: str = SIMULATION_EVALUATOR
+    options: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class OptimizeConfig:
+    source: Path
+    parameters: tuple[OpenParameter, ...]
+    algorithm: Literal["pso", "cmaes"] = "pso"
+    population: int = 24
+    generations: int = 100
+    seed: int = 1
+    start: Path | None = None  # parameter file with the starting point; also the base of every candidate
+    scenario: Path | None = None  # scenario with a random terrain; its seed is replaced per terrain
+    duration_s: float = 20.0
+    terrains: int = 5
+    new_terrains_each_generation: bool = False
+    timeout_s: float = 600.0  # wall time of one evaluation (one candidate on one terrain)
+    worker_death_retries: int = 1  # embedded cluster only: reruns of an evaluation whose worker died
+    fitness: FitnessConfig = field(default_factory=FitnessConfig)
+    pso: PsoConfig = field(default_factory=PsoConfig)
+    cmaes: CmaesConfig = field(default_factory=CmaesConfig)
+    evaluator: EvaluatorConfig = field(default_factory=EvaluatorConfig)
+
+    @property
+    def budget(self) -> int:
+        """Candidates evaluated in the whole run (each on `terrains` terrains)."""
+        return self.population * self.generations
+
+    def digest(self) -> str:
+        """Fingerprint of everything that decides the candidates and their fitness."""
+        data = asdict(self)
+        for key in ("source", "generations", "timeout_s"):  # these may change on resume
+            data.pop(key)
+        text = json.dumps(data, sort_keys=True, default=str)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+# --- validation helpers -----------------------------------------------------------------------------------
+
+
+class _Where:
+    """Formats the one-line error messages: `<file>: key '<key>' = <value>: expected <what>`."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+
+    def error(self, key: str, value: Any, expected: str) -> OptimizeConfigError:
+        return OptimizeConfigError(f"{self.path}: key '{key}' = {value!r}; expected {expected}")
+
+
+def _number(where: _Where, key: str, value: Any, *, low: float = -math.inf, high: float = math.inf,
+            low_open: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise where.error(key, value, "a finite number")
+    if value < low or value > high or (low_open and value == low):
+        if high == math.inf:
+            allowed = f"a number {'>' if low_open else '>='} {low:g}"
+        else:
+            allowed = f"a number in {'(' if low_open else '['}{low:g}, {high:g}]"
+        raise where.error(key, value, allowed)
+    return float(value)
+
+
+def _integer(where: _Where, key: str, value: Any, *, low: int, high: int | None = None) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise where.error(key, value, "an integer")
+    if value < low or (high is not None and value > high):
+        raise where.error(key, value, f"an integer >= {low}" if high is None else f"an integer in [{low}, {high}]")
+    return value
+
+
+def _boolean(where: _Where, key: str, value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise where.error(key, value, "true or false")
+    return value
+
+
+def _string(where: _Where, key: str, value: Any, choices: tuple[str, ...] | None = None) -> str:
+    if not isinstance(value, str) or (choices is not None and value not in choices):
+        raise where.error(key, value, "one of " + ", ".join(map(repr, choices)) if choices else "a string")
+    return value
+
+
+def _table(where: _Where, key: str, value: Any) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise where.error(key, value, "a table")
+    return value
+
+
+Checker = Callable[[_Where, str, Any], Any]
+
+_TOP: dict[str, Checker] = {
+    "algorithm": lambda w, k, v: _string(w, k, v, ALGORITHMS),
+    "population": lambda w, k, v: _integer(w, k, v, low=2, high=10_000),
+    "generations": lambda w, k, v: _integer(w, k, v, low=1),
+    "seed": lambda w, k, v: _integer(w, k, v, low=0, high=2**32 - 1),
+    "start": _string,
+    "scenario": _string,
+    "duration_s": lambda w, k, v: _number(w, k, v, low=0.0, low_open=True),
+    "terrains": lambda w, k, v: _integer(w, k, v, low=1, high=100),
+    "new_terrains_each_generation": _boolean,
+    "timeout_s": lambda w, k, v: _number(w, k, v, low=0.0, low_open=True),
+    "worker_death_retries": lambda w, k, v: _integer(w, k, v, low=0, high=10),
+}
+_FITNESS: dict[str, Checker] = {
+    "d_lim_m": lambda w, k, v: _number(w, k, v, low=0.0, low_open=True),
+    "require_no_fall": _boolean,
+    "target_speed_m_s": lambda w, k, v: _number(w, k, v, low=0.0, low_open=True),
+    "speed_tolerance_m_s": lambda w, k, v: _number(w, k, v, low=0.0, low_open=True),
+    "knee_limit_rad_s": lambda w, k, v: _number(w, k, v, low=0.0),
+}
+_PSO: dict[str, Checker] = {
+    "cognitive": lambda w, k, v: _number(w, k, v, low=0.0, high=10.0),
+    "social": lambda w, k, v: _number(w, k, v, low=0.0, high=10.0),
+    "constriction": lambda w, k, v: _number(w, k, v, low=0.0, high=1.0, low_open=True),
+    "transform": lambda w, k, v: _string(w, k, v, PSO_TRANSFORMS),
+    "include_start": _boolean,
+}
+_CMAES: dict[str, Checker] = {
+    "sigma0": lambda w, k, v: _number(w, k, v, low=0.0, high=1.0, low_open=True),
+}
+_EVALUATOR: dict[str, Checker] = {
+    "function": lambda w, k, v: _callable_path(w, k, v),
+    "options": _table,
+}
+_SECTIONS = {"fitness": _FITNESS, "pso": _PSO, "cmaes": _CMAES, "evaluator": _EVALUATOR}
+
+
+def _callable_path(where: _Where, key: str, value: Any) -> str:
+    text = _string(where, key, value)
+    module, _, name = text.partition(":")
+    if not module or not name or not all(part.isidentifier() for part in module.split(".") + [name]):
+        raise where.error(key, value, 'a "package.module:function" path')
+    return text
+
+
+def _check_keys(where: _Where, prefix: str, table: Mapping[str, Any], schema: Mapping[str, Checker]) -> dict:
+    values = {}
+    for key, value in table.items():
+        full = f"{prefix}{key}"
+        if key not in schema:
+            raise OptimizeConfigError(
+                f"{where.path}: unknown key '{full}'; allowed: {', '.join(prefix + k for k in schema)}"
+            )
+        values[key] = schema[key](where, full, value)
+    return values
+
+
+def _parameters(where: _Where, table: Mapping[str, Any]) -> tuple[OpenParameter, ...]:
+    result = []
+    for name, bounds in table.items():
+        key = f"parameters.{name}"
+        parts = name.split(".")
+        if len(parts) < 2 or not all(p.isidentifier() for p in parts):
+            raise OptimizeConfigError(
+                f"{where.path}: parameter name '{name}' is not a dotted FMU parameter name like 'reflex.G_SOL'"
+            )
+        if (not isinstance(bounds, list) or len(bounds) != 2
+                or any(isinstance(b, bool) or not isinstance(b, (int, float)) or not math.isfinite(b)
+                       for b in bounds)):
+            raise where.error(key, bounds, "[min, max] with two finite numbers")
+        if not bounds[0] < bounds[1]:
+            raise where.error(key, bounds, "[min, max] with min < max")
+        result.append(OpenParameter(name, float(bounds[0]), float(bounds[1])))
+    if not result:
+        raise OptimizeConfigError(f"{where.path}: [parameters] is empty; list at least one open parameter")
+    return tuple(result)
+
+
+def project_root(config_path: Path) -> Path:
+    """The nearest folder above `config_path` holding a pyproject.toml, else the CONFIG's folder."""
+    config_path = config_path.resolve()
+    for folder in config_path.parents:
+        if (folder / "pyproject.toml").is_file():
+            return folder
+    return config_path.parent
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise OptimizeConfigError(f"{path}: config file not found") from None
+    except OSError as exc:
+        raise OptimizeConfigError(f"{path}: cannot read config file ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise OptimizeConfigError(f"{path}: not valid TOML ({exc})") from None
+
+
+def load_config(path: Path | str) -> OptimizeConfig:
+    """Read and validate a CONFIG file; raises `OptimizeConfigError` with a one-line message."""
+    path = Path(path)
+    data = _read_toml(path)
+    where = _Where(path)
+    root = project_root(path)
+
+    top_schema = {**_TOP, **{name: _table for name in _SECTIONS}, "parameters": _table}
+    top = _check_keys(where, "", data, top_schema)
+    sections = {name: _check_keys(where, f"{name}.", top.pop(name, {}), schema)
+                for name, schema in _SECTIONS.items()}
+
+    if "parameters" in top:
+        parameters = _parameters(where, top.pop("parameters"))
+    else:
+        default_file = root / DEFAULT_PARAMETERS_FILE
+        if not default_file.is_file():
+            raise OptimizeConfigError(
+                f"{path}: no [parameters] table and the default list {default_file} does not exist"
+            )
+        default_table = _read_toml(default_file).get("parameters")
+        parameters = _parameters(_Where(default_file), _table(_Where(default_file), "parameters", default_table))
+
+    def resolve(text: str) -> Path:
+        candidate = Path(text)
+        return candidate if candidate.is_absolute() else root / candidate
+
+    start = resolve(top.pop("start", DEFAULT_START))
+    scenario = resolve(top.pop("scenario")) if "scenario" in top else None
+    evaluator = EvaluatorConfig(**sections["evaluator"])
+    if evaluator.function == SIMULATION_EVALUATOR and scenario is None:
+        raise OptimizeConfigError(
+            f"{path}: key 'scenario' is missing; the simulation evaluator needs a scenario with a random terrain"
+        )
+    return OptimizeConfig(
+        source=path,
+        parameters=parameters,
+        start=start,
+        scenario=scenario,
+        fitness=FitnessConfig(**sections["fitness"]),
+        pso=PsoConfig(**sections["pso"]),
+        cmaes=CmaesConfig(**sections["cmaes"]),
+        evaluator=evaluator,
+        **top,
+    )

@@ -1,0 +1,115 @@
+"""Evaluations on a Dask cluster, with per-evaluation timeouts and worker failures turned into failed runs.
+
+The pool keeps at most as many evaluations in flight as the cluster has worker threads, so an evaluation
+starts (almost) when it is submitted and its timeout can be measured from there on the client. An
+evaluation that overruns is reported as failed and its worker is restarted through its nanny (a running
+Python task cannot be interrupted otherwise). A worker that dies mid-evaluation makes Dask rerun the
+evaluation elsewhere; after `allowed-failures` deaths Dask gives up (KilledWorker) and it counts as failed.
+Results come back in submission order, whatever order they finish in.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import shutil
+import tempfile
+import time
+import uuid
+from collections import deque
+from collections.abc import Iterator, Mapping, Sequence
+from typing import Any
+
+from .evaluation import EvaluationOutcome, EvaluationRequest, run_evaluation
+
+log = logging.getLogger("reflexwalk.optimize")
+
+POLL_S = 0.2  # how often the client checks the timeouts while waiting
+
+
+def default_worker_count() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
+
+
+@contextlib.contextmanager
+def dask_client(scheduler: str | None = None, n_workers: int | None = None,
+                worker_death_retries: int = 1) -> Iterator[Any]:
+    """A `distributed.Client`: connected to `scheduler`, or to an embedded LocalCluster (one process per
+    core, one thread per worker, scratch space in a temporary folder that is removed afterwards)."""
+    import dask
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        with Client(scheduler, timeout="30s") as client:
+            yield client
+        return
+    scratch = tempfile.mkdtemp(prefix="reflexwalk-dask-")
+    try:
+        with dask.config.set({"distributed.scheduler.allowed-failures": worker_death_retries,
+                              "temporary-directory": scratch}):
+            with LocalCluster(n_workers=n_workers or default_worker_count(), threads_per_worker=1,
+                              processes=True, dashboard_address=":0", local_directory=scratch,
+                              silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+                yield client
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+class EvaluationPool:
+    def __init__(self, client: Any, timeout_s: float) -> None:
+        self.client = client
+        self.timeout_s = timeout_s
+
+    def _capacity(self) -> int:
+        workers = self.client.scheduler_info(n_workers=-1).get("workers", {})
+        return max(1, sum(int(info.get("nthreads", 1)) for info in workers.values()))
+
+    def _abandon(self, future: Any) -> None:
+        """Give up on an overrunning evaluation: cancel it and restart the worker that runs it."""
+        key = future.key
+        holders = [addr for addr, keys in self.client.processing().items() if key in keys]
+        future.cancel()
+        for address in holders:
+            try:
+                self.client.restart_workers([address], timeout=60)
+                log.warning("restarted worker %s to stop an overrunning evaluation", address)
+            except Exception as exc:  # noqa: BLE001 - e.g. a worker without nanny; the run goes on
+                log.warning("could not restart worker %s (%s); it stays busy until the evaluation ends",
+                            address, exc)
+
+    def map(self, function_path: str, options: Mapping[str, Any],
+            requests: Sequence[EvaluationRequest]) -> list[EvaluationOutcome]:
+        from distributed import wait
+
+        batch = uuid.uuid4().hex[:8]
+        queue = deque(enumerate(requests))
+        running: dict[Any, tuple[int, float]] = {}
+        results: list[EvaluationOutcome | None] = [None] * len(requests)
+        while queue or running:
+            capacity = self._capacity()
+            while queue and len(running) < capacity:
+                index, request = queue.popleft()
+                future = self.client.submit(run_evaluation, function_path, options, request,
+                                            key=f"evaluation-{batch}-{index}", pure=False)
+                running[future] = (index, time.monotonic())
+            with contextlib.suppress(TimeoutError):
+                wait(list(running), timeout=POLL_S, return_when="FIRST_COMPLETED")
+            now = time.monotonic()
+            for future, (index, started) in list(running.items()):
+                if future.done():
+                    del running[future]
+                    results[index] = self._collect(future)
+                elif now - started > self.timeout_s:
+                    del running[future]
+                    results[index] = EvaluationOutcome(error=f"timed out after {self.timeout_s:g} s",
+                                                       wall_time_s=now - started)
+                    self._abandon(future)
+        return [r if r is not None else EvaluationOutcome(error="lost") for r in results]
+
+    @staticmethod
+    def _collect(future: Any) -> EvaluationOutcome:
+        try:
+            return future.result()
+        except Exception as exc:  # noqa: BLE001 - KilledWorker, CancelledError, ...: a failed evaluation
+            return EvaluationOutcome(error=f"{type(exc).__name__}: {exc}".replace("\n", " "))
