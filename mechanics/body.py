@@ -1,0 +1,303 @@
+"""The Mechanics object: builds the exudyn model of the 7-segment body and steps it by 1 ms.
+
+Formulation (exudyn_notes section 1): 7 ObjectRigidBody2D (node coordinates x, y and the segment
+angle, absolute: reference coordinates are zero) + 6 ObjectJointRevolute2D, i.e. 21 ODE2 + 12
+algebraic equations, integrated by implicit generalized-alpha with one step per 1 ms and modified
+Newton. Gravity, the 6 held joint torques and the pushes enter through a single ObjectGenericODE2
+(no mass) whose forceVector is written once per step. Contact (contact.py) and ligaments
+(ligaments.py) are connectors with symbolic user functions, evaluated inside the solver.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import exudyn as exu
+import numpy as np
+from exudyn.utilities import (
+    MarkerBodyPosition,
+    NodeRigidBody2D,
+    ObjectGenericODE2,
+    ObjectGround,
+    ObjectJointRevolute2D,
+    ObjectRigidBody2D,
+)
+
+from .config import STEP_S, MechanicsConfig
+from .contact import GroundContact
+from .errors import MechanicsError
+from .kinematics import (
+    CONTACT_BODIES,
+    HAT,
+    JOINT_MATRIX,
+    JOINT_OFFSET,
+    JOINTS,
+    L_FOOT,
+    R_FOOT,
+    BodyLayout,
+    pose_from_angles,
+    rotate,
+    segment_angles_from_joints,
+)
+from .ligaments import Ligaments
+from .parameters import GRAVITY
+from .sensors import Sensors
+from .terrain import Terrain
+
+_instance_counter = itertools.count()
+_NO_FORCES = [(0.0, 0.0)] * 4
+_NEWTON_STEPS_REFRESH = 3
+"""Refresh modified Newton's Jacobian when the previous step needed more Newton iterations than this."""
+
+
+def _simulation_settings(cfg: MechanicsConfig) -> exu.SimulationSettings:
+    """Headless, single-threaded, no files; GA with one step per 1 ms (exudyn_notes section 4)."""
+    ss = exu.SimulationSettings()
+    ti = ss.timeIntegration
+    ti.numberOfSteps = 1
+    ti.startTime = 0.0
+    ti.endTime = STEP_S
+    ti.solverType = exu.DynamicSolverType.GeneralizedAlpha
+    ti.newton.useModifiedNewton = True
+    ti.newton.relativeTolerance = cfg.newton_relative_tolerance
+    ti.generalizedAlpha.spectralRadius = cfg.spectral_radius
+    ti.verboseMode = 0
+    ss.solution.file.write = False
+    ss.solution.file.writeInitialValues = False
+    ss.solution.sensors.writePeriod = 1e10
+    ss.show.computationTime = False
+    ss.show.statistics = False
+    ss.linearSolver.solverType = exu.LinearSolverType.EigenDense
+    ss.parallel.numberOfThreads = 1
+    return ss
+
+
+class Mechanics:
+    """The planar GH2010 body on exudyn, advanced in fixed 1 ms steps with held joint torques."""
+
+    def __init__(self, cfg: MechanicsConfig | None = None) -> None:
+        cfg = cfg if cfg is not None else MechanicsConfig()
+        if not isinstance(cfg, MechanicsConfig):
+            raise ValueError(f"Mechanics(cfg={cfg!r}): expected a MechanicsConfig")
+        cfg.validate()
+        self.config = cfg
+        self.layout = BodyLayout.from_parameters(cfg.body)
+        self.terrain = Terrain(cfg.terrain)
+        self.total_mass = float(self.layout.masses.sum())
+        self._push_schedule = [(*p.step_range(), float(p.force_n)) for p in cfg.pushes]
+        self._step_index = 0
+        self._build()
+        self._read_state()
+
+    # ------------------------------------------------------------------ model
+    def initial_poses(self) -> np.ndarray:
+        """(7, 3) poses of the initial state (placement rule in InitialState)."""
+        ini = self.config.initial
+        angles = segment_angles_from_joints(np.array(ini.joint_angles), ini.trunk_pitch)
+        poses = pose_from_angles(self.layout, angles, np.array((ini.hip_x_m, 0.0)))
+        foot = L_FOOT if ini.stance_foot == "left" else R_FOOT
+        points = [poses[foot, :2] + rotate(poses[foot, 2], lp) for lp in (self.layout.heel, self.layout.ball)]
+        clearance = min(float(p[1] - self.terrain.height(p[0])) for p in points)
+        poses[:, 1] -= clearance + ini.penetration_m
+        return poses
+
+    def _build(self) -> None:
+        cfg, layout = self.config, self.layout
+        self._system_container = exu.SystemContainer()
+        mbs = self._system_container.AddSystem()
+        self.mbs = mbs
+        poses = self.initial_poses()
+        speed = cfg.initial.forward_speed_mps
+        self._nodes, self._bodies = [], []
+        for b in range(7):
+            node = mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[0.0, 0.0, 0.0],
+                                               initialCoordinates=poses[b].tolist(),
+                                               initialVelocities=[speed, 0.0, 0.0]))
+            body = mbs.AddObject(ObjectRigidBody2D(nodeNumber=node, mass=float(layout.masses[b]),
+                                                   inertia=float(layout.inertias[b])))
+            self._nodes.append(node)
+            self._bodies.append(body)
+        for j in range(6):
+            on_prox, on_dist = layout.joint_points(j)
+            prox, dist = JOINTS[j][0], JOINTS[j][1]
+            m0 = mbs.AddMarker(MarkerBodyPosition(bodyNumber=self._bodies[prox],
+                                                  localPosition=[on_prox[0], on_prox[1], 0.0]))
+            m1 = mbs.AddMarker(MarkerBodyPosition(bodyNumber=self._bodies[dist],
+                                                  localPosition=[on_dist[0], on_dist[1], 0.0]))
+            mbs.AddObject(ObjectJointRevolute2D(markerNumbers=[m0, m1]))
+        # gravity + joint torques + pushes: one generalized force vector on all 21 coordinates
+        self._gravity_force = np.zeros(21)
+        self._gravity_force[1::3] = -layout.masses * GRAVITY
+        self._torque_map = np.zeros((21, 6))  # generalized force = torque_map @ tau (conventions.md)
+        self._torque_map[2::3, :] = JOINT_MATRIX.T
+        self._force_object = mbs.AddObject(ObjectGenericODE2(nodeNumbers=self._nodes,
+                                                             forceVector=self._gravity_force.tolist()))
+        tag = f"m{next(_instance_counter)}"
+        ground = mbs.AddObject(ObjectGround())
+        ground_marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
+        self.contact = None
+        if cfg.contact.enabled:
+            self.contact = GroundContact(mbs, ground_marker, [self._bodies[b] for b in CONTACT_BODIES],
+                                         layout.contact_local, cfg.contact, self.terrain, tag)
+        self.ligaments = Ligaments(mbs, self._nodes, cfg.ligaments) if cfg.ligaments.enabled else None
+        mbs.Assemble()
+        if self.contact is not None:
+            for i, p in enumerate(self._contact_positions(poses)):
+                self.contact.set_line(i, self.terrain.segment_index(p[0]))
+        self._settings = _simulation_settings(cfg)
+        self._solver = exu.MainSolverImplicitSecondOrder()
+        if not self._solver.InitializeSolver(mbs, self._settings):
+            raise MechanicsError(f"exudyn solver initialisation failed: {self._solver.GetErrorString()}")
+        # SolveSteps requests a new Jacobian on every call (exudyn_notes pitfall 5); this replacement of the
+        # solver's InitializeStep keeps the previous one unless it is known to be stale (see step()).
+        self._refresh_jacobian = True
+        self._conv = self._solver.conv  # a reference into the solver
+        self._solver.SetUserFunctionInitializeStep(mbs, self._initialize_step)
+        self._local_x = [float(p[0]) for p in layout.contact_local]
+        self._build_sensor_maps()
+
+    def _initialize_step(self, solver: exu.MainSolverImplicitSecondOrder, mbs: exu.MainSystem,
+                         settings: exu.SimulationSettings) -> bool:
+        """Replaces CSolverBase::InitializeStep (no pre-step function, no output): advance the time and
+        keep modified Newton's Jacobian from the previous step unless a refresh is due."""
+        solver.UpdateCurrentTime(mbs, settings)
+        mbs.systemData.SetTime(solver.it.currentTime)
+        if not self._refresh_jacobian:
+            self._conv.jacobianUpdateRequested = False
+        return True
+
+    def _build_sensor_maps(self) -> None:
+        """Linear maps from q (21) and q_t (21) to the sensor quantities that are linear in them."""
+        masses = self.layout.masses
+        m = self.total_mass
+        pos = np.zeros((10, 21))  # rows: 6 joint angles, trunk pitch, com x, com y, potential energy
+        pos[0:6, 2::3] = JOINT_MATRIX
+        pos[6, 2] = -1.0
+        pos[7, 0::3] = masses / m
+        pos[8, 1::3] = masses / m
+        pos[9, 1::3] = masses * GRAVITY
+        self._position_map = pos
+        self._position_offset = np.concatenate((JOINT_OFFSET, np.zeros(4)))
+        self._velocity_map = pos[:9].copy()  # same rows for rates (no constant part)
+        self._kinetic_weights = 0.5 * np.stack((masses, masses, self.layout.inertias), axis=1).reshape(21)
+
+    def _contact_positions(self, poses: np.ndarray) -> list[tuple[float, float]]:
+        out = []
+        for b, lx in zip(CONTACT_BODIES, self.layout.contact_local[:, 0], strict=True):
+            x, y, a = poses[b]
+            out.append((x + lx * math.cos(a), y + lx * math.sin(a)))
+        return out
+
+    # ------------------------------------------------------------------ stepping
+    @property
+    def time(self) -> float:
+        """Simulated time in s: step count times 1 ms (never accumulated)."""
+        return self._step_index * STEP_S
+
+    @property
+    def step_index(self) -> int:
+        """Number of 1 ms steps taken."""
+        return self._step_index
+
+    def step(self, torques: np.ndarray) -> None:
+        """Advance exactly 1 ms with the 6 joint torques (N m, conventions.md order and sign) held."""
+        tau = np.asarray(torques, dtype=float)
+        if tau.shape != (6,):
+            raise ValueError(f"Mechanics.step(torques): shape {tau.shape}, expected (6,)")
+        force = self._gravity_force + self._torque_map @ tau
+        n = self._step_index
+        for start, stop, push in self._push_schedule:
+            if start <= n < stop:
+                force[0] += push
+        self.mbs.SetObjectParameter(self._force_object, "forceVector", force)
+        solver = self._solver
+        it = solver.it
+        # a Jacobian refresh is due after a discrete contact change or a slowly converging last step
+        self._refresh_jacobian = self._refresh_jacobian or it.newtonSteps > _NEWTON_STEPS_REFRESH
+        it.currentTime = n * STEP_S  # exact times, never accumulated
+        it.endTime = (n + 1) * STEP_S
+        solver.it = it
+        try:
+            ok = solver.SolveSteps(self.mbs, self._settings)
+        except Exception as exc:  # exudyn raises on user-function or system errors
+            raise MechanicsError(f"exudyn step at t = {self.time:.3f} s failed: {exc}") from exc
+        if not ok:
+            raise MechanicsError(f"exudyn step at t = {self.time:.3f} s failed: {solver.GetErrorString()}")
+        self._step_index = n + 1
+        self._refresh_jacobian = False
+        self._read_state()
+
+    def _read_state(self) -> None:
+        """Read q, q_t and contact forces once; update the contact's discrete state."""
+        sd = self.mbs.systemData
+        self._q = q = sd.GetODE2Coordinates()
+        self._qt = qt = sd.GetODE2Coordinates_t()
+        positions, velocities = [], []
+        ql, qtl = q.tolist(), qt.tolist()
+        for b, lx in zip(CONTACT_BODIES, self._local_x, strict=True):
+            x, y, a = ql[3 * b:3 * b + 3]
+            vx, vy, w = qtl[3 * b:3 * b + 3]
+            c, s = math.cos(a), math.sin(a)
+            positions.append((x + lx * c, y + lx * s))
+            velocities.append((vx - lx * s * w, vy + lx * c * w))
+        self._contact_points = positions
+        if self.contact is not None:
+            self._forces, changed = self.contact.update(self.mbs, positions, velocities)
+            self._refresh_jacobian = self._refresh_jacobian or changed
+        else:
+            self._forces = _NO_FORCES
+
+    # ------------------------------------------------------------------ outputs
+    def sensors(self) -> Sensors:
+        """The body state at ``time`` (conventions.md)."""
+        q, qt = self._q, self._qt
+        lin = self._position_map @ q + self._position_offset
+        rate = self._velocity_map @ qt
+        f = self._forces
+        return Sensors(
+            time=self.time,
+            joint_angle=lin[0:6],
+            joint_velocity=rate[0:6],
+            trunk_pitch=float(lin[6]),
+            trunk_pitch_rate=float(rate[6]),
+            grf=np.array(((f[0][0] + f[1][0], f[0][1] + f[1][1]), (f[2][0] + f[3][0], f[2][1] + f[3][1]))),
+            contact_points=np.array(self._contact_points),
+            com_position=lin[7:9],
+            com_velocity=rate[7:9],
+            kinetic_energy=float(self._kinetic_weights @ (qt * qt)),
+            potential_energy=float(lin[9]),
+        )
+
+    def contact_forces(self) -> np.ndarray:
+        """(4, 2) force of the ground on left heel, left ball, right heel, right ball (N)."""
+        return np.array(self._forces)
+
+    def segment_poses(self) -> np.ndarray:
+        """(7, 3) COM x, y and segment angle of each body (body order of conventions.md)."""
+        return self._q.reshape(7, 3).copy()
+
+    def coordinates(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of the 21 ODE2 coordinates and velocities (for determinism checks and tests)."""
+        return self._q.copy(), self._qt.copy()
+
+    def hip_position(self) -> tuple[float, float]:
+        """World position of the hip joint (lower end of the HAT)."""
+        x, y, a = self._q[0:3].tolist()
+        d = self.layout.distal[HAT]
+        return x + d[0] * math.cos(a) - d[1] * math.sin(a), y + d[0] * math.sin(a) + d[1] * math.cos(a)
+
+    def fall_reason(self) -> str | None:
+        """None while upright, else why the run counts as fallen (limits in MechanicsConfig)."""
+        cfg = self.config
+        if not (np.isfinite(self._q).all() and np.isfinite(self._qt).all()):
+            return "non-finite body state"
+        hx, hy = self.hip_position()
+        height = hy - float(self.terrain.height(hx))
+        if height < cfg.fall_hip_height_m:
+            return f"hip height {height:.2f} m below {cfg.fall_hip_height_m:.2f} m"
+        pitch = -float(self._q[2])
+        if abs(pitch) > cfg.fall_trunk_pitch_rad:
+            return (f"trunk pitch {math.degrees(pitch):.0f} deg beyond "
+                    f"+-{math.degrees(cfg.fall_trunk_pitch_rad):.0f} deg")
+        return None

@@ -1,0 +1,153 @@
+"""Geyer & Herr ground contact at heel and ball, evaluated inside the exudyn solver.
+
+One ObjectConnectorCartesianSpringDamper per contact point (ground marker at the world origin,
+marker 1 on the foot) with a *symbolic* spring-force user function, so that exudyn evaluates the
+stiff law at every Newton iteration of its implicit step (a force held for 1 ms diverges,
+exudyn_notes section 5.7). The discrete parts -- the stick/slip mode, the stiction anchor, and the
+local ground line -- are symbolic variables set once per 1 ms step by ``GroundContact.update``.
+
+Law per point (facts section 2, structure from [AS] contact.py), in the frame of the local ground
+line (unit tangent t, unit normal n pointing out of the ground), p the point, v its velocity:
+    penetration d = e - n.p            (e = n.g for any point g of the line)
+    F_n = max(k_n d (1 - (n.v)/v_n,max), 0) if d > 0 else 0                       (GH2010 vertical law)
+    stick: D = t.(p - anchor), F_t = -k_t D max(1 + sign(D) (t.v)/v_t,max, 0), clamped to +-mu_stick F_n
+    slide: F_t = -mu_slide F_n clip((t.v)/v_reg, -1, 1)
+    force of the ground on the foot: F = F_t t + F_n n
+On flat ground (t = x, n = y) this is the GH2010 law. Choices where the sources are silent: the
+stiction damping bracket is clamped at >= 0 like the vertical one (newer [AS]); sliding uses a sign
+function regularised below v_reg = 1 mm/s so that Newton sees a continuous force.
+Mode switches (checked after every 1 ms step): slide -> stick when |t.v| < v_limit (anchor = p);
+stick -> slide when |F_t| reaches mu_stick F_n; any mode -> slide when the point leaves the ground.
+"""
+
+from __future__ import annotations
+
+import exudyn as exu
+import numpy as np
+from exudyn.utilities import CreateSymbolicUserFunction, MarkerBodyPosition, ObjectConnectorCartesianSpringDamper
+
+from .parameters import ContactParameters
+from .terrain import Terrain
+
+esym = exu.symbolic
+SLIDE, STICK = 1.0, 0.0
+_FORCE = exu.OutputVariableType.Force
+
+
+class GroundContact:
+    """The 4 contact connectors and their stick/slip state."""
+
+    def __init__(self, mbs: exu.MainSystem, ground_marker: int, foot_bodies: list[int],
+                 local_points: np.ndarray, params: ContactParameters, terrain: Terrain, tag: str) -> None:
+        self.params = params
+        self.terrain = terrain
+        self.objects: list[int] = []
+        self._vars: list[tuple] = []  # per point: (c, s, e, anchor, mode) symbolic variables
+        self._user_functions = []  # must stay referenced as long as the model lives
+        n = len(foot_bodies)
+        self.segment = [-1] * n
+        self.mode = [SLIDE] * n
+        self.anchor = [(0.0, 0.0)] * n  # world point of the stiction anchor
+        self.lines = [(1.0, 0.0, 0.0)] * n
+        for i, (body, local) in enumerate(zip(foot_bodies, local_points, strict=True)):
+            marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=body, localPosition=[local[0], local[1], 0.0]))
+            obj = mbs.AddObject(ObjectConnectorCartesianSpringDamper(
+                markerNumbers=[ground_marker, marker], stiffness=[0.0] * 3, damping=[0.0] * 3,
+                offset=[0.0] * 3))
+            variables = tuple(esym.Real(f"{tag}_contact{i}_{name}", value)
+                              for name, value in (("c", 1.0), ("s", 0.0), ("e", 0.0), ("anchor", 0.0),
+                                                  ("mode", SLIDE)))
+            uf = CreateSymbolicUserFunction(mbs, self._law(variables), "springForceUserFunction", obj)
+            mbs.SetObjectParameter(obj, "springForceUserFunction", uf)
+            self.objects.append(obj)
+            self._vars.append(variables)
+            self._user_functions.append(uf)
+
+    def _law(self, variables: tuple):
+        """The symbolic spring-force user function of one point (equations in the module docstring)."""
+        p = self.params
+        c, s, e, anchor, mode = variables
+        flat = self.terrain.is_single_line and self.terrain.line(0) == (1.0, 0.0, 0.0)
+
+        def law(mbs, t, itemNumber, u, v, k, d, offset):  # noqa: ARG001 - exudyn signature
+            zero, one = esym.Real(0.0), esym.Real(1.0)
+            # u = marker1 - marker0 - offset = p (ground marker at the origin, offset 0; exudyn 1.13)
+            if flat:  # t = x, n = y, e = 0: the same law with fewer operations
+                pen, v_n, v_t, p_t = -u[1], v[1], v[0], u[0]
+            else:
+                pen = e - (-s * u[0] + c * u[1])
+                v_n = -s * v[0] + c * v[1]
+                v_t = c * v[0] + s * v[1]
+                p_t = c * u[0] + s * u[1]
+            f_n = esym.IfThenElse(pen > 0.0, esym.max(p.normal_stiffness * pen
+                                                      * (1.0 - v_n / p.normal_relaxation_speed), zero), zero)
+            dist = p_t - anchor
+            bracket = esym.max(1.0 + esym.sign(dist) * v_t / p.tangential_relaxation_speed, zero)
+            limit = p.mu_stick * f_n
+            f_stick = esym.min(esym.max(-p.tangential_stiffness * dist * bracket, -limit), limit)
+            f_slide = -p.mu_slide * f_n * esym.min(esym.max(v_t / p.slide_regularization_speed, -one), one)
+            f_t = mode * f_slide + (1.0 - mode) * f_stick
+            # exudyn applies minus the returned force to marker 1 (the foot)
+            if flat:
+                return [-f_t, -f_n, zero]
+            return [-(c * f_t - s * f_n), -(s * f_t + c * f_n), zero]
+
+        return law
+
+    def set_line(self, i: int, segment: int) -> None:
+        """Use the ground line of terrain segment ``segment`` for point i (re-expresses the anchor)."""
+        c, s, e = self.terrain.line(segment)
+        self.segment[i] = segment
+        self.lines[i] = (c, s, e)
+        vc, vs, ve, va, _vm = self._vars[i]
+        vc.SetValue(c)
+        vs.SetValue(s)
+        ve.SetValue(e)
+        ax, ay = self.anchor[i]
+        va.SetValue(c * ax + s * ay)
+
+    def update(self, mbs: exu.MainSystem, positions: list, velocities: list) -> tuple[list, bool]:
+        """Read the contact forces and do the per-step mode switches and terrain-line updates.
+
+        positions, velocities: per point (x, y) at the end of a step. Returns the force of the ground
+        on each point as [(Fx, Fy), ...] (read from exudyn only for points below their ground line)
+        and whether any discrete state changed (the solver's Jacobian is then refreshed).
+        """
+        p = self.params
+        single = self.terrain.is_single_line
+        forces = []
+        changed = False
+        for i, obj in enumerate(self.objects):
+            px, py = positions[i]
+            if not single:
+                segment = self.terrain.segment_index(px)
+                if segment != self.segment[i]:
+                    self.set_line(i, segment)
+                    changed = True
+            c, s, e = self.lines[i]
+            if e - (-s * px + c * py) <= 0.0:  # off the ground: no force; reset to sliding
+                forces.append((0.0, 0.0))
+                if self.mode[i] != SLIDE:
+                    self._set_mode(i, SLIDE)
+                    changed = True
+                continue
+            f = mbs.GetObjectOutput(obj, _FORCE)
+            fx, fy = -f[0], -f[1]  # the connector reports minus the force on the foot
+            forces.append((fx, fy))
+            if self.mode[i] == SLIDE:
+                vx, vy = velocities[i]
+                if abs(c * vx + s * vy) < p.stick_speed:
+                    self.anchor[i] = (px, py)
+                    self._vars[i][3].SetValue(c * px + s * py)
+                    self._set_mode(i, STICK)
+                    changed = True
+            else:
+                f_n, f_t = -s * fx + c * fy, c * fx + s * fy
+                if abs(f_t) >= p.mu_stick * f_n * (1.0 - 1e-9):
+                    self._set_mode(i, SLIDE)
+                    changed = True
+        return forces, changed
+
+    def _set_mode(self, i: int, mode: float) -> None:
+        self.mode[i] = mode
+        self._vars[i][4].SetValue(mode)
