@@ -1,0 +1,172 @@
+"""Optimizations with the synthetic evaluator on an embedded 2-worker LocalCluster: outputs, resume,
+failed evaluations (exception, timeout, worker death)."""
+
+from __future__ import annotations
+
+import json
+import math
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import tomllib
+from optimize_helpers import write_config
+from reflexwalk.optimize.config import OptimizeConfigError, load_config
+from reflexwalk.optimize.run import GenerationReport, Optimization, optimize
+
+# What must be identical between two runs of the same config (wall times and worker names may differ).
+DETERMINED = ("generation", "index", "unit_point", "parameters", "stage", "value", "loss", "terrain_seeds")
+
+
+def history(folder: Path) -> list[dict[str, Any]]:
+    return [json.loads(line) for line in (folder / "history.jsonl").read_text().splitlines()]
+
+
+def determined(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    return [{k: r[k] for k in DETERMINED} | {"summaries": [t["summary"] for t in r["terrains"]]} for r in records]
+
+
+def test_tiny_optimization_writes_history_best_params_and_plot(tmp_path: Path, local_client: Any) -> None:
+    config = load_config(write_config(tmp_path, population=4, generations=3, terrains=2))
+    reports: list[GenerationReport] = []
+    result = optimize(config, tmp_path / "run", client=local_client, on_generation=reports.append)
+
+    records = history(tmp_path / "run")
+    assert len(records) == 4 * 3
+    assert [r["generation"] for r in records] == [g for g in range(3) for _ in range(4)]
+    for record in records:
+        assert len(record["terrain_seeds"]) == 2 and len(record["terrains"]) == 2
+        assert record["stage"] == min(t["stage"] for t in record["terrains"])  # the worst terrain counts
+        assert record["wall_time_s"] > 0 and all(t["error"] is None for t in record["terrains"])
+        assert set(record["parameters"]) == {"p.a", "p.b", "p.c"}
+        assert 0.0 <= record["parameters"]["p.c"] <= 2.0
+
+    best = max(records, key=lambda r: (r["stage"], r["value"]))
+    assert (result.best.stage, result.best.value) == (best["stage"], best["value"])
+    written = tomllib.loads((tmp_path / "run" / "best.toml").read_text())
+    assert written["p"]["a"] == best["parameters"]["p.a"] and written["p"]["fixed"] == 7.0  # base kept
+    assert (tmp_path / "run" / "convergence.png").stat().st_size > 10_000
+
+    assert [r.generation for r in reports] == [1, 2, 3]
+    assert all(r.evaluations_per_s > 0 and r.failed == 0 for r in reports)
+    assert reports[-1].best == result.best
+    assert "generation 3/3: best stage" in reports[-1].line()
+    checkpoint = json.loads((tmp_path / "run" / "checkpoint.json").read_text())
+    assert checkpoint["generations_done"] == 3
+
+
+@pytest.mark.parametrize("algorithm", ["pso", "cmaes"])
+def test_resume_continues_as_if_uninterrupted(tmp_path: Path, local_client: Any, algorithm: str) -> None:
+    config = load_config(write_config(tmp_path, algorithm=algorithm, population=4, generations=4, terrains=2))
+    optimize(config, tmp_path / "straight", client=local_client)
+
+    def stop_after_two(report: GenerationReport) -> None:
+        if report.generation == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        optimize(config, tmp_path / "interrupted", client=local_client, on_generation=stop_after_two)
+    # A kill in the middle of writing generation 3 leaves a partial line behind the checkpoint.
+    with (tmp_path / "interrupted" / "history.jsonl").open("a") as fh:
+        fh.write('{"generation": 2, "index": 0, "unit_po')
+    assert len((tmp_path / "interrupted" / "history.jsonl").read_text().splitlines()) == 2 * 4 + 1
+
+    resumed = optimize(config, tmp_path / "interrupted", client=local_client, resume=True)
+    assert resumed.generations_done == 4
+    assert determined(history(tmp_path / "interrupted")) == determined(history(tmp_path / "straight"))
+    assert (tmp_path / "interrupted" / "best.toml").read_text() == (tmp_path / "straight" / "best.toml").read_text()
+
+
+def test_resume_refuses_a_changed_config_and_allows_more_generations(tmp_path: Path, local_client: Any) -> None:
+    config = load_config(write_config(tmp_path, population=4, generations=1, terrains=1))
+    optimize(config, tmp_path / "run", client=local_client)
+    with pytest.raises(OptimizeConfigError, match="different configuration"):
+        Optimization(load_config(write_config(tmp_path, name="other.toml", population=4, generations=1,
+                                              terrains=1, seed=99)), tmp_path / "run").run(local_client, True)
+    with pytest.raises(OptimizeConfigError, match="already holds an optimization run"):
+        optimize(config, tmp_path / "run", client=local_client)
+    longer = load_config(write_config(tmp_path, name="longer.toml", population=4, generations=2, terrains=1))
+    assert optimize(longer, tmp_path / "run", client=local_client, resume=True).generations_done == 2
+    assert len(history(tmp_path / "run")) == 8
+
+
+def failures_of(record: dict[str, Any]) -> list[str]:
+    return [t["error"] for t in record["terrains"] if t["error"] is not None]
+
+
+def test_evaluator_exception_is_a_failed_evaluation(tmp_path: Path, local_client: Any,
+                                                    caplog: pytest.LogCaptureFixture) -> None:
+    # The synthetic evaluator raises for u0 in [0, 0.5]: the start point (u0 = 0.5) always fails.
+    config = load_config(write_config(tmp_path, population=4, generations=2, terrains=2,
+                                      options="raise_when_u0_in = [0.0, 0.5]"))
+    result = optimize(config, tmp_path / "run", client=local_client)
+    records = history(tmp_path / "run")
+    failed = [r for r in records if r["unit_point"][0] <= 0.5]
+    assert failed and records[0] in failed
+    for record in failed:
+        assert record["stage"] == 0 and record["value"] is None  # -inf is written as null
+        assert all("RuntimeError: synthetic failure" in e for e in failures_of(record))
+    assert all(r["stage"] >= 1 for r in records if r["unit_point"][0] > 0.5)
+    assert result.best.stage >= 1 and math.isfinite(result.best.value)
+    assert "failed evaluation: RuntimeError" in caplog.text
+
+
+def test_timeout_and_worker_death_are_failed_evaluations(tmp_path: Path, local_client: Any) -> None:
+    # One candidate hangs (u0 = 0.5 exactly: the start point), particles with u0 in [0.3, 0.4] kill
+    # their worker process. With allowed-failures = 0 (the session cluster) a death is final at once.
+    config = load_config(write_config(tmp_path, population=4, generations=1, terrains=1, timeout_s=2.0,
+                                      options="hang_when_u0_in = [0.5, 0.5], crash_when_u0_in = [0.3, 0.4]"))
+    points = Optimization(config, tmp_path / "probe").optimizer.ask()
+    assert points[0, 0] == 0.5 and np.any((0.3 <= points[:, 0]) & (points[:, 0] <= 0.4))
+
+    optimize(config, tmp_path / "run", client=local_client)
+    records = history(tmp_path / "run")
+    assert failures_of(records[0]) == ["timed out after 2 s"] and records[0]["stage"] == 0
+    for record in records[1:]:
+        if 0.3 <= record["unit_point"][0] <= 0.4:
+            assert record["stage"] == 0 and "KilledWorker" in failures_of(record)[0]
+        else:
+            assert record["stage"] >= 1 and not failures_of(record)
+    # The cluster is usable afterwards: the restarted/replaced workers come back.
+    assert local_client.submit(sum, [1, 2], pure=False).result(timeout=30) == 3
+
+
+def test_ctrl_c_on_the_command_line_then_resume(tmp_path: Path, local_client: Any) -> None:
+    """A real SIGINT to `python -m reflexwalk.optimize.cli` (own embedded cluster): exit 130 after a complete
+    generation; resuming gives the same history as a run that was never interrupted."""
+    path = write_config(tmp_path, population=4, generations=6, terrains=1, options="cpu_seconds = 0.2")
+    run_dir = tmp_path / "run"
+    process = subprocess.Popen([sys.executable, "-m", "reflexwalk.optimize.cli", str(path), "--out", str(run_dir),
+                                "--workers", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60.0  # cluster start-up on a loaded machine
+        while not _generations_done(run_dir) >= 2:
+            assert process.poll() is None and time.monotonic() < deadline, process.communicate()
+            time.sleep(0.05)
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+    assert process.returncode == 130, err
+    assert "interrupted; continue with --resume" in err and "Traceback" not in err
+    interrupted_at = _generations_done(run_dir)
+    assert 2 <= interrupted_at < 6
+
+    config = load_config(path)
+    optimize(config, run_dir, client=local_client, resume=True)
+    optimize(config, tmp_path / "straight", client=local_client)
+    assert determined(history(run_dir)) == determined(history(tmp_path / "straight"))
+
+
+def _generations_done(run_dir: Path) -> int:
+    try:
+        return json.loads((run_dir / "checkpoint.json").read_text())["generations_done"]
+    except (FileNotFoundError, json.JSONDecodeError):
+        return 0
