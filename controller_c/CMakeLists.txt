@@ -1,0 +1,43 @@
+# Builds the controller FMU binary, the C unit tests and the benchmark harness.
+# Configured by reflexwalk.fmu_build (which generates the variable sources first):
+#   cmake -S controller_c -B <build> -DRW_GENERATED_DIR=<dir with rw_variables.[ch]>
+#         -DRW_FMI2_HEADERS_DIR=<dir with fmi2Functions.h>
+cmake_minimum_required(VERSION 3.16)
+project(NeuromuscularController C)
+
+set(RW_GENERATED_DIR "" CACHE PATH "Directory with the generated rw_variables.h and rw_variables.c")
+set(RW_FMI2_HEADERS_DIR "" CACHE PATH "Directory with the FMI 2.0 standard headers")
+if(NOT RW_GENERATED_DIR OR NOT RW_FMI2_HEADERS_DIR)
+  message(FATAL_ERROR "set RW_GENERATED_DIR and RW_FMI2_HEADERS_DIR (reflexwalk.fmu_build does)")
+endif()
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+
+set(RW_CORE_SOURCES
+  src/muscle.c src/geometry.c src/delay.c src/statemachine.c src/energy.c src/reflex.c)
+set(RW_FMU_SOURCES ${RW_CORE_SOURCES} src/model.c src/fmi2_glue.c ${RW_GENERATED_DIR}/rw_variables.c)
+
+function(rw_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)
+endfunction()
+
+add_library(NeuromuscularController SHARED ${RW_FMU_SOURCES})
+set_target_properties(NeuromuscularController PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden)
+target_include_directories(NeuromuscularController PRIVATE src ${RW_GENERATED_DIR} ${RW_FMI2_HEADERS_DIR})
+target_link_options(NeuromuscularController PRIVATE -static-libgcc)
+target_link_libraries(NeuromuscularController PRIVATE m)
+rw_warnings(NeuromuscularController)
+
+add_executable(rw_unit_tests tests/test_units.c ${RW_CORE_SOURCES})
+target_include_directories(rw_unit_tests PRIVATE src)
+target_link_libraries(rw_unit_tests PRIVATE m)
+rw_warnings(rw_unit_tests)
+
+add_executable(rw_bench bench/bench_fmu.c)
+target_include_directories(rw_bench PRIVATE ${RW_GENERATED_DIR} src ${RW_FMI2_HEADERS_DIR})
+target_link_libraries(rw_bench PRIVATE ${CMAKE_DL_LIBS} m)
+rw_warnings(rw_bench)

@@ -1,0 +1,818 @@
+/* FMI 2.0 Co-Simulation interface of the controller: call-state masks, argument checks,
+ * variable dispatch through the generated tables, FMU state copy/serialisation.
+ * Only this file knows FMI; the model lives in model.c. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "model.h"
+#include "rw_variables.h"
+
+RW_HIDDEN_BEGIN
+
+/* Call states as bit flags; each function lists the states it may be called in. */
+enum {
+    RW_INSTANTIATED = 1 << 0,
+    RW_INITIALIZATION = 1 << 1,
+    RW_STEP = 1 << 2,
+    RW_TERMINATED = 1 << 3
+};
+#define RW_ANY_STATE (RW_INSTANTIATED | RW_INITIALIZATION | RW_STEP | RW_TERMINATED)
+#define RW_MASK_GET (RW_INITIALIZATION | RW_STEP | RW_TERMINATED)
+#define RW_MASK_SET (RW_INSTANTIATED | RW_INITIALIZATION | RW_STEP)
+
+#define RW_STATE_MAGIC 0x52574354u /* "RWCT" */
+#define RW_STATE_VERSION 1u
+#define RW_MESSAGE_SIZE 512
+/* Communication points within this distance count as equal [s] (relative part for long runs). */
+#define RW_TIME_TOLERANCE 1e-9
+
+typedef struct {
+    char *name;
+    fmi2CallbackLogger logger;
+    fmi2ComponentEnvironment environment;
+    int log_events;
+    int log_errors;
+    int state;
+    int outputs_stale; /* initialisation outputs need recomputing after a set */
+    double start_time;
+    int stop_time_defined;
+    double stop_time;
+    RwModel model;
+} RwInstance;
+
+/* What an FMU state holds: everything except the name, logger and environment. */
+typedef struct {
+    unsigned magic;
+    unsigned version;
+    unsigned long long size;
+    int state;
+    int outputs_stale;
+    double start_time;
+    int stop_time_defined;
+    double stop_time;
+    RwModel model;
+} RwSnapshot;
+
+static const char *rw_state_name(int state)
+{
+    switch (state) {
+    case RW_INSTANTIATED:
+        return "instantiated";
+    case RW_INITIALIZATION:
+        return "initialization mode";
+    case RW_STEP:
+        return "step mode";
+    case RW_TERMINATED:
+        return "terminated";
+    default:
+        return "unknown";
+    }
+}
+
+static void rw_log(const RwInstance *c, fmi2Status status, const char *category, const char *fmt, ...)
+{
+    char message[RW_MESSAGE_SIZE];
+    va_list args;
+    if (status == fmi2Error ? !c->log_errors : !c->log_events) {
+        return;
+    }
+    va_start(args, fmt);
+    vsnprintf(message, sizeof message, fmt, args);
+    va_end(args);
+    c->logger(c->environment, c->name, status, category, "%s", message);
+}
+
+#define RW_ERROR(c, ...) (rw_log((c), fmi2Error, "logStatusError", __VA_ARGS__), fmi2Error)
+
+/* NULL instance -> fmi2Error without logging (there is no logger to call). */
+#define RW_BEGIN(function, mask)                                                                     \
+    RwInstance *c = (RwInstance *)component;                                                         \
+    if (c == NULL) {                                                                                 \
+        return fmi2Error;                                                                            \
+    }                                                                                                \
+    if (!(c->state & (mask))) {                                                                      \
+        return RW_ERROR(c, "%s: illegal call sequence (the instance is %s)", function, rw_state_name(c->state)); \
+    }
+
+static double *rw_real_slot(RwInstance *c, const RwVariable *v)
+{
+    return (double *)(void *)((char *)&c->model + v->offset);
+}
+
+static int *rw_int_slot(RwInstance *c, const RwVariable *v)
+{
+    return (int *)(void *)((char *)&c->model + v->offset);
+}
+
+static void rw_set_start_values(RwModel *m)
+{
+    int i;
+    int leg;
+    memset(m, 0, sizeof *m);
+    for (i = 0; i < RW_N_REAL; i++) {
+        if (rw_real_variables[i].has_start) {
+            *(double *)(void *)((char *)m + rw_real_variables[i].offset) = rw_real_variables[i].start;
+        }
+    }
+    for (i = 0; i < RW_N_INTEGER; i++) {
+        if (rw_integer_variables[i].has_start) {
+            *(int *)(void *)((char *)m + rw_integer_variables[i].offset) = (int)rw_integer_variables[i].start;
+        }
+    }
+    for (i = 0; i < RW_N_BOOLEAN; i++) {
+        if (rw_boolean_variables[i].has_start) {
+            *(int *)(void *)((char *)m + rw_boolean_variables[i].offset) = rw_boolean_variables[i].start != 0.0;
+        }
+    }
+    for (leg = 0; leg < RW_N_LEGS; leg++) { /* eq. 9 with alpha = 1: pure feedback */
+        for (i = 0; i < RW_N_INTERNEURONS; i++) {
+            m->st.alpha[leg][i] = 1.0;
+            m->st.x_cpg[leg][i] = 0.0;
+        }
+    }
+}
+
+static void rw_reset(RwInstance *c)
+{
+    rw_set_start_values(&c->model);
+    c->state = RW_INSTANTIATED;
+    c->outputs_stale = 1;
+    c->start_time = 0.0;
+    c->stop_time_defined = 0;
+    c->stop_time = 0.0;
+}
+
+/* Initialisation-mode outputs are computed on demand from the current inputs and parameters. */
+static fmi2Status rw_refresh_outputs(RwInstance *c, const char *function)
+{
+    char message[RW_MESSAGE_SIZE];
+    if (c->state != RW_INITIALIZATION || !c->outputs_stale) {
+        return fmi2OK;
+    }
+    if (rw_model_initialize(&c->model, c->start_time, message, sizeof message) != 0) {
+        return RW_ERROR(c, "%s: %s", function, message);
+    }
+    c->outputs_stale = 0;
+    return fmi2OK;
+}
+
+/* May variable v be set in the current state? */
+static int rw_settable(const RwInstance *c, const RwVariable *v)
+{
+    if (v->causality == RW_CAUSALITY_INPUT) {
+        return 1;
+    }
+    if (v->causality == RW_CAUSALITY_PARAMETER) {
+        return c->state != RW_STEP || v->variability == RW_VARIABILITY_TUNABLE;
+    }
+    return 0;
+}
+
+static fmi2Status rw_check_set(RwInstance *c, const char *function, const RwVariable *v, double value)
+{
+    if (!rw_settable(c, v)) {
+        return RW_ERROR(c, "%s: variable %s (%s) cannot be set in %s", function, v->name,
+                        v->causality == RW_CAUSALITY_OUTPUT ? "an output" : "a fixed parameter",
+                        rw_state_name(c->state));
+    }
+    if (!isfinite(value)) {
+        return RW_ERROR(c, "%s: %s = %g is not a finite number", function, v->name, value);
+    }
+    if (value < v->min || value > v->max) {
+        return RW_ERROR(c, "%s: %s = %.17g is outside its range [%g, %g]", function, v->name, value, v->min, v->max);
+    }
+    return fmi2OK;
+}
+
+static fmi2Status rw_check_vrs(RwInstance *c, const char *function, const fmi2ValueReference vr[], size_t nvr,
+                               const void *values, int n_variables)
+{
+    size_t i;
+    if (nvr > 0 && (vr == NULL || values == NULL)) {
+        return RW_ERROR(c, "%s: NULL value-reference or value array for %lu values", function, (unsigned long)nvr);
+    }
+    for (i = 0; i < nvr; i++) {
+        if (vr[i] >= (fmi2ValueReference)n_variables) {
+            return RW_ERROR(c, "%s: unknown value reference %u", function, (unsigned)vr[i]);
+        }
+    }
+    return fmi2OK;
+}
+
+RW_HIDDEN_END
+
+/* ---------------------------------------------------------------- common functions */
+
+const char *fmi2GetTypesPlatform(void)
+{
+    return fmi2TypesPlatform;
+}
+
+const char *fmi2GetVersion(void)
+{
+    return fmi2Version;
+}
+
+fmi2Status fmi2SetDebugLogging(fmi2Component component, fmi2Boolean loggingOn, size_t nCategories,
+                               const fmi2String categories[])
+{
+    size_t i;
+    RW_BEGIN("fmi2SetDebugLogging", RW_ANY_STATE)
+    if (nCategories == 0) {
+        c->log_events = loggingOn != fmi2False;
+        c->log_errors = loggingOn != fmi2False;
+        return fmi2OK;
+    }
+    if (categories == NULL) {
+        return RW_ERROR(c, "fmi2SetDebugLogging: categories is NULL for nCategories = %lu", (unsigned long)nCategories);
+    }
+    for (i = 0; i < nCategories; i++) {
+        if (categories[i] == NULL || (strcmp(categories[i], "logEvents") != 0 && strcmp(categories[i], "logStatusError") != 0)) {
+            return RW_ERROR(c, "fmi2SetDebugLogging: unknown log category \"%s\" (declared: logEvents, logStatusError)",
+                            categories[i] == NULL ? "(NULL)" : categories[i]);
+        }
+    }
+    for (i = 0; i < nCategories; i++) {
+        if (strcmp(categories[i], "logEvents") == 0) {
+            c->log_events = loggingOn != fmi2False;
+        } else {
+            c->log_errors = loggingOn != fmi2False;
+        }
+    }
+    return fmi2OK;
+}
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
+                              fmi2Boolean visible, fmi2Boolean loggingOn)
+{
+    RwInstance *c;
+    (void)fmuResourceLocation;
+    (void)visible;
+    if (functions == NULL || functions->logger == NULL) {
+        return NULL;
+    }
+    if (instanceName == NULL || instanceName[0] == '\0') {
+        functions->logger(functions->componentEnvironment, "?", fmi2Error, "logStatusError",
+                          "fmi2Instantiate: instanceName must be a non-empty string");
+        return NULL;
+    }
+    if (fmuType != fmi2CoSimulation) {
+        functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
+                          "fmi2Instantiate: fmuType = %d, but this FMU supports only fmi2CoSimulation", (int)fmuType);
+        return NULL;
+    }
+    if (fmuGUID == NULL || strcmp(fmuGUID, RW_GUID) != 0) {
+        functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
+                          "fmi2Instantiate: fmuGUID = %s does not match %s", fmuGUID == NULL ? "(NULL)" : fmuGUID, RW_GUID);
+        return NULL;
+    }
+    c = (RwInstance *)calloc(1, sizeof *c);
+    if (c == NULL) {
+        return NULL;
+    }
+    c->name = (char *)malloc(strlen(instanceName) + 1);
+    if (c->name == NULL) {
+        free(c);
+        return NULL;
+    }
+    strcpy(c->name, instanceName);
+    c->logger = functions->logger;
+    c->environment = functions->componentEnvironment;
+    c->log_errors = 1;
+    c->log_events = loggingOn != fmi2False;
+    rw_reset(c);
+    return c;
+}
+
+void fmi2FreeInstance(fmi2Component component)
+{
+    RwInstance *c = (RwInstance *)component;
+    if (c == NULL) {
+        return;
+    }
+    free(c->name);
+    free(c);
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component component, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
+{
+    RW_BEGIN("fmi2SetupExperiment", RW_INSTANTIATED)
+    (void)toleranceDefined;
+    (void)tolerance;
+    if (!isfinite(startTime)) {
+        return RW_ERROR(c, "fmi2SetupExperiment: startTime = %g is not finite", startTime);
+    }
+    if (stopTimeDefined && !(stopTime >= startTime)) {
+        return RW_ERROR(c, "fmi2SetupExperiment: stopTime = %g is before startTime = %g", stopTime, startTime);
+    }
+    c->start_time = startTime;
+    c->stop_time_defined = stopTimeDefined != fmi2False;
+    c->stop_time = stopTime;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component component)
+{
+    RW_BEGIN("fmi2EnterInitializationMode", RW_INSTANTIATED)
+    c->state = RW_INITIALIZATION;
+    c->outputs_stale = 1;
+    return fmi2OK;
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component component)
+{
+    char message[RW_MESSAGE_SIZE];
+    int leg;
+    RW_BEGIN("fmi2ExitInitializationMode", RW_INITIALIZATION)
+    if (rw_model_initialize(&c->model, c->start_time, message, sizeof message) != 0) {
+        return RW_ERROR(c, "fmi2ExitInitializationMode: %s", message);
+    }
+    c->outputs_stale = 0;
+    c->state = RW_STEP;
+    for (leg = 0; leg < RW_N_LEGS; leg++) {
+        rw_log(c, fmi2OK, "logEvents", "initial %s limb state %d, hip/knee/ankle torque %g %g %g N m",
+               leg == RW_LEFT ? "left" : "right", c->model.out.limb_state[leg], c->model.out.torque[leg][RW_HIP],
+               c->model.out.torque[leg][RW_KNEE], c->model.out.torque[leg][RW_ANKLE]);
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2Terminate(fmi2Component component)
+{
+    RW_BEGIN("fmi2Terminate", RW_STEP)
+    c->state = RW_TERMINATED;
+    return fmi2OK;
+}
+
+fmi2Status fmi2Reset(fmi2Component component)
+{
+    RW_BEGIN("fmi2Reset", RW_ANY_STATE)
+    rw_reset(c);
+    return fmi2OK;
+}
+
+/* ---------------------------------------------------------------- get / set */
+
+fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
+{
+    size_t i;
+    RW_BEGIN("fmi2GetReal", RW_MASK_GET)
+    if (rw_check_vrs(c, "fmi2GetReal", vr, nvr, value, RW_N_REAL) != fmi2OK
+        || rw_refresh_outputs(c, "fmi2GetReal") != fmi2OK) {
+        return fmi2Error;
+    }
+    for (i = 0; i < nvr; i++) {
+        value[i] = *rw_real_slot(c, &rw_real_variables[vr[i]]);
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetInteger(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
+{
+    size_t i;
+    RW_BEGIN("fmi2GetInteger", RW_MASK_GET)
+    if (rw_check_vrs(c, "fmi2GetInteger", vr, nvr, value, RW_N_INTEGER) != fmi2OK
+        || rw_refresh_outputs(c, "fmi2GetInteger") != fmi2OK) {
+        return fmi2Error;
+    }
+    for (i = 0; i < nvr; i++) {
+        value[i] = *rw_int_slot(c, &rw_integer_variables[vr[i]]);
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetBoolean(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
+{
+    size_t i;
+    RW_BEGIN("fmi2GetBoolean", RW_MASK_GET)
+    if (rw_check_vrs(c, "fmi2GetBoolean", vr, nvr, value, RW_N_BOOLEAN) != fmi2OK) {
+        return fmi2Error;
+    }
+    for (i = 0; i < nvr; i++) {
+        value[i] = *rw_int_slot(c, &rw_boolean_variables[vr[i]]) ? fmi2True : fmi2False;
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetString(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
+{
+    RW_BEGIN("fmi2GetString", RW_MASK_GET)
+    (void)vr;
+    (void)value;
+    if (nvr > 0) {
+        return RW_ERROR(c, "fmi2GetString: the FMU has no String variables (asked for %lu)", (unsigned long)nvr);
+    }
+    return fmi2OK;
+}
+
+/* Setters check every value first and apply none if one is refused. */
+fmi2Status fmi2SetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
+{
+    size_t i;
+    RW_BEGIN("fmi2SetReal", RW_MASK_SET)
+    if (rw_check_vrs(c, "fmi2SetReal", vr, nvr, value, RW_N_REAL) != fmi2OK) {
+        return fmi2Error;
+    }
+    for (i = 0; i < nvr; i++) {
+        if (rw_check_set(c, "fmi2SetReal", &rw_real_variables[vr[i]], value[i]) != fmi2OK) {
+            return fmi2Error;
+        }
+    }
+    for (i = 0; i < nvr; i++) {
+        *rw_real_slot(c, &rw_real_variables[vr[i]]) = value[i];
+    }
+    c->outputs_stale = 1;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetInteger(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,
+                          const fmi2Integer value[])
+{
+    size_t i;
+    RW_BEGIN("fmi2SetInteger", RW_MASK_SET)
+    if (rw_check_vrs(c, "fmi2SetInteger", vr, nvr, value, RW_N_INTEGER) != fmi2OK) {
+        return fmi2Error;
+    }
+    for (i = 0; i < nvr; i++) {
+        if (rw_check_set(c, "fmi2SetInteger", &rw_integer_variables[vr[i]], (double)value[i]) != fmi2OK) {
+            return fmi2Error;
+        }
+    }
+    for (i = 0; i < nvr; i++) {
+        *rw_int_slot(c, &rw_integer_variables[vr[i]]) = value[i];
+    }
+    c->outputs_stale = 1;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetBoolean(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,
+                          const fmi2Boolean value[])
+{
+    size_t i;
+    RW_BEGIN("fmi2SetBoolean", RW_MASK_SET)
+    if (rw_check_vrs(c, "fmi2SetBoolean", vr, nvr, value, RW_N_BOOLEAN) != fmi2OK) {
+        return fmi2Error;
+    }
+    for (i = 0; i < nvr; i++) {
+        if (rw_check_set(c, "fmi2SetBoolean", &rw_boolean_variables[vr[i]], value[i] ? 1.0 : 0.0) != fmi2OK) {
+            return fmi2Error;
+        }
+    }
+    for (i = 0; i < nvr; i++) {
+        *rw_int_slot(c, &rw_boolean_variables[vr[i]]) = value[i] != fmi2False;
+    }
+    c->outputs_stale = 1;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetString(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
+{
+    RW_BEGIN("fmi2SetString", RW_MASK_SET)
+    (void)vr;
+    (void)value;
+    if (nvr > 0) {
+        return RW_ERROR(c, "fmi2SetString: the FMU has no String variables (asked to set %lu)", (unsigned long)nvr);
+    }
+    return fmi2OK;
+}
+
+/* ---------------------------------------------------------------- FMU state */
+
+fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *FMUstate)
+{
+    RwSnapshot *s;
+    RW_BEGIN("fmi2GetFMUstate", RW_ANY_STATE)
+    if (FMUstate == NULL) {
+        return RW_ERROR(c, "fmi2GetFMUstate: FMUstate is NULL");
+    }
+    s = (RwSnapshot *)*FMUstate;
+    if (s == NULL) {
+        s = (RwSnapshot *)malloc(sizeof *s);
+        if (s == NULL) {
+            return RW_ERROR(c, "fmi2GetFMUstate: out of memory (%lu bytes)", (unsigned long)sizeof *s);
+        }
+    }
+    s->magic = RW_STATE_MAGIC;
+    s->version = RW_STATE_VERSION;
+    s->size = (unsigned long long)sizeof *s;
+    s->state = c->state;
+    s->outputs_stale = c->outputs_stale;
+    s->start_time = c->start_time;
+    s->stop_time_defined = c->stop_time_defined;
+    s->stop_time = c->stop_time;
+    s->model = c->model;
+    *FMUstate = s;
+    return fmi2OK;
+}
+
+static fmi2Status rw_restore(RwInstance *c, const char *function, const RwSnapshot *s)
+{
+    if (s->magic != RW_STATE_MAGIC || s->version != RW_STATE_VERSION || s->size != (unsigned long long)sizeof *s) {
+        return RW_ERROR(c, "%s: not a state of this FMU build (magic %x, version %u, size %llu; expected %x, %u, %lu)",
+                        function, s->magic, s->version, s->size, RW_STATE_MAGIC, RW_STATE_VERSION,
+                        (unsigned long)sizeof *s);
+    }
+    c->state = s->state;
+    c->outputs_stale = s->outputs_stale;
+    c->start_time = s->start_time;
+    c->stop_time_defined = s->stop_time_defined;
+    c->stop_time = s->stop_time;
+    c->model = s->model;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component component, fmi2FMUstate FMUstate)
+{
+    RW_BEGIN("fmi2SetFMUstate", RW_ANY_STATE)
+    if (FMUstate == NULL) {
+        return RW_ERROR(c, "fmi2SetFMUstate: FMUstate is NULL");
+    }
+    return rw_restore(c, "fmi2SetFMUstate", (const RwSnapshot *)FMUstate);
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component component, fmi2FMUstate *FMUstate)
+{
+    RW_BEGIN("fmi2FreeFMUstate", RW_ANY_STATE)
+    if (FMUstate != NULL) {
+        free(*FMUstate);
+        *FMUstate = NULL;
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component component, fmi2FMUstate FMUstate, size_t *size)
+{
+    RW_BEGIN("fmi2SerializedFMUstateSize", RW_ANY_STATE)
+    (void)FMUstate;
+    if (size == NULL) {
+        return RW_ERROR(c, "fmi2SerializedFMUstateSize: size is NULL");
+    }
+    *size = sizeof(RwSnapshot);
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate FMUstate, fmi2Byte serializedState[],
+                                 size_t size)
+{
+    RW_BEGIN("fmi2SerializeFMUstate", RW_ANY_STATE)
+    if (FMUstate == NULL || serializedState == NULL) {
+        return RW_ERROR(c, "fmi2SerializeFMUstate: FMUstate or serializedState is NULL");
+    }
+    if (size < sizeof(RwSnapshot)) {
+        return RW_ERROR(c, "fmi2SerializeFMUstate: size = %lu, at least %lu bytes are needed", (unsigned long)size,
+                        (unsigned long)sizeof(RwSnapshot));
+    }
+    memcpy(serializedState, FMUstate, sizeof(RwSnapshot));
+    return fmi2OK;
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component component, const fmi2Byte serializedState[], size_t size,
+                                   fmi2FMUstate *FMUstate)
+{
+    RwSnapshot probe;
+    RwSnapshot *s;
+    RW_BEGIN("fmi2DeSerializeFMUstate", RW_ANY_STATE)
+    if (serializedState == NULL || FMUstate == NULL) {
+        return RW_ERROR(c, "fmi2DeSerializeFMUstate: serializedState or FMUstate is NULL");
+    }
+    if (size != sizeof(RwSnapshot)) {
+        return RW_ERROR(c, "fmi2DeSerializeFMUstate: size = %lu, expected %lu bytes", (unsigned long)size,
+                        (unsigned long)sizeof(RwSnapshot));
+    }
+    memcpy(&probe, serializedState, offsetof(RwSnapshot, state));
+    if (probe.magic != RW_STATE_MAGIC || probe.version != RW_STATE_VERSION) {
+        return RW_ERROR(c, "fmi2DeSerializeFMUstate: not a serialized state of this FMU (magic %x, version %u)",
+                        probe.magic, probe.version);
+    }
+    s = (RwSnapshot *)*FMUstate;
+    if (s == NULL) {
+        s = (RwSnapshot *)malloc(sizeof *s);
+        if (s == NULL) {
+            return RW_ERROR(c, "fmi2DeSerializeFMUstate: out of memory");
+        }
+    }
+    memcpy(s, serializedState, sizeof *s);
+    *FMUstate = s;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component component, const fmi2ValueReference vUnknown_ref[],
+                                        size_t nUnknown, const fmi2ValueReference vKnown_ref[], size_t nKnown,
+                                        const fmi2Real dvKnown[], fmi2Real dvUnknown[])
+{
+    RW_BEGIN("fmi2GetDirectionalDerivative", RW_ANY_STATE)
+    (void)vUnknown_ref;
+    (void)nUnknown;
+    (void)vKnown_ref;
+    (void)nKnown;
+    (void)dvKnown;
+    (void)dvUnknown;
+    return RW_ERROR(c, "fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative is false)");
+}
+
+/* ---------------------------------------------------------------- co-simulation */
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], const fmi2Real value[])
+{
+    RW_BEGIN("fmi2SetRealInputDerivatives", RW_ANY_STATE)
+    (void)vr;
+    (void)nvr;
+    (void)order;
+    (void)value;
+    return RW_ERROR(c, "fmi2SetRealInputDerivatives: inputs are held over a step (canInterpolateInputs is false)");
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,
+                                        const fmi2Integer order[], fmi2Real value[])
+{
+    RW_BEGIN("fmi2GetRealOutputDerivatives", RW_ANY_STATE)
+    (void)vr;
+    (void)nvr;
+    (void)order;
+    (void)value;
+    return RW_ERROR(c, "fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder is 0)");
+}
+
+fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
+                      fmi2Boolean noSetFMUStatePriorToCurrentPoint)
+{
+    double now;
+    long long n;
+    int before[RW_N_LEGS];
+    int leg;
+    RW_BEGIN("fmi2DoStep", RW_STEP)
+    (void)noSetFMUStatePriorToCurrentPoint;
+    now = rw_model_time(&c->model);
+    if (!(fabs(currentCommunicationPoint - now) <= RW_TIME_TOLERANCE * (1.0 + fabs(now)))) {
+        return RW_ERROR(c, "fmi2DoStep: currentCommunicationPoint = %.17g, expected %.17g", currentCommunicationPoint,
+                        now);
+    }
+    if (!(communicationStepSize > 0.0) || !isfinite(communicationStepSize)) {
+        return RW_ERROR(c, "fmi2DoStep: communicationStepSize = %g must be positive", communicationStepSize);
+    }
+    n = rw_model_steps_in(&c->model, communicationStepSize);
+    if (n < 0) {
+        return RW_ERROR(c, "fmi2DoStep: communicationStepSize = %.17g is not a whole number of internal steps "
+                           "(delay.neural_step = %g s)", communicationStepSize, c->model.par.neural_step);
+    }
+    if (c->stop_time_defined && now + communicationStepSize > c->stop_time + RW_TIME_TOLERANCE * (1.0 + fabs(now))) {
+        return RW_ERROR(c, "fmi2DoStep: step to %.17g passes stopTime = %.17g", now + communicationStepSize,
+                        c->stop_time);
+    }
+    for (leg = 0; leg < RW_N_LEGS; leg++) {
+        before[leg] = c->model.st.limbs.state[leg];
+    }
+    rw_model_step(&c->model, n);
+    if (c->log_events) {
+        for (leg = 0; leg < RW_N_LEGS; leg++) {
+            if (c->model.st.limbs.state[leg] != before[leg]) {
+                rw_log(c, fmi2OK, "logEvents", "%s limb state %d -> %d before t = %.6f s",
+                       leg == RW_LEFT ? "left" : "right", before[leg], c->model.st.limbs.state[leg],
+                       rw_model_time(&c->model));
+            }
+        }
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2CancelStep(fmi2Component component)
+{
+    RW_BEGIN("fmi2CancelStep", RW_ANY_STATE)
+    return RW_ERROR(c, "fmi2CancelStep: fmi2DoStep always completes synchronously, there is nothing to cancel");
+}
+
+fmi2Status fmi2GetStatus(fmi2Component component, const fmi2StatusKind s, fmi2Status *value)
+{
+    RW_BEGIN("fmi2GetStatus", RW_ANY_STATE)
+    (void)value;
+    return RW_ERROR(c, "fmi2GetStatus: status kind %d is not available (steps are synchronous)", (int)s);
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component component, const fmi2StatusKind s, fmi2Real *value)
+{
+    RW_BEGIN("fmi2GetRealStatus", RW_ANY_STATE)
+    if (s == fmi2LastSuccessfulTime && value != NULL) {
+        *value = rw_model_time(&c->model);
+        return fmi2OK;
+    }
+    return RW_ERROR(c, "fmi2GetRealStatus: status kind %d is not available", (int)s);
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component component, const fmi2StatusKind s, fmi2Integer *value)
+{
+    RW_BEGIN("fmi2GetIntegerStatus", RW_ANY_STATE)
+    (void)value;
+    return RW_ERROR(c, "fmi2GetIntegerStatus: status kind %d is not available", (int)s);
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component component, const fmi2StatusKind s, fmi2Boolean *value)
+{
+    RW_BEGIN("fmi2GetBooleanStatus", RW_ANY_STATE)
+    if (s == fmi2Terminated && value != NULL) {
+        *value = fmi2False; /* the FMU never asks to end the simulation */
+        return fmi2OK;
+    }
+    return RW_ERROR(c, "fmi2GetBooleanStatus: status kind %d is not available", (int)s);
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component component, const fmi2StatusKind s, fmi2String *value)
+{
+    RW_BEGIN("fmi2GetStringStatus", RW_ANY_STATE)
+    (void)value;
+    return RW_ERROR(c, "fmi2GetStringStatus: status kind %d is not available", (int)s);
+}
+
+/* ---------------------------------------------------------------- model exchange (not provided) */
+
+#define RW_NOT_ME(function)                                                                          \
+    RW_BEGIN(function, RW_ANY_STATE)                                                                 \
+    return RW_ERROR(c, "%s: this FMU is Co-Simulation only", function);
+
+fmi2Status fmi2EnterEventMode(fmi2Component component)
+{
+    RW_NOT_ME("fmi2EnterEventMode")
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component component, fmi2EventInfo *fmi2eventInfo)
+{
+    (void)fmi2eventInfo;
+    {
+        RW_NOT_ME("fmi2NewDiscreteStates")
+    }
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component component)
+{
+    RW_NOT_ME("fmi2EnterContinuousTimeMode")
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component component, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation)
+{
+    (void)noSetFMUStatePriorToCurrentPoint;
+    (void)enterEventMode;
+    (void)terminateSimulation;
+    {
+        RW_NOT_ME("fmi2CompletedIntegratorStep")
+    }
+}
+
+fmi2Status fmi2SetTime(fmi2Component component, fmi2Real time)
+{
+    (void)time;
+    {
+        RW_NOT_ME("fmi2SetTime")
+    }
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component component, const fmi2Real x[], size_t nx)
+{
+    (void)x;
+    (void)nx;
+    {
+        RW_NOT_ME("fmi2SetContinuousStates")
+    }
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component component, fmi2Real derivatives[], size_t nx)
+{
+    (void)derivatives;
+    (void)nx;
+    {
+        RW_NOT_ME("fmi2GetDerivatives")
+    }
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component component, fmi2Real eventIndicators[], size_t ni)
+{
+    (void)eventIndicators;
+    (void)ni;
+    {
+        RW_NOT_ME("fmi2GetEventIndicators")
+    }
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component component, fmi2Real x[], size_t nx)
+{
+    (void)x;
+    (void)nx;
+    {
+        RW_NOT_ME("fmi2GetContinuousStates")
+    }
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component component, fmi2Real x_nominal[], size_t nx)
+{
+    (void)x_nominal;
+    (void)nx;
+    {
+        RW_NOT_ME("fmi2GetNominalsOfContinuousStates")
+    }
+}
