@@ -168,11 +168,17 @@ class ControllerFmu:
             self._check(status, f"fmi2GetReal at t = {t:.3f} s")
         return FMI2_OK
 
-    def get_integers(self, names: Sequence[str]) -> list[int]:
-        refs = self._value_refs(names, None, "Integer")
-        values = (fmi2Integer * len(refs))()
-        self._check(self._get_integer(self._component, refs, len(refs), values), "fmi2GetInteger")
-        return list(values)
+    def watch_integers(self, names: Sequence[str]) -> np.ndarray:
+        """Choose Integer outputs for `read_integers`; returns the array that it fills."""
+        self._vr_int = self._value_refs(names, None, "Integer")
+        self._ints = (fmi2Integer * len(self._vr_int))()
+        return np.ctypeslib.as_array(self._ints)
+
+    def read_integers(self) -> None:
+        """Refresh the array returned by `watch_integers` (one fmi2GetInteger call)."""
+        status = self._get_integer(self._component, self._vr_int, len(self._vr_int), self._ints)
+        if status > FMI2_WARNING:
+            self._check(status, "fmi2GetInteger")
 
     # -- teardown ------------------------------------------------------------------------------------
 

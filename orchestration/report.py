@@ -13,7 +13,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from reflexwalk.mechanics import BodyParameters  # noqa: E402
-from reflexwalk.mechanics.kinematics import BodyLayout  # noqa: E402
+from reflexwalk.mechanics.kinematics import BodyLayout, stick_figure  # noqa: E402
 
 from .atomic import write_bytes_atomic  # noqa: E402
 from .channels import MUSCLES, SEGMENTS  # noqa: E402
@@ -37,7 +37,7 @@ def _band(ax: Any, cycles: np.ndarray, transform: Any, side: str) -> None:
 
 
 def _stick_figures(ax: Any, trace: Trace, views: dict[str, CycleView]) -> None:
-    """Poses every 50 ms over the last two left strides (or the last 2 s), at their true positions."""
+    """Poses every 80 ms over the last two left strides (or the last 2 s), at their true positions."""
     layout = BodyLayout.from_parameters(BodyParameters())
     left = views["left"]
     if left.n >= 2:
@@ -45,26 +45,21 @@ def _stick_figures(ax: Any, trace: Trace, views: dict[str, CycleView]) -> None:
     else:
         t1 = float(trace.time[-1])
         t0 = max(0.0, t1 - 2.0)
-    times = np.arange(t0, t1 + 1e-9, 0.05)
+    times = np.arange(t0, t1 + 1e-9, 0.08)
     poses = np.stack([[np.interp(times, trace.time, trace[f"pose.{seg}.{a}"]) for a in ("x", "y", "angle")]
                       for seg in SEGMENTS])  # (7, 3, n)
     cmap = plt.get_cmap("viridis")
     for k in range(len(times)):
         colour = cmap(k / max(1, len(times) - 1))
-        for b in range(7):
-            x, y, a = poses[b, :, k]
-            c, s = np.cos(a), np.sin(a)
-            pts = np.array([layout.proximal[b], layout.distal[b]])
-            if b in (3, 6):  # feet: draw heel to ball
-                pts = np.array([layout.heel, layout.ball])
-            wx = x + c * pts[:, 0] - s * pts[:, 1]
-            wy = y + s * pts[:, 0] + c * pts[:, 1]
-            ax.plot(wx, wy, color=colour, lw=1.0 if "right" in SEGMENTS[b] else 1.6, alpha=0.8)
+        ends = stick_figure(layout, poses[:, :, k])  # (7, 2 ends, xy)
+        for b, segment in enumerate(SEGMENTS):
+            ax.plot(ends[b, :, 0], ends[b, :, 1], color=colour, alpha=0.85,
+                    lw=0.9 if segment.startswith("right") else 1.8)
     ax.axhline(0.0, color="0.4", lw=0.8)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(f"Stick figures every 50 ms, t = {t0:.2f} to {t1:.2f} s (colour: time)")
+    ax.set_title(f"Stick figures every 80 ms (thick: left leg), t = {t0:.2f} to {t1:.2f} s (colour: time)")
 
 
 def render_report(trace: Trace, summary: dict[str, Any], title: str) -> bytes:

@@ -124,7 +124,8 @@ def simulate(
         col = {n: i for i, n in enumerate(all_names)}
         picks = np.array([col[n] for n in names], dtype=int)
         row_buffer = np.empty(len(all_names))
-        n_fmu = len(ch.FMU_INPUTS) + len(outputs)
+        n_in, n_fmu = len(ch.FMU_INPUTS), len(ch.FMU_INPUTS) + len(outputs)
+        limb_states = fmu.watch_integers(ch.LIMB_STATES)
 
     signals = AnalysisSignals.allocate(n_steps + 1)
     stop_reason: str | None = None
@@ -148,10 +149,11 @@ def simulate(
             t = n * h
             signals.store(n, t, s, y[i_energy])
             if recorder is not None and n % recorder.every == 0:
-                row_buffer[: len(ch.FMU_INPUTS)] = u
-                row_buffer[len(ch.FMU_INPUTS): n_fmu] = y
-                row_buffer[n_fmu: n_fmu + 2] = fmu.get_integers(ch.LIMB_STATES)
-                row_buffer[n_fmu + 2:] = _mechanics_row(s, mech)
+                fmu.read_integers()
+                row_buffer[:n_in] = u
+                row_buffer[n_in:n_fmu] = y
+                row_buffer[n_fmu:n_fmu + 2] = limb_states
+                _mechanics_row(row_buffer[n_fmu + 2:], s, mech)
                 recorder.time[recorder.rows] = t
                 recorder.values[recorder.rows] = row_buffer[picks]
                 recorder.rows += 1
@@ -215,9 +217,13 @@ def _fill_inputs(u: np.ndarray, s: Any) -> None:
     u[ch.I_GRF_RIGHT] = s.grf[1, 1]
 
 
-def _mechanics_row(s: Any, mech: Mechanics) -> np.ndarray:
-    """The values of ch.MECHANICS_CHANNELS, in order."""
-    return np.concatenate((
-        s.com_position, s.com_velocity, (s.grf[0, 0], s.grf[1, 0]), np.ravel(s.contact_points),
-        (s.kinetic_energy, s.potential_energy), np.ravel(mech.segment_poses()),
-    ))
+def _mechanics_row(row: np.ndarray, s: Any, mech: Mechanics) -> None:
+    """Write the values of ch.MECHANICS_CHANNELS, in order, into `row`."""
+    row[0:2] = s.com_position
+    row[2:4] = s.com_velocity
+    row[4] = s.grf[0, 0]
+    row[5] = s.grf[1, 0]
+    row[6:14] = s.contact_points.ravel()
+    row[14] = s.kinetic_energy
+    row[15] = s.potential_energy
+    row[16:37] = mech.segment_poses().ravel()
