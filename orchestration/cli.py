@@ -181,14 +181,10 @@ def _add_optional(sub: Any, name: str, module: str, help_text: str) -> None:
     """Subcommands implemented in their own modules: each provides configure_parser(p) and run(args)."""
     import importlib
 
-    try:
-        mod = importlib.import_module(module)
-        configure, run = mod.configure_parser, mod.run
-    except (ImportError, AttributeError):
-        return
+    mod = importlib.import_module(module)
     p = sub.add_parser(name, help=help_text, formatter_class=argparse.RawDescriptionHelpFormatter)
-    configure(p)
-    p.set_defaults(func=run)
+    mod.configure_parser(p)
+    p.set_defaults(func=mod.run)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
