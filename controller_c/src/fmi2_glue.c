@@ -73,17 +73,43 @@ static const char *rw_state_name(int state)
     }
 }
 
-static void rw_log(const RwInstance *c, fmi2Status status, const char *category, const char *fmt, ...)
+/* Formats the message and hands it to the logger as its (format) string, with every '%'
+ * doubled so that a printf-style logger prints it unchanged. */
+static void rw_emit(fmi2CallbackLogger logger, fmi2ComponentEnvironment environment, const char *name,
+                    fmi2Status status, const char *category, const char *fmt, va_list args)
 {
     char message[RW_MESSAGE_SIZE];
+    char escaped[2 * RW_MESSAGE_SIZE];
+    size_t i;
+    size_t j = 0;
+    vsnprintf(message, sizeof message, fmt, args);
+    for (i = 0; message[i] != '\0' && j + 2 < sizeof escaped; i++) {
+        if (message[i] == '%') {
+            escaped[j++] = '%';
+        }
+        escaped[j++] = message[i];
+    }
+    escaped[j] = '\0';
+    logger(environment, name, status, category, escaped);
+}
+
+static void rw_log(const RwInstance *c, fmi2Status status, const char *category, const char *fmt, ...)
+{
     va_list args;
     if (status == fmi2Error ? !c->log_errors : !c->log_events) {
         return;
     }
     va_start(args, fmt);
-    vsnprintf(message, sizeof message, fmt, args);
+    rw_emit(c->logger, c->environment, c->name, status, category, fmt, args);
     va_end(args);
-    c->logger(c->environment, c->name, status, category, "%s", message);
+}
+
+static void rw_log_instantiate(const fmi2CallbackFunctions *f, const char *name, const char *fmt, ...)
+{
+    va_list args;
+    va_start(args, fmt);
+    rw_emit(f->logger, f->componentEnvironment, name, fmi2Error, "logStatusError", fmt, args);
+    va_end(args);
 }
 
 #define RW_ERROR(c, ...) (rw_log((c), fmi2Error, "logStatusError", __VA_ARGS__), fmi2Error)
@@ -183,7 +209,7 @@ static fmi2Status rw_check_set(RwInstance *c, const char *function, const RwVari
         return RW_ERROR(c, "%s: %s = %g is not a finite number", function, v->name, value);
     }
     if (value < v->min || value > v->max) {
-        return RW_ERROR(c, "%s: %s = %.17g is outside its range [%g, %g]", function, v->name, value, v->min, v->max);
+        return RW_ERROR(c, "%s: %s = %.12g is outside its range [%g, %g]", function, v->name, value, v->min, v->max);
     }
     return fmi2OK;
 }
@@ -257,18 +283,17 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         return NULL;
     }
     if (instanceName == NULL || instanceName[0] == '\0') {
-        functions->logger(functions->componentEnvironment, "?", fmi2Error, "logStatusError",
-                          "fmi2Instantiate: instanceName must be a non-empty string");
+        rw_log_instantiate(functions, "?", "fmi2Instantiate: instanceName must be a non-empty string");
         return NULL;
     }
     if (fmuType != fmi2CoSimulation) {
-        functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
-                          "fmi2Instantiate: fmuType = %d, but this FMU supports only fmi2CoSimulation", (int)fmuType);
+        rw_log_instantiate(functions, instanceName,
+                           "fmi2Instantiate: fmuType = %d, but this FMU supports only fmi2CoSimulation", (int)fmuType);
         return NULL;
     }
     if (fmuGUID == NULL || strcmp(fmuGUID, RW_GUID) != 0) {
-        functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
-                          "fmi2Instantiate: fmuGUID = %s does not match %s", fmuGUID == NULL ? "(NULL)" : fmuGUID, RW_GUID);
+        rw_log_instantiate(functions, instanceName, "fmi2Instantiate: fmuGUID = %s does not match %s",
+                           fmuGUID == NULL ? "(NULL)" : fmuGUID, RW_GUID);
         return NULL;
     }
     c = (RwInstance *)calloc(1, sizeof *c);
@@ -651,7 +676,7 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoin
     (void)noSetFMUStatePriorToCurrentPoint;
     now = rw_model_time(&c->model);
     if (!(fabs(currentCommunicationPoint - now) <= RW_TIME_TOLERANCE * (1.0 + fabs(now)))) {
-        return RW_ERROR(c, "fmi2DoStep: currentCommunicationPoint = %.17g, expected %.17g", currentCommunicationPoint,
+        return RW_ERROR(c, "fmi2DoStep: currentCommunicationPoint = %.12g, expected %.12g", currentCommunicationPoint,
                         now);
     }
     if (!(communicationStepSize > 0.0) || !isfinite(communicationStepSize)) {
@@ -659,11 +684,11 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoin
     }
     n = rw_model_steps_in(&c->model, communicationStepSize);
     if (n < 0) {
-        return RW_ERROR(c, "fmi2DoStep: communicationStepSize = %.17g is not a whole number of internal steps "
+        return RW_ERROR(c, "fmi2DoStep: communicationStepSize = %.12g is not a whole number of internal steps "
                            "(delay.neural_step = %g s)", communicationStepSize, c->model.par.neural_step);
     }
     if (c->stop_time_defined && now + communicationStepSize > c->stop_time + RW_TIME_TOLERANCE * (1.0 + fabs(now))) {
-        return RW_ERROR(c, "fmi2DoStep: step to %.17g passes stopTime = %.17g", now + communicationStepSize,
+        return RW_ERROR(c, "fmi2DoStep: step to %.12g passes stopTime = %.12g", now + communicationStepSize,
                         c->stop_time);
     }
     for (leg = 0; leg < RW_N_LEGS; leg++) {

@@ -135,6 +135,7 @@ static void rw_muscle_substeps(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES]
 {
     const int n = m->substeps_per_neural_step;
     const double dt = m->muscle_dt;
+    const double dt_over_tau = m->muscle_dt / m->par.tau_activation;
     int leg;
     for (leg = 0; leg < RW_N_LEGS; leg++) {
         int i;
@@ -150,7 +151,7 @@ static void rw_muscle_substeps(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES]
                 RwMuscleEval e;
                 rw_muscle_evaluate(&m->par.shape, p, lm, s, &e);
                 energy += rw_metabolic_power(&m->par.energy, p, d, s, &e) * dt;
-                rw_muscle_advance(p, m->par.tau_activation, u, dt, &e, s);
+                rw_muscle_advance(p, dt_over_tau, u, dt, &e, s);
             }
             m->st.energy[leg][i] += energy;
         }
@@ -207,6 +208,10 @@ int rw_model_initialize(RwModel *m, double start_time, char *msg, size_t msg_siz
         return -1;
     }
     m->start_time = start_time;
+    rw_muscle_shape_prepare(&m->par.shape);
+    for (i = 0; i < RW_N_MUSCLES; i++) {
+        rw_muscle_prepare(&m->par.muscle[i]);
+    }
     m->substeps_per_neural_step = (int)rw_whole(m->par.neural_step * (double)m->par.substeps / RW_SUBSTEP_BASE);
     m->muscle_dt = m->par.neural_step / (double)m->substeps_per_neural_step;
     for (i = 0; i < RW_N_DELAY_CLASSES; i++) {

@@ -12,11 +12,33 @@
 /* Constant of the eccentric branch of f_v (Geyer et al. 2003). */
 #define RW_FV_ECCENTRIC_SLOPE 7.56
 
+void rw_muscle_shape_prepare(RwMuscleShape *shape)
+{
+    shape->ln_c = log(shape->c);
+    shape->inv_w = 1.0 / shape->w;
+    shape->inv_half_w = 2.0 / shape->w;
+    shape->inv_eps_ref = 1.0 / shape->eps_ref;
+}
+
+void rw_muscle_prepare(RwMuscleParams *p)
+{
+    p->inv_l_opt = 1.0 / p->l_opt;
+    p->inv_l_slack = 1.0 / p->l_slack;
+    p->v_scale = p->v_max * p->l_opt;
+}
+
 /* f_l = exp(ln(c) |(l - 1)/w|^3) */
 double rw_muscle_force_length(const RwMuscleShape *shape, double l_ce_norm)
 {
     const double x = fabs((l_ce_norm - 1.0) / shape->w);
     return exp(log(shape->c) * x * x * x);
+}
+
+/* Same law with the derived constants (hot loop of the sub-steps). */
+static double rw_force_length_fast(const RwMuscleShape *shape, double l_ce_norm)
+{
+    const double x = fabs((l_ce_norm - 1.0) * shape->inv_w);
+    return exp(shape->ln_c * x * x * x);
 }
 
 /* f_v: concentric (1 + v)/(1 - K v); eccentric N + (N - 1)(v - 1)/(7.56 K v + 1). */
@@ -48,26 +70,26 @@ double rw_muscle_velocity_from_fv(const RwMuscleShape *shape, double f_v)
 /* F_SE = F_max (eps/eps_ref)^2 for eps > 0. */
 double rw_muscle_tendon_force(const RwMuscleShape *shape, const RwMuscleParams *p, double l_se)
 {
-    const double eps = (l_se - p->l_slack) / p->l_slack;
+    const double eps = (l_se - p->l_slack) * p->inv_l_slack;
     double x;
     if (eps <= 0.0) {
         return 0.0;
     }
-    x = eps / shape->eps_ref;
+    x = eps * shape->inv_eps_ref;
     return p->F_max * x * x;
 }
 
 /* F_PE* = F_max ((l - 1)/w)^2 for l > 1 (multiplied by f_v in the balance). */
 double rw_muscle_parallel_force(const RwMuscleShape *shape, const RwMuscleParams *p, double l_ce)
 {
-    const double x = (l_ce / p->l_opt - 1.0) / shape->w;
+    const double x = (l_ce * p->inv_l_opt - 1.0) * shape->inv_w;
     return x > 0.0 ? p->F_max * x * x : 0.0;
 }
 
 /* F_BE = F_max ((l - (1 - w))/(w/2))^2 for l <= 1 - w. */
 double rw_muscle_buffer_force(const RwMuscleShape *shape, const RwMuscleParams *p, double l_ce)
 {
-    const double x = (l_ce / p->l_opt - (1.0 - shape->w)) / (0.5 * shape->w);
+    const double x = (l_ce * p->inv_l_opt - (1.0 - shape->w)) * shape->inv_half_w;
     return x < 0.0 ? p->F_max * x * x : 0.0;
 }
 
@@ -77,7 +99,7 @@ void rw_muscle_evaluate(const RwMuscleShape *shape, const RwMuscleParams *p, dou
 {
     const double l_ce = s->l_ce;
     const double F_se = rw_muscle_tendon_force(shape, p, l_mtu - l_ce);
-    const double f_l = rw_muscle_force_length(shape, l_ce / p->l_opt);
+    const double f_l = rw_force_length_fast(shape, l_ce * p->inv_l_opt);
     const double F_pe = rw_muscle_parallel_force(shape, p, l_ce);
     const double F_be = rw_muscle_buffer_force(shape, p, l_ce);
     const double denominator = s->activation * p->F_max * f_l + F_pe;
@@ -91,11 +113,11 @@ void rw_muscle_evaluate(const RwMuscleShape *shape, const RwMuscleParams *p, dou
     e->F_se = F_se;
     e->f_l = f_l;
     e->f_v = f_v;
-    e->v_ce = rw_muscle_velocity_from_fv(shape, f_v) * p->v_max * p->l_opt;
+    e->v_ce = rw_muscle_velocity_from_fv(shape, f_v) * p->v_scale;
 }
 
 /* Explicit Euler ([SEED] 2.3): dl_CE/dt = v_CE, dA/dt = (u - A)/tau. */
-void rw_muscle_advance(const RwMuscleParams *p, double tau_activation, double u, double dt,
+void rw_muscle_advance(const RwMuscleParams *p, double dt_over_tau, double u, double dt,
                        const RwMuscleEval *e, RwMuscleState *s)
 {
     const double l_min = RW_L_CE_MIN_NORM * p->l_opt;
@@ -103,14 +125,14 @@ void rw_muscle_advance(const RwMuscleParams *p, double tau_activation, double u,
     if (s->l_ce < l_min) {
         s->l_ce = l_min;
     }
-    s->activation += dt * (u - s->activation) / tau_activation;
+    s->activation += dt_over_tau * (u - s->activation);
 }
 
 /* Residual of the static balance F_SE(l_mtu - l) - (a F_max f_l(l) + F_PE*(l) - F_BE(l)). */
 static double rw_equilibrium_residual(const RwMuscleShape *shape, const RwMuscleParams *p,
                                       double l_mtu, double activation, double l_ce)
 {
-    const double active = activation * p->F_max * rw_muscle_force_length(shape, l_ce / p->l_opt);
+    const double active = activation * p->F_max * rw_muscle_force_length(shape, l_ce * p->inv_l_opt);
     return rw_muscle_tendon_force(shape, p, l_mtu - l_ce)
         - (active + rw_muscle_parallel_force(shape, p, l_ce) - rw_muscle_buffer_force(shape, p, l_ce));
 }

@@ -13,7 +13,15 @@ typedef struct {
     double N;       /* eccentric force enhancement [1] */
     double K;       /* force-velocity curvature [1] */
     double eps_ref; /* tendon reference strain [1] */
+    /* derived by rw_muscle_shape_prepare */
+    double ln_c;
+    double inv_w;
+    double inv_half_w;
+    double inv_eps_ref;
 } RwMuscleShape;
+
+/* Compute the derived members (call after changing any constant). */
+void rw_muscle_shape_prepare(RwMuscleShape *shape);
 
 /* Muscle-specific constants (model_facts 3.2). */
 typedef struct {
@@ -22,7 +30,13 @@ typedef struct {
     double l_opt;   /* [m] */
     double l_slack; /* [m] */
     double slow_twitch_fraction; /* [1], energy only */
+    /* derived by rw_muscle_prepare (reciprocals keep divisions out of the sub-step loop) */
+    double inv_l_opt;
+    double inv_l_slack;
+    double v_scale; /* v_max l_opt [m/s] */
 } RwMuscleParams;
+
+void rw_muscle_prepare(RwMuscleParams *p);
 
 /* Integrated state of one muscle. */
 typedef struct {
@@ -49,8 +63,9 @@ double rw_muscle_buffer_force(const RwMuscleShape *shape, const RwMuscleParams *
 void rw_muscle_evaluate(const RwMuscleShape *shape, const RwMuscleParams *p, double l_mtu,
                         const RwMuscleState *s, RwMuscleEval *e);
 
-/* One explicit Euler sub-step of l_CE and activation with stimulation u (not clamped here). */
-void rw_muscle_advance(const RwMuscleParams *p, double tau_activation, double u, double dt,
+/* One explicit Euler sub-step of l_CE and activation with stimulation u (not clamped here);
+ * dt_over_tau = dt / tau_activation. */
+void rw_muscle_advance(const RwMuscleParams *p, double dt_over_tau, double u, double dt,
                        const RwMuscleEval *e, RwMuscleState *s);
 
 /* Static equilibrium (v_CE = 0) CE length for l_mtu at activation a; returns 0 on success. */

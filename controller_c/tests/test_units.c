@@ -19,8 +19,8 @@ static void check(int ok, const char *name, double got, double expected)
 }
 
 /* GH2010 shape and the SOL constants (model_facts 3.1, 3.2). */
-static const RwMuscleShape shape = {0.56, 0.05, 1.5, 5.0, 0.04};
-static const RwMuscleParams sol = {4000.0, 6.0, 0.04, 0.26, 0.81};
+static RwMuscleShape shape = {0.56, 0.05, 1.5, 5.0, 0.04, 0.0, 0.0, 0.0, 0.0};
+static RwMuscleParams sol = {4000.0, 6.0, 0.04, 0.26, 0.81, 0.0, 0.0, 0.0};
 
 static void test_force_length(void)
 {
@@ -88,7 +88,7 @@ static void test_quasi_static_stretch(void)
         int i;
         for (i = 0; i < 100000; i++) {
             rw_muscle_evaluate(&shape, &sol, l_mtu, &s, &e);
-            rw_muscle_advance(&sol, 0.01, 0.0, dt, &e, &s);
+            rw_muscle_advance(&sol, dt / 0.01, 0.0, dt, &e, &s);
         }
         rw_muscle_evaluate(&shape, &sol, l_mtu, &s, &e);
         if (fabs(e.F_se - expected) / expected > worst) {
@@ -194,6 +194,8 @@ static void test_metabolic_power_positive(void)
 
 int main(void)
 {
+    rw_muscle_shape_prepare(&shape);
+    rw_muscle_prepare(&sol);
     test_force_length();
     test_force_velocity();
     test_tendon();
