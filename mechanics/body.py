@@ -39,6 +39,8 @@ from .kinematics import (
     pose_from_angles,
     rotate,
     segment_angles_from_joints,
+    segment_rates_from_joints,
+    velocities_from_rates,
 )
 from .ligaments import Ligaments
 from .parameters import GRAVITY
@@ -100,6 +102,13 @@ class Mechanics:
         points = [poses[foot, :2] + rotate(poses[foot, 2], lp) for lp in (self.layout.heel, self.layout.ball)]
         clearance = min(float(p[1] - self.terrain.height(p[0])) for p in points)
         poses[:, 1] -= clearance + ini.penetration_m
+        other = R_FOOT if foot == L_FOOT else L_FOOT
+        points = [poses[other, :2] + rotate(poses[other, 2], lp) for lp in (self.layout.heel, self.layout.ball)]
+        depth = max(float(self.terrain.height(p[0]) - p[1]) for p in points)
+        if self.config.contact.enabled and depth > max(ini.penetration_m, 0.0) + 0.01:
+            name = "right" if other == R_FOOT else "left"
+            raise ValueError(f"InitialState: with stance_foot = {ini.stance_foot!r} the {name} foot would start "
+                             f"{depth * 100:.1f} cm below the ground; change stance_foot or the joint angles")
         return poses
 
     def _build(self) -> None:
@@ -108,12 +117,14 @@ class Mechanics:
         mbs = self._system_container.AddSystem()
         self.mbs = mbs
         poses = self.initial_poses()
-        speed = cfg.initial.forward_speed_mps
+        ini = cfg.initial
+        rates = segment_rates_from_joints(np.array(ini.joint_velocities), ini.trunk_pitch_rate)
+        velocities = velocities_from_rates(layout, poses, rates, np.array((ini.forward_speed_mps, 0.0)))
         self._nodes, self._bodies = [], []
         for b in range(7):
             node = mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[0.0, 0.0, 0.0],
                                                initialCoordinates=poses[b].tolist(),
-                                               initialVelocities=[speed, 0.0, 0.0]))
+                                               initialVelocities=velocities[b].tolist()))
             body = mbs.AddObject(ObjectRigidBody2D(nodeNumber=node, mass=float(layout.masses[b]),
                                                    inertia=float(layout.inertias[b])))
             self._nodes.append(node)

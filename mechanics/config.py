@@ -52,9 +52,10 @@ _GH2010_JOINTS_DEG = (175.0, 175.0, 85.0, 140.0, 175.0, 90.0)
 class InitialState:
     """Initial posture and speed. Angles in rad, Geyer convention (docs/conventions.md).
 
-    The body moves as a rigid whole at ``forward_speed_mps`` (all bodies, zero joint velocities). It is
-    placed with the hip at x = ``hip_x_m`` and so that the lowest contact point of the stance foot is
-    ``penetration_m`` below the local ground (vertical distance).
+    The hip moves forward at ``forward_speed_mps``; with the default zero joint velocities and trunk
+    pitch rate every body moves at that speed (GH2010: 1.3 m/s). The body is placed with the hip at
+    x = ``hip_x_m`` and so that the lowest contact point of the stance foot is ``penetration_m`` below
+    the local ground (vertical distance; a negative value starts it above the ground).
     """
 
     joint_angles: tuple[float, ...] = tuple(math.radians(a) for a in _GH2010_JOINTS_DEG)
@@ -63,6 +64,8 @@ class InitialState:
     stance_foot: str = "left"
     penetration_m: float = 0.002
     hip_x_m: float = 0.0
+    joint_velocities: tuple[float, ...] = (0.0,) * 6
+    trunk_pitch_rate: float = 0.0
 
     def validate(self) -> None:
         """Raise ValueError naming the first invalid field."""
@@ -80,6 +83,10 @@ class InitialState:
         if not (math.isfinite(self.penetration_m) and -0.5 <= self.penetration_m <= 0.02):
             raise ValueError(f"InitialState.penetration_m = {self.penetration_m!r}: must be in [-0.5, 0.02] m "
                              "(negative = start above the ground)")
+        if len(self.joint_velocities) != 6 or not all(math.isfinite(w) for w in self.joint_velocities):
+            raise ValueError(f"InitialState.joint_velocities = {self.joint_velocities!r}: need 6 finite rates in rad/s")
+        if not math.isfinite(self.trunk_pitch_rate):
+            raise ValueError(f"InitialState.trunk_pitch_rate = {self.trunk_pitch_rate!r}: must be finite")
         if not math.isfinite(self.hip_x_m):
             raise ValueError(f"InitialState.hip_x_m = {self.hip_x_m!r}: must be finite")
 

@@ -130,3 +130,30 @@ def stick_figure(layout: BodyLayout, poses: np.ndarray) -> np.ndarray:
         out[f, 0] = poses[f, :2] + rotate(poses[f, 2], layout.heel)
         out[f, 1] = poses[f, :2] + rotate(poses[f, 2], layout.ball)
     return out
+
+
+def segment_rates_from_joints(joint_velocities: np.ndarray, trunk_pitch_rate: float) -> np.ndarray:
+    """The 7 segment angular velocities from the 6 Geyer joint rates and the trunk pitch rate."""
+    w = np.zeros(7)
+    w[HAT] = -trunk_pitch_rate
+    for j, (prox, dist, _c, s, _kind) in enumerate(JOINTS):
+        w[dist] = w[prox] + joint_velocities[j] / s
+    return w
+
+
+def velocities_from_rates(layout: BodyLayout, poses: np.ndarray, rates: np.ndarray,
+                          hip_velocity: np.ndarray) -> np.ndarray:
+    """(7, 3) COM velocities and angular velocities of a posture moving with segment ``rates``
+    while the hip joint moves at ``hip_velocity``: rigid-body kinematics v_B = v_A + w x (B - A)."""
+
+    def cross(w: float, r: np.ndarray) -> np.ndarray:
+        return np.array((-w * r[1], w * r[0]))
+
+    vel = np.zeros((7, 3))
+    vel[:, 2] = rates
+    vel[HAT, :2] = hip_velocity + cross(rates[HAT], -rotate(poses[HAT, 2], layout.distal[HAT]))
+    for j, (prox, dist, _c, _s, _kind) in enumerate(JOINTS):
+        on_prox, on_dist = layout.joint_points(j)
+        joint_velocity = vel[prox, :2] + cross(rates[prox], rotate(poses[prox, 2], on_prox))
+        vel[dist, :2] = joint_velocity + cross(rates[dist], -rotate(poses[dist, 2], on_dist))
+    return vel
