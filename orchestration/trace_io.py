@@ -17,12 +17,14 @@ API::
     trace["left.ground_force"], trace.has(name)   # columns by name
     write_trace(path, time, names, values)        # atomic, deterministic byte for byte
 
-Number format (write): the time column with ``repr`` (shortest string that reads back to the same
-double, so time stays strictly increasing and sample instants are exact); signal values with
-``%.10g``. Ten significant digits put the rounding error at 5e-11 of the value, eight orders of
-magnitude below the regression tube (0.2 % of a signal's range), and formatting fewer digits is what
-makes the write fast (a 20 s, 1 ms, 250-column trace: see docs/compare.md for the measured times;
-``repr`` on every cell takes about 2.5 times as long and makes 50 % larger files).
+Number format (write): the time column with ``repr`` (the shortest string that reads back to the same
+double, so time stays strictly increasing and the sample instants are exact); signal values with
+``%.10g``. Why: ten significant digits put the rounding error below 5e-10 of the value, far below the
+regression tube (0.2 % of a signal's range) and below what a 1 ms co-simulation resolves; the files
+stay readable (``784.8``) and about 35 % smaller than with ``repr``, which also takes 2 to 2.5 times as
+long. Measured (20 s at 1 ms, 250 columns, 62 MB; medians of 5 on the shared 2-core machine under
+load): formatting 1.2 to 1.3 s CPU, repr 3 s; a NumPy-vectorised exponent-form writer was tried and
+gained only 20 % for 30 % larger, less readable files, so it was not kept (docs/compare.md).
 """
 
 from __future__ import annotations
