@@ -49,7 +49,7 @@ from .terrain import Terrain
 
 _instance_counter = itertools.count()
 _NO_FORCES = [(0.0, 0.0)] * 4
-_NEWTON_STEPS_REFRESH = 3
+_NEWTON_STEPS_REFRESH = 2
 """Refresh modified Newton's Jacobian when the previous step needed more Newton iterations than this."""
 
 
@@ -164,8 +164,11 @@ class Mechanics:
         # solver's InitializeStep keeps the previous one unless it is known to be stale (see step()).
         self._refresh_jacobian = True
         self._conv = self._solver.conv  # a reference into the solver
-        self._solver.SetUserFunctionInitializeStep(mbs, self._initialize_step)
-        self._local_x = [float(p[0]) for p in layout.contact_local]
+        if cfg.reuse_jacobian:
+            self._solver.SetUserFunctionInitializeStep(mbs, self._initialize_step)
+        self._contact_frames = [(3 * b, float(p[0])) for b, p in zip(CONTACT_BODIES, layout.contact_local,
+                                                                        strict=True)]
+        self._hip_local = (float(layout.distal[HAT][0]), float(layout.distal[HAT][1]))
         self._build_sensor_maps()
 
     def _initialize_step(self, solver: exu.MainSolverImplicitSecondOrder, mbs: exu.MainSystem,
@@ -240,24 +243,41 @@ class Mechanics:
         self._read_state()
 
     def _read_state(self) -> None:
-        """Read q, q_t and contact forces once; update the contact's discrete state."""
+        """Read q, q_t and contact forces once; update the contact's discrete state and the fall check."""
         sd = self.mbs.systemData
         self._q = q = sd.GetODE2Coordinates()
         self._qt = qt = sd.GetODE2Coordinates_t()
-        positions, velocities = [], []
         ql, qtl = q.tolist(), qt.tolist()
-        for b, lx in zip(CONTACT_BODIES, self._local_x, strict=True):
-            x, y, a = ql[3 * b:3 * b + 3]
-            vx, vy, w = qtl[3 * b:3 * b + 3]
-            c, s = math.cos(a), math.sin(a)
-            positions.append((x + lx * c, y + lx * s))
-            velocities.append((vx - lx * s * w, vy + lx * c * w))
+        positions, velocities = [], []
+        cos, sin = math.cos, math.sin
+        for b, lx in self._contact_frames:
+            a, w = ql[b + 2], qtl[b + 2]
+            c, s = lx * cos(a), lx * sin(a)
+            positions.append((ql[b] + c, ql[b + 1] + s))
+            velocities.append((qtl[b] - s * w, qtl[b + 1] + c * w))
         self._contact_points = positions
         if self.contact is not None:
             self._forces, changed = self.contact.update(self.mbs, positions, velocities)
             self._refresh_jacobian = self._refresh_jacobian or changed
         else:
             self._forces = _NO_FORCES
+        self._fall = self._check_fall(ql, qtl)
+
+    def _check_fall(self, ql: list[float], qtl: list[float]) -> str | None:
+        """The cheap fall criteria of MechanicsConfig on the state just read."""
+        cfg = self.config
+        if not math.isfinite(sum(ql) + sum(qtl)):
+            return "non-finite body state"
+        x, y, a = ql[0], ql[1], ql[2]
+        dx, dy = self._hip_local
+        hx, hy = x + dx * math.cos(a) - dy * math.sin(a), y + dx * math.sin(a) + dy * math.cos(a)
+        height = hy - self.terrain.height_at(hx)
+        if height < cfg.fall_hip_height_m:
+            return f"hip height {height:.2f} m below {cfg.fall_hip_height_m:.2f} m"
+        if abs(a) > cfg.fall_trunk_pitch_rad:
+            return (f"trunk pitch {math.degrees(-a):.0f} deg beyond "
+                    f"+-{math.degrees(cfg.fall_trunk_pitch_rad):.0f} deg")
+        return None
 
     # ------------------------------------------------------------------ outputs
     def sensors(self) -> Sensors:
@@ -299,16 +319,6 @@ class Mechanics:
         return x + d[0] * math.cos(a) - d[1] * math.sin(a), y + d[0] * math.sin(a) + d[1] * math.cos(a)
 
     def fall_reason(self) -> str | None:
-        """None while upright, else why the run counts as fallen (limits in MechanicsConfig)."""
-        cfg = self.config
-        if not (np.isfinite(self._q).all() and np.isfinite(self._qt).all()):
-            return "non-finite body state"
-        hx, hy = self.hip_position()
-        height = hy - float(self.terrain.height(hx))
-        if height < cfg.fall_hip_height_m:
-            return f"hip height {height:.2f} m below {cfg.fall_hip_height_m:.2f} m"
-        pitch = -float(self._q[2])
-        if abs(pitch) > cfg.fall_trunk_pitch_rad:
-            return (f"trunk pitch {math.degrees(pitch):.0f} deg beyond "
-                    f"+-{math.degrees(cfg.fall_trunk_pitch_rad):.0f} deg")
-        return None
+        """None while upright, else why the run counts as fallen (limits in MechanicsConfig), checked
+        after every step: hip height above the ground below it, trunk pitch, finite state."""
+        return self._fall

@@ -32,6 +32,7 @@ from .terrain import Terrain
 esym = exu.symbolic
 SLIDE, STICK = 1.0, 0.0
 _FORCE = exu.OutputVariableType.Force
+_ZERO = (0.0, 0.0)
 
 
 class GroundContact:
@@ -115,6 +116,7 @@ class GroundContact:
         """
         p = self.params
         single = self.terrain.is_single_line
+        modes, lines = self.mode, self.lines
         forces = []
         changed = False
         for i, obj in enumerate(self.objects):
@@ -124,28 +126,26 @@ class GroundContact:
                 if segment != self.segment[i]:
                     self.set_line(i, segment)
                     changed = True
-            c, s, e = self.lines[i]
-            if e - (-s * px + c * py) <= 0.0:  # off the ground: no force; reset to sliding
-                forces.append((0.0, 0.0))
-                if self.mode[i] != SLIDE:
+            c, s, e = lines[i]
+            if e + s * px - c * py <= 0.0:  # off the ground: no force; reset to sliding
+                forces.append(_ZERO)
+                if modes[i] != SLIDE:
                     self._set_mode(i, SLIDE)
                     changed = True
                 continue
-            f = mbs.GetObjectOutput(obj, _FORCE)
-            fx, fy = -f[0], -f[1]  # the connector reports minus the force on the foot
+            fx, fy, _fz = mbs.GetObjectOutput(obj, _FORCE).tolist()
+            fx, fy = -fx, -fy  # the connector reports minus the force on the foot
             forces.append((fx, fy))
-            if self.mode[i] == SLIDE:
+            if modes[i] == SLIDE:
                 vx, vy = velocities[i]
                 if abs(c * vx + s * vy) < p.stick_speed:
                     self.anchor[i] = (px, py)
                     self._vars[i][3].SetValue(c * px + s * py)
                     self._set_mode(i, STICK)
                     changed = True
-            else:
-                f_n, f_t = -s * fx + c * fy, c * fx + s * fy
-                if abs(f_t) >= p.mu_stick * f_n * (1.0 - 1e-9):
-                    self._set_mode(i, SLIDE)
-                    changed = True
+            elif abs(c * fx + s * fy) >= p.mu_stick * (c * fy - s * fx) * (1.0 - 1e-9):
+                self._set_mode(i, SLIDE)
+                changed = True
         return forces, changed
 
     def _set_mode(self, i: int, mode: float) -> None:

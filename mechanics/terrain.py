@@ -131,6 +131,8 @@ class Terrain:
         self.h_breaks = np.array(hs)
         self.segment_slopes = np.diff(self.h_breaks) / np.diff(self.x_breaks)
         self._x_list = xs
+        self._h_list = [float(h) for h in hs]
+        self._slope_list = self.segment_slopes.tolist()
         # one ground line per segment: unit tangent (c, s) and e = n . g with n = (-s, c), g on the line
         self._lines: list[tuple[float, float, float]] = []
         for i, k in enumerate(self.segment_slopes.tolist()):
@@ -141,6 +143,14 @@ class Terrain:
     def height(self, x: np.ndarray | float) -> np.ndarray:
         """Ground height h(x) in m (vectorised)."""
         return np.interp(x, self.x_breaks, self.h_breaks)
+
+    def height_at(self, x: float) -> float:
+        """Ground height at a scalar x (the per-step fast path of height)."""
+        if not -X_EXTENT < x < X_EXTENT:
+            return float(self.height(x))
+        i = self.segment_index(x)
+        x0, h0 = self._x_list[i], self._h_list[i]
+        return h0 + (x - x0) * self._slope_list[i]
 
     def slope(self, x: np.ndarray | float) -> np.ndarray:
         """Ground slope dh/dx (vectorised; at a break point, the slope of the segment to its right)."""
