@@ -100,16 +100,28 @@ class Mechanics:
         poses = pose_from_angles(self.layout, angles, np.array((ini.hip_x_m, 0.0)))
         foot = L_FOOT if ini.stance_foot == "left" else R_FOOT
         points = [poses[foot, :2] + rotate(poses[foot, 2], lp) for lp in (self.layout.heel, self.layout.ball)]
-        clearance = min(float(p[1] - self.terrain.height(p[0])) for p in points)
-        poses[:, 1] -= clearance + ini.penetration_m
+        heights = sorted(float(p[1] - self.terrain.height(p[0])) for p in points)
+        penetration = ini.penetration_m
+        if penetration is None:
+            penetration = self.static_penetration(heights[1] - heights[0])
+        poses[:, 1] -= heights[0] + penetration
         other = R_FOOT if foot == L_FOOT else L_FOOT
         points = [poses[other, :2] + rotate(poses[other, 2], lp) for lp in (self.layout.heel, self.layout.ball)]
         depth = max(float(self.terrain.height(p[0]) - p[1]) for p in points)
-        if self.config.contact.enabled and depth > max(ini.penetration_m, 0.0) + 0.01:
+        if self.config.contact.enabled and depth > max(penetration, 0.0) + 0.01:
             name = "right" if other == R_FOOT else "left"
             raise ValueError(f"InitialState: with stance_foot = {ini.stance_foot!r} the {name} foot would start "
                              f"{depth * 100:.1f} cm below the ground; change stance_foot or the joint angles")
         return poses
+
+    def static_penetration(self, second_point_above: float) -> float:
+        """Depth of the lowest stance-foot point at which the vertical contact law at rest,
+        k_y * sum(max(depth_i, 0)) (facts section 2), carries the body weight; the other point of the
+        foot is ``second_point_above`` m higher."""
+        weight_depth = self.total_mass * GRAVITY / self.config.contact.normal_stiffness  # on one point
+        if weight_depth <= second_point_above:
+            return weight_depth
+        return 0.5 * (weight_depth + second_point_above)  # both points carry: d + (d - above) = W / k
 
     def _build(self) -> None:
         cfg, layout = self.config, self.layout

@@ -55,14 +55,17 @@ class InitialState:
     The hip moves forward at ``forward_speed_mps``; with the default zero joint velocities and trunk
     pitch rate every body moves at that speed (GH2010: 1.3 m/s). The body is placed with the hip at
     x = ``hip_x_m`` and so that the lowest contact point of the stance foot is ``penetration_m`` below
-    the local ground (vertical distance; a negative value starts it above the ground).
+    the local ground (vertical distance; a negative value starts it above the ground). The default
+    None means the static penetration: the depth at which the stance foot's contact springs carry
+    exactly the body weight at rest (6.8 mm for the GH2010 posture, heel and ball both in contact),
+    so the contact force starts at m g instead of jumping to it (docs/mechanics.md).
     """
 
     joint_angles: tuple[float, ...] = tuple(math.radians(a) for a in _GH2010_JOINTS_DEG)
     trunk_pitch: float = math.radians(6.0)
     forward_speed_mps: float = 1.3
     stance_foot: str = "left"
-    penetration_m: float = 0.002
+    penetration_m: float | None = None
     hip_x_m: float = 0.0
     joint_velocities: tuple[float, ...] = (0.0,) * 6
     trunk_pitch_rate: float = 0.0
@@ -80,7 +83,8 @@ class InitialState:
             raise ValueError(f"InitialState.forward_speed_mps = {self.forward_speed_mps!r}: must be within +-10")
         if self.stance_foot not in ("left", "right"):
             raise ValueError(f"InitialState.stance_foot = {self.stance_foot!r}: must be 'left' or 'right'")
-        if not (math.isfinite(self.penetration_m) and -0.5 <= self.penetration_m <= 0.02):
+        if self.penetration_m is not None and not (math.isfinite(self.penetration_m)
+                                                    and -0.5 <= self.penetration_m <= 0.02):
             raise ValueError(f"InitialState.penetration_m = {self.penetration_m!r}: must be in [-0.5, 0.02] m "
                              "(negative = start above the ground)")
         if len(self.joint_velocities) != 6 or not all(math.isfinite(w) for w in self.joint_velocities):

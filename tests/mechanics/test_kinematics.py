@@ -69,3 +69,12 @@ def test_initial_joint_rates_are_consistent_with_the_joints() -> None:
     s = mech.sensors()
     np.testing.assert_allclose(s.joint_velocity, rates, atol=1e-13)
     assert math.isclose(s.trunk_pitch_rate, 0.2, abs_tol=1e-13)
+
+
+def test_default_start_carries_the_weight_at_the_static_penetration() -> None:
+    # the default InitialState places the stance foot so that its contact springs at rest carry m g
+    s = Mechanics().sensors()
+    assert math.isclose(s.grf[0, 1], 80.0 * 9.81, rel_tol=1e-9)
+    assert s.grf[1, 1] == 0.0
+    depth = -s.contact_points[:2, 1]
+    assert np.all(depth > 0.0) and math.isclose(depth.sum(), 0.01, rel_tol=1e-9)  # m g / k_y = 10 mm in all
