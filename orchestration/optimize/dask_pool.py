@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import math
 import os
 import shutil
 import tempfile
@@ -21,11 +22,14 @@ from collections import deque
 from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
+from .config import OptimizeConfigError
 from .evaluation import EvaluationOutcome, EvaluationRequest, run_evaluation
 
 log = logging.getLogger("reflexwalk.optimize")
 
-POLL_S = 0.2  # how often the client checks the timeouts while waiting
+POLL_S = 1.0  # how often the client checks the timeouts while waiting (completions wake it at once)
+CONNECT_TIMEOUT_S = 30  # to reach an existing scheduler
+CAPACITY_REFRESH_S = 5.0  # how often the number of worker threads is asked again (workers may come and go)
 
 
 def default_worker_count() -> int:
@@ -41,7 +45,13 @@ def dask_client(scheduler: str | None = None, n_workers: int | None = None,
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
-        with Client(scheduler, timeout="30s") as client:
+        try:
+            client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s")
+        except (OSError, ValueError, TypeError) as exc:
+            raise OptimizeConfigError(
+                f"--scheduler {scheduler}: cannot connect to a Dask scheduler there ({type(exc).__name__}: {exc})"
+            ) from None
+        with client:
             yield client
         return
     scratch = tempfile.mkdtemp(prefix="reflexwalk-dask-")
@@ -60,10 +70,17 @@ class EvaluationPool:
     def __init__(self, client: Any, timeout_s: float) -> None:
         self.client = client
         self.timeout_s = timeout_s
+        self._capacity_value = 1
+        self._capacity_time = -math.inf
 
     def _capacity(self) -> int:
-        workers = self.client.scheduler_info(n_workers=-1).get("workers", {})
-        return max(1, sum(int(info.get("nthreads", 1)) for info in workers.values()))
+        """Worker threads in the cluster (at least 1), asked from the scheduler every few seconds."""
+        now = time.monotonic()
+        if now - self._capacity_time > CAPACITY_REFRESH_S:
+            workers = self.client.scheduler_info(n_workers=-1).get("workers", {})
+            self._capacity_value = max(1, sum(int(info.get("nthreads", 1)) for info in workers.values()))
+            self._capacity_time = now
+        return self._capacity_value
 
     def _abandon(self, future: Any) -> None:
         """Give up on an overrunning evaluation: cancel it and restart the worker that runs it."""

@@ -3,8 +3,8 @@
 The "gait" is a smooth function of the candidate's normalised coordinates u (EvaluationRequest.unit_point):
 its quality falls with the distance r = rms(u - optimum). Far from the optimum the walker falls early; closer,
 it walks the whole run; the first coordinate sets the speed, the second the knee overextension, and r the
-cost of transport. The terrain seed perturbs the result a little, so the worst terrain matters. Optional
-behaviours exercise the failure paths: burning CPU for a realistic evaluation time, raising, hanging, or
+cost of transport. The terrain seed perturbs the result a little, so the worst terrain matters. Options: a
+fixed amount of CPU work per evaluation (benchmarks) and, to exercise the failure paths, raising, hanging or
 killing the worker process, each when the first coordinate lies in a given interval.
 """
 
@@ -28,16 +28,16 @@ def _in(u0: float, interval: Sequence[float] | None) -> bool:
     return interval is not None and interval[0] <= u0 <= interval[1]
 
 
-def burn_cpu(seconds: float) -> None:
-    """Busy arithmetic for `seconds` of wall time (a CPU-bound stand-in for a simulation)."""
-    deadline = time.perf_counter() + seconds
-    x = np.linspace(0.0, 1.0, 2000)
-    while time.perf_counter() < deadline:
-        for _ in range(50):
-            x = np.sin(x) * 0.999 + 0.001
+def burn_cpu(iterations: int) -> float:
+    """A fixed amount of CPU-bound work (a stand-in for a simulation): `iterations` steps of a small NumPy
+    recurrence, ~4 us each on one idle core of this machine. Fixed work, not fixed time, so that contention shows."""
+    x = np.linspace(0.0, 1.0, 256)
+    for _ in range(iterations):
+        x = np.sin(x) * 0.999 + 0.001
+    return float(x[0])
 
 
-def evaluate(request: EvaluationRequest, *, optimum: float = 0.7, cpu_seconds: float = 0.0,
+def evaluate(request: EvaluationRequest, *, optimum: float = 0.7, work_iterations: int = 0,
              raise_when_u0_in: Sequence[float] | None = None, hang_when_u0_in: Sequence[float] | None = None,
              crash_when_u0_in: Sequence[float] | None = None) -> Mapping[str, Any]:
     u = np.asarray(request.unit_point, dtype=float)
@@ -48,8 +48,8 @@ def evaluate(request: EvaluationRequest, *, optimum: float = 0.7, cpu_seconds: f
         time.sleep(3600.0)
     if _in(u0, crash_when_u0_in):
         os._exit(13)
-    if cpu_seconds > 0:
-        burn_cpu(cpu_seconds)
+    if work_iterations > 0:
+        burn_cpu(work_iterations)
 
     terrain = (request.terrain_seed % 1000) / 1000.0  # in [0, 1): how hard this terrain is
     r = float(np.sqrt(np.mean((u - optimum) ** 2))) + 0.02 * terrain

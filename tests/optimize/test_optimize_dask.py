@@ -9,12 +9,12 @@ import signal
 import subprocess
 import sys
 import time
+import tomllib
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
-import tomllib
 from optimize_helpers import write_config
 from reflexwalk.optimize.config import OptimizeConfigError, load_config
 from reflexwalk.optimize.run import GenerationReport, Optimization, optimize
@@ -139,7 +139,7 @@ def test_timeout_and_worker_death_are_failed_evaluations(tmp_path: Path, local_c
 def test_ctrl_c_on_the_command_line_then_resume(tmp_path: Path, local_client: Any) -> None:
     """A real SIGINT to `python -m reflexwalk.optimize.cli` (own embedded cluster): exit 130 after a complete
     generation; resuming gives the same history as a run that was never interrupted."""
-    path = write_config(tmp_path, population=4, generations=6, terrains=1, options="cpu_seconds = 0.2")
+    path = write_config(tmp_path, population=4, generations=6, terrains=1, options="work_iterations = 50_000")
     run_dir = tmp_path / "run"
     process = subprocess.Popen([sys.executable, "-m", "reflexwalk.optimize.cli", str(path), "--out", str(run_dir),
                                 "--workers", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
