@@ -10,12 +10,12 @@ from __future__ import annotations
 import math
 import os
 import tempfile
+import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import tomli_w
-import tomllib
 
 from .errors import ParamsError
 from .fmu_interface import FmuInterface

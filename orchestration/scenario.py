@@ -18,11 +18,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import tomllib
 from reflexwalk.mechanics import InitialState, Push, TerrainConfig
 
 from .config_tables import dataclass_from_table

@@ -3,7 +3,6 @@
 from pathlib import Path
 
 import pytest
-
 from reflexwalk.errors import ParamsError, ScenarioError
 from reflexwalk.scenario import load_scenario
 
