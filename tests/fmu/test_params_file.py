@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+import tomllib
 from pathlib import Path
 
-import tomllib
 from fmpy import read_model_description
 
 ROOT = Path(__file__).resolve().parents[2]
