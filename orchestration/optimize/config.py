@@ -272,6 +272,15 @@ def project_root(config_path: Path) -> Path:
     return config_path.parent
 
 
+def default_parameters_file(config_path: Path) -> Path:
+    """The default open-parameter list: in the CONFIG's project, else in the project this package lives in."""
+    for folder in (project_root(config_path), Path(__file__).resolve().parents[2]):
+        if (folder / DEFAULT_PARAMETERS_FILE).is_file():
+            return folder / DEFAULT_PARAMETERS_FILE
+    raise OptimizeConfigError(
+        f"{config_path}: no [parameters] table, and the default list {DEFAULT_PARAMETERS_FILE} was not found")
+
+
 def _read_toml(path: Path) -> dict[str, Any]:
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
@@ -298,11 +307,7 @@ def load_config(path: Path | str) -> OptimizeConfig:
     if "parameters" in top:
         parameters = _parameters(where, top.pop("parameters"))
     else:
-        default_file = root / DEFAULT_PARAMETERS_FILE
-        if not default_file.is_file():
-            raise OptimizeConfigError(
-                f"{path}: no [parameters] table and the default list {default_file} does not exist"
-            )
+        default_file = default_parameters_file(path)
         default_table = _read_toml(default_file).get("parameters")
         parameters = _parameters(_Where(default_file), _table(_Where(default_file), "parameters", default_table))
 
