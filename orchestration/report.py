@@ -12,7 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from reflexwalk.mechanics import BodyParameters  # noqa: E402
+from reflexwalk.mechanics import BodyParameters, Terrain  # noqa: E402
 from reflexwalk.mechanics.kinematics import BodyLayout, stick_figure  # noqa: E402
 
 from .atomic import write_bytes_atomic  # noqa: E402
@@ -36,7 +36,7 @@ def _band(ax: Any, cycles: np.ndarray, transform: Any, side: str) -> None:
     ax.fill_between(PCT, mean - sd, mean + sd, color=style["color"], alpha=0.15, lw=0)
 
 
-def _stick_figures(ax: Any, trace: Trace, views: dict[str, CycleView]) -> None:
+def _stick_figures(ax: Any, trace: Trace, views: dict[str, CycleView], terrain: Terrain | None) -> None:
     """Poses every 80 ms over the last two left strides (or the last 2 s), at their true positions."""
     layout = BodyLayout.from_parameters(BodyParameters())
     left = views["left"]
@@ -55,15 +55,18 @@ def _stick_figures(ax: Any, trace: Trace, views: dict[str, CycleView]) -> None:
         for b, segment in enumerate(SEGMENTS):
             ax.plot(ends[b, :, 0], ends[b, :, 1], color=colour, alpha=0.85,
                     lw=0.9 if segment.startswith("right") else 1.8)
-    ax.axhline(0.0, color="0.4", lw=0.8)
+    x0, x1 = ax.get_xlim()
+    ground_x = np.linspace(x0, x1, 400)
+    ground_y = terrain.height(ground_x) if terrain is not None else np.zeros_like(ground_x)
+    ax.plot(ground_x, ground_y, color="0.3", lw=1.0)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_title(f"Stick figures every 80 ms (thick: left leg), t = {t0:.2f} to {t1:.2f} s (colour: time)")
 
 
-def render_report(trace: Trace, summary: dict[str, Any], title: str) -> bytes:
-    """Draw the report and return it as PNG bytes."""
+def render_report(trace: Trace, summary: dict[str, Any], title: str, terrain: Terrain | None = None) -> bytes:
+    """Draw the report and return it as PNG bytes; `terrain` draws the ground under the stick figures."""
     views = {side: CycleView.of(trace, side) for side in ("left", "right")}
     fig = plt.figure(figsize=(16, 15), constrained_layout=True)
     grid = fig.add_gridspec(5, 4, height_ratios=[1, 1, 1, 1.1, 0.9])
@@ -109,7 +112,7 @@ def render_report(trace: Trace, summary: dict[str, Any], title: str) -> bytes:
     ax.set_xlabel("gait cycle (%)")
 
     ax = fig.add_subplot(grid[3, :])
-    _stick_figures(ax, trace, views)
+    _stick_figures(ax, trace, views, terrain)
 
     ax = fig.add_subplot(grid[4, :])
     vx = trace["body.com.vx"]
@@ -142,5 +145,6 @@ def _headline(summary: dict[str, Any]) -> str:
             f"CoT {f('cot_j_per_kg_m', '.2f')} J/(kg m)")
 
 
-def write_report(path: Path, trace: Trace, summary: dict[str, Any], title: str) -> None:
-    write_bytes_atomic(path, render_report(trace, summary, title))
+def write_report(path: Path, trace: Trace, summary: dict[str, Any], title: str,
+                 terrain: Terrain | None = None) -> None:
+    write_bytes_atomic(path, render_report(trace, summary, title, terrain))

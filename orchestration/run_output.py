@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import platform
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from reflexwalk.mechanics import Terrain, TerrainConfig
 
 from . import __version__
 from .atomic import write_json_atomic
@@ -29,6 +31,19 @@ def trace_summary(trace: Trace, summary: dict[str, Any]) -> dict[str, Any]:
     return summary
 
 
+def terrain_of(provenance: dict[str, Any]) -> Terrain | None:
+    """The run's terrain, rebuilt from its provenance (None if it cannot be)."""
+    table = provenance.get("scenario", {}).get("terrain")
+    if not isinstance(table, dict):
+        return None
+    fields = {f.name: f for f in dataclasses.fields(TerrainConfig)}
+    values = {k: tuple(v) if isinstance(v, list) else v for k, v in table.items() if k in fields}
+    try:
+        return Terrain(TerrainConfig(**values))
+    except (TypeError, ValueError):
+        return None
+
+
 def write_run(out_dir: Path, result: RunResult, title: str) -> dict[str, Any]:
     """Write all outputs of a run; returns the final summary."""
     out_dir = Path(out_dir)
@@ -47,7 +62,7 @@ def write_run(out_dir: Path, result: RunResult, title: str) -> dict[str, Any]:
         write_trace(out_dir / TRACE_CSV, result.trace.time, result.trace.names, result.trace.values)
         summary = trace_summary(result.trace, summary)
         write_json_atomic(out_dir / SUMMARY_JSON, summary)
-        write_report(out_dir / REPORT_PNG, result.trace, summary, title)
+        write_report(out_dir / REPORT_PNG, result.trace, summary, title, terrain_of(provenance))
     else:
         write_json_atomic(out_dir / SUMMARY_JSON, summary)
     return summary
@@ -61,9 +76,8 @@ def regenerate_report(run_dir: Path) -> Path:
     summary = json.loads(summary_path.read_text(encoding="utf-8")) if summary_path.exists() else {}
     summary = trace_summary(trace, summary)
     write_json_atomic(summary_path, summary)
-    title = run_dir.name
     provenance_path = run_dir / TRACE_JSON
-    if provenance_path.exists():
-        title = json.loads(provenance_path.read_text(encoding="utf-8")).get("scenario", {}).get("name", title)
-    write_report(run_dir / REPORT_PNG, trace, summary, title)
+    provenance = json.loads(provenance_path.read_text(encoding="utf-8")) if provenance_path.exists() else {}
+    title = provenance.get("scenario", {}).get("name", run_dir.name)
+    write_report(run_dir / REPORT_PNG, trace, summary, title, terrain_of(provenance))
     return run_dir / REPORT_PNG
