@@ -18,7 +18,7 @@ set(CMAKE_C_STANDARD 99)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 
 set(RW_CORE_SOURCES
-  src/muscle.c src/geometry.c src/delay.c src/statemachine.c src/energy.c src/reflex.c)
+  src/muscle.c src/geometry.c src/delay.c src/statemachine.c src/energy.c src/reflex.c src/cpg.c)
 set(RW_FMU_SOURCES ${RW_CORE_SOURCES} src/model.c src/fmi2_glue.c ${RW_GENERATED_DIR}/rw_variables.c)
 
 function(rw_warnings target)
@@ -36,6 +36,11 @@ add_executable(rw_unit_tests tests/test_units.c ${RW_CORE_SOURCES})
 target_include_directories(rw_unit_tests PRIVATE src)
 target_link_libraries(rw_unit_tests PRIVATE m)
 rw_warnings(rw_unit_tests)
+
+add_executable(rw_cpg_tests tests/test_cpg.c ${RW_CORE_SOURCES})
+target_include_directories(rw_cpg_tests PRIVATE src)
+target_link_libraries(rw_cpg_tests PRIVATE m)
+rw_warnings(rw_cpg_tests)
 
 add_executable(rw_bench bench/bench_fmu.c)
 target_include_directories(rw_bench PRIVATE ${RW_GENERATED_DIR} src ${RW_FMI2_HEADERS_DIR})

@@ -27,7 +27,7 @@ CONTROLLER_DIR = ROOT / "controller_c"
 SOURCE_DIR = CONTROLLER_DIR / "src"
 FMU_NAME = f"{MODEL_IDENTIFIER}.fmu"
 #: C files compiled into the FMU, in the order listed in <SourceFiles>.
-FMU_C_SOURCES = ("muscle.c", "geometry.c", "delay.c", "statemachine.c", "energy.c", "reflex.c", "model.c",
+FMU_C_SOURCES = ("muscle.c", "geometry.c", "delay.c", "statemachine.c", "energy.c", "reflex.c", "cpg.c", "model.c",
                  "rw_variables.c", "fmi2_glue.c")
 
 

@@ -60,6 +60,7 @@ UNITS: dict[str, dict[str, int]] = {
     "1/rad": {"rad": -1},
     "s/rad": {"s": 1, "rad": -1},
     "1/s": {"s": -1},
+    "Hz": {"s": -1},
     "s": {"s": 1},
     "m": {"m": 1},
     "kg": {"kg": 1},
@@ -152,6 +153,81 @@ INTERNEURONS: tuple[tuple[str, str, str, str], ...] = (
 )
 
 
+# --- 3FBL CPG predictors (Dzeladini et al. 2014, sections 2.4 to 2.7; docs/cpg.md) ---------------
+#: Knots per CPG shape (must equal RW_CPG_KNOTS in controller_c/src/cpg.h).
+CPG_KNOTS = 40
+#: CPG pathways (C enum, interneuron FMU name suffix); order = enum order in cpg.h. The 9 muscle-sensor
+#: interneurons of Table 3 plus VAS <- contralateral load and HF <- trunk lean (3FBL_fdb_min).
+CPG_PATHWAYS: tuple[tuple[str, str], ...] = (
+    ("RW_CPG_SOL_SOL_FORCE", "SOL_from_SOL_force"),
+    ("RW_CPG_TA_SOL_FORCE", "TA_from_SOL_force"),
+    ("RW_CPG_GAS_GAS_FORCE", "GAS_from_GAS_force"),
+    ("RW_CPG_VAS_VAS_FORCE", "VAS_from_VAS_force"),
+    ("RW_CPG_TA_TA_LENGTH", "TA_from_TA_length"),
+    ("RW_CPG_HF_HF_LENGTH", "HF_from_HF_length"),
+    ("RW_CPG_HF_HAM_LENGTH", "HF_from_HAM_length"),
+    ("RW_CPG_HAM_HAM_FORCE", "HAM_from_HAM_force"),
+    ("RW_CPG_GLU_GLU_FORCE", "GLU_from_GLU_force"),
+    ("RW_CPG_VAS_CONTRA_LOAD", "VAS_from_contralateral_load"),
+    ("RW_CPG_HF_LEAN", "HF_from_trunk_lean"),
+)
+#: The two oscillators of a leg (C enum, FMU name suffix).
+CPG_OSCILLATORS: tuple[tuple[str, str], ...] = (("RW_OSC_TOUCHDOWN", "touchdown"), ("RW_OSC_TAKEOFF", "takeoff"))
+#: Nominal CPG frequency [Hz] when no parameter file sets it (about the GH2010 gait frequency).
+CPG_FREQUENCY_DEFAULT = 1.0
+
+
+def _cpg_inputs() -> list[Variable]:
+    return [
+        Variable("supraspinal.frequency", "Real", "input", "continuous", "in.supraspinal_frequency",
+                 "supraspinal CPG frequency omega in Hz (cycles per second, all oscillators); 0 = not driven, "
+                 "supraspinal.frequency_start holds", "Hz", 0.0, 0.0, 10.0),
+        Variable("supraspinal.amplitude", "Real", "input", "continuous", "in.supraspinal_amplitude",
+                 "supraspinal CPG activity mu, multiplies X_in,cpg of osc and cst pathways; 0 = not driven, "
+                 "supraspinal.amplitude_start holds", "1", 0.0, 0.0, 10.0),
+    ]
+
+
+def _cpg_outputs(leg: str) -> list[Variable]:
+    out: list[Variable] = []
+    for c_enum, name in CPG_PATHWAYS:
+        out.append(Variable(
+            f"{leg}.cpg.{name}", "Real", "output", "continuous", f"out.cpg[{C_LEG[leg]}][{c_enum}]",
+            f"{leg} CPG predictor X_in,cpg of {leg}.interneuron.{name} (mu included; 0 for type none), "
+            "computed whatever alpha", "1"))
+    for c_enum, name in CPG_OSCILLATORS:
+        out.append(Variable(
+            f"{leg}.cpg.phase.{name}", "Real", "output", "continuous", f"out.cpg_phase[{C_LEG[leg]}][{c_enum}]",
+            f"{leg} phase theta in [0, 1] of the oscillator synchronised at {name}", "1"))
+    return out
+
+
+def _cpg_parameters() -> list[Variable]:
+    out: list[Variable] = []
+    for c_enum, name in CPG_PATHWAYS:
+        base = f"par.cpg.pathway[{c_enum}]"
+        out.append(Variable(f"cpg.{name}.type", "Integer", "parameter", "fixed", f"{base}.type",
+                            f"CPG of interneuron {name}: 0 none, 1 morphed oscillator (osc), 2 constant (cst)",
+                            start=0, min=0, max=2))
+        out.append(_param(f"cpg.{name}.alpha", f"{base}.alpha", 1.0, "1", 0.0, 1.0,
+                          f"eq. 9 share of the feedback on {name} (1 - alpha goes to the CPG)", "tunable"))
+        out.append(_param(f"cpg.{name}.mean", f"{base}.mean", 0.0, "1", -100.0, 100.0,
+                          f"cst model of {name}: mean of the interneuron over its active phase", "tunable"))
+        for k in range(CPG_KNOTS):
+            out.append(_param(f"cpg.{name}.shape.k{k:02d}", f"{base}.shape[{k}]", 0.0, "1", -100.0, 100.0,
+                              f"osc shape of {name}: g(theta = {k}/{CPG_KNOTS}), periodic cubic spline, "
+                              "both legs"))
+    out.append(_param("cpg.gamma", "par.cpg.gamma", 100.0, "1/s", 1.0, 1.0e4,
+                      "eq. 12 rate at which a morphed oscillator converges to its shape"))
+    out.append(_param("cpg.slowdown_onset", "par.cpg.slowdown_onset", 0.9, "1", 0.05, 0.99,
+                      "eq. 14 p: phase from which the oscillator slows down so that theta never exceeds 1"))
+    out.append(_param("supraspinal.frequency_start", "par.cpg.frequency_start", CPG_FREQUENCY_DEFAULT, "Hz",
+                      0.05, 10.0, "omega while the input supraspinal.frequency is 0 (not driven)", "tunable"))
+    out.append(_param("supraspinal.amplitude_start", "par.cpg.amplitude_start", 1.0, "1", 0.0, 10.0,
+                      "mu while the input supraspinal.amplitude is 0 (not driven)", "tunable"))
+    return out
+
+
 def _param(name: str, c_field: str, start: float, unit: str, lo: float, hi: float, description: str,
            variability: Variability = "fixed") -> Variable:
     return Variable(name, "Real", "parameter", variability, c_field, description, unit, start, lo, hi)
@@ -179,7 +255,7 @@ def _inputs() -> list[Variable]:
     for leg in LEGS:
         out.append(Variable(f"{leg}.ground_force", "Real", "input", "continuous", f"in.ground_force[{C_LEG[leg]}]",
                             f"vertical ground reaction force on the {leg} foot (heel + ball), up positive", "N", 0.0))
-    return out
+    return out + _cpg_inputs()
 
 
 def _outputs() -> list[Variable]:
@@ -210,10 +286,15 @@ def _outputs() -> list[Variable]:
                 f"{leg} interneuron activity X_in = {law} (effect {effect} delay), before gating", "1"))
         out.append(Variable(f"{leg}.limb_state", "Integer", "output", "discrete", f"out.limb_state[{C_LEG[leg]}]",
                             f"{leg} limb state: 0 SW (swing), 1 ST (stance), 2 STend (trailing leg in double support)"))
+        out.extend(_cpg_outputs(leg))
     out.append(Variable("metabolic.power", "Real", "output", "continuous", "out.metabolic_power_total",
                         "total metabolic power of the 14 muscles, mean over the last communication step", "W"))
     out.append(Variable("metabolic.energy", "Real", "output", "continuous", "out.metabolic_energy",
                         "cumulative metabolic energy of the 14 muscles since initialisation", "J"))
+    out.append(Variable("supraspinal.frequency_in_use", "Real", "output", "continuous", "out.omega",
+                        "CPG frequency omega in use (the input, or supraspinal.frequency_start while it is 0)", "Hz"))
+    out.append(Variable("supraspinal.amplitude_in_use", "Real", "output", "continuous", "out.mu",
+                        "CPG activity mu in use (the input, or supraspinal.amplitude_start while it is 0)", "1"))
     return out
 
 
@@ -294,6 +375,7 @@ def _parameters() -> list[Variable]:
     for name, start, unit, lo, text in energy:
         out.append(_param(f"metabolic.{name}", f"par.energy.{name}", start, unit, lo, 1.0e7,
                           f"Bhargava et al. 2004 (model_facts 5): {text}"))
+    out.extend(_cpg_parameters())
     return out
 
 

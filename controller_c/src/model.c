@@ -91,13 +91,45 @@ static void rw_leg_sensors(const RwModel *m, int leg, const double l_mtu[RW_N_MU
                sensor);
 }
 
+/* Supraspinal signals in use (section 2.7): an input of 0 means "not driven", the start parameter holds. */
+static double rw_cpg_omega(const RwModel *m)
+{
+    return m->in.supraspinal_frequency > 0.0 ? m->in.supraspinal_frequency : m->par.cpg.frequency_start;
+}
+
+static double rw_cpg_mu(const RwModel *m)
+{
+    return m->in.supraspinal_amplitude > 0.0 ? m->in.supraspinal_amplitude : m->par.cpg.amplitude_start;
+}
+
+/* X_in,cpg and alpha of every interneuron of a leg for eq. 9. A pathway without CPG, or whose
+ * oscillator has not yet seen its first synchronisation event, is pure feedback (alpha = 1). */
+static void rw_cpg_mixing(RwModel *m, int leg)
+{
+    const double mu = rw_cpg_mu(m);
+    const RwCpgLegState *cs = &m->st.cpg[leg];
+    int c;
+    for (c = 0; c < RW_N_CPG; c++) {
+        const RwCpgPathwayParams *pp = &m->par.cpg.pathway[c];
+        const int i = rw_cpg_interneuron[c];
+        const int active = pp->type != RW_CPG_NONE && cs->synced[rw_cpg_oscillator_of(c)];
+        m->st.x_cpg[leg][i] = rw_cpg_predictor(pp, cs->x[c], mu);
+        m->st.alpha[leg][i] = active ? pp->alpha : 1.0;
+    }
+}
+
 /* One neural update at internal step k: state machine, sensor delays, interneurons,
  * motoneurons (eq. 9), motoneuron delays, stimulation. */
 static void rw_neural_update(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES])
 {
     const long long k = m->st.k;
+    const double omega = rw_cpg_omega(m);
     int took_off[RW_N_LEGS];
+    int was_swing[RW_N_LEGS];
     int leg;
+    for (leg = 0; leg < RW_N_LEGS; leg++) {
+        was_swing[leg] = m->st.limbs.state[leg] == RW_SW;
+    }
     rw_limb_states_update(&m->st.limbs, k, m->in.ground_force, m->par.reflex.stance_threshold, took_off);
     for (leg = 0; leg < RW_N_LEGS; leg++) {
         RwLegDelays *dl = &m->st.delays[leg];
@@ -114,6 +146,10 @@ static void rw_neural_update(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES])
             m->st.theta_to[leg] = sensor[RW_SEN_PITCH];
         }
         rw_interneurons(&m->par.reflex, sensor, m->st.theta_to[leg], m->st.activity[leg]);
+        rw_cpg_leg_sync(&m->st.cpg[leg], was_swing[leg] && limb_state != RW_SW, took_off[leg]);
+        rw_cpg_mixing(m, leg);
+        rw_cpg_leg_advance(&m->st.cpg[leg], m->cpg_spline, omega, m->par.cpg.slowdown_onset, m->par.neural_step,
+                           m->cpg_decay);
         for (i = 0; i < RW_N_MUSCLES; i++) {
             drive[i] = rw_delay_push(&dl->basal[i], k, rw_basal(&m->par.reflex, i, limb_state));
         }
@@ -194,7 +230,15 @@ static void rw_update_outputs(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES],
             m->out.interneuron[leg][i] = m->st.activity[leg][i];
         }
         m->out.limb_state[leg] = m->st.limbs.state[leg];
+        for (i = 0; i < RW_N_CPG; i++) {
+            m->out.cpg[leg][i] = m->st.x_cpg[leg][rw_cpg_interneuron[i]];
+        }
+        for (i = 0; i < RW_N_OSC; i++) {
+            m->out.cpg_phase[leg][i] = m->st.cpg[leg].phase[i];
+        }
     }
+    m->out.omega = rw_cpg_omega(m);
+    m->out.mu = rw_cpg_mu(m);
     m->out.metabolic_power_total = total_power;
     m->out.metabolic_energy = total_energy;
 }
@@ -228,6 +272,10 @@ int rw_model_initialize(RwModel *m, double start_time, char *msg, size_t msg_siz
         }
         m->mass[i] = rw_muscle_mass(&m->par.energy, &m->par.muscle[i], rho);
     }
+    for (i = 0; i < RW_N_CPG; i++) {
+        rw_cpg_spline_prepare(m->par.cpg.pathway[i].shape, &m->cpg_spline[i]);
+    }
+    m->cpg_decay = exp(-m->par.cpg.gamma * m->par.neural_step);
     m->st.k = 0;
     for (leg = 0; leg < RW_N_LEGS; leg++) {
         rw_leg_mtu_lengths(m, leg, l_mtu[leg]);
@@ -254,6 +302,12 @@ int rw_model_initialize(RwModel *m, double start_time, char *msg, size_t msg_siz
         }
         m->st.theta_to[leg] = sensor[RW_SEN_PITCH];
         rw_interneurons(&m->par.reflex, sensor, m->st.theta_to[leg], m->st.activity[leg]);
+        for (i = 0; i < RW_N_INTERNEURONS; i++) {
+            m->st.alpha[leg][i] = 1.0;
+            m->st.x_cpg[leg][i] = 0.0;
+        }
+        rw_cpg_leg_init(&m->st.cpg[leg], m->cpg_spline);
+        rw_cpg_mixing(m, leg);
         for (i = 0; i < RW_N_MUSCLES; i++) {
             drive[i] = rw_basal(&m->par.reflex, i, limb_state);
             rw_delay_reset(&dl->basal[i], m->delay_steps[rw_muscle_delay_class[i]], drive[i]);

@@ -5,6 +5,7 @@
 
 #include <stddef.h>
 
+#include "cpg.h"
 #include "delay.h"
 #include "energy.h"
 #include "geometry.h"
@@ -25,6 +26,7 @@ typedef struct {
     double delay[RW_N_DELAY_CLASSES]; /* one-way delays [s] */
     RwReflexParams reflex;
     RwEnergyParams energy;
+    RwCpgParams cpg;
 } RwParams;
 
 typedef struct {
@@ -33,6 +35,8 @@ typedef struct {
     double pitch;                                    /* trunk pitch, forward positive [rad] */
     double pitch_rate;                               /* [rad/s] */
     double ground_force[RW_N_LEGS];                  /* vertical GRF, heel + ball [N] */
+    double supraspinal_frequency; /* CPG frequency omega [Hz]; 0: cpg.frequency_start holds */
+    double supraspinal_amplitude; /* CPG activity mu [1]; 0: cpg.amplitude_start holds */
 } RwInputs;
 
 typedef struct {
@@ -46,6 +50,10 @@ typedef struct {
     int limb_state[RW_N_LEGS];
     double metabolic_power_total;
     double metabolic_energy;
+    double cpg[RW_N_LEGS][RW_N_CPG];       /* X_in,cpg (mu included) of the last neural update */
+    double cpg_phase[RW_N_LEGS][RW_N_OSC]; /* oscillator phases theta */
+    double omega;                          /* CPG frequency in use [Hz] */
+    double mu;                             /* CPG activity in use [1] */
 } RwOutputs;
 
 typedef struct {
@@ -61,6 +69,7 @@ typedef struct {
     double alpha[RW_N_LEGS][RW_N_INTERNEURONS];         /* eq. 9 mixing, 1 for the FBL */
     double x_cpg[RW_N_LEGS][RW_N_INTERNEURONS];         /* eq. 9 CPG slot, 0 for the FBL */
     double theta_to[RW_N_LEGS];                         /* delayed pitch at the last take-off */
+    RwCpgLegState cpg[RW_N_LEGS];                       /* 3FBL oscillators and outputs */
     double energy[RW_N_LEGS][RW_N_MUSCLES];             /* metabolic energy per muscle [J] */
     RwEnergyDrive drive[RW_N_LEGS][RW_N_MUSCLES];
     RwLimbStates limbs;
@@ -79,6 +88,8 @@ typedef struct {
     int delay_steps[RW_N_DELAY_CLASSES];
     double mass[RW_N_MUSCLES];
     double start_time;
+    RwCpgSpline cpg_spline[RW_N_CPG]; /* g of each CPG pathway (eq. 13) */
+    double cpg_decay;                 /* exp(-gamma neural_step), eq. 12 */
 } RwModel;
 
 /* Structural checks of the parameters that ranges cannot express; returns 0 or writes msg. */

@@ -1,0 +1,153 @@
+#include "cpg.h"
+
+#include <math.h>
+
+#include "reflex.h"
+
+const int rw_cpg_interneuron[RW_N_CPG] = {
+    RW_IN_SOL_SOL_FORCE, RW_IN_TA_SOL_FORCE, RW_IN_GAS_GAS_FORCE, RW_IN_VAS_VAS_FORCE,
+    RW_IN_TA_TA_LENGTH, RW_IN_HF_HF_LENGTH, RW_IN_HF_HAM_LENGTH, RW_IN_HAM_HAM_FORCE,
+    RW_IN_GLU_GLU_FORCE, RW_IN_VAS_CONTRA_LOAD, RW_IN_HF_LEAN,
+};
+
+/* Second derivatives of the periodic interpolating cubic spline with knot spacing h = 1/K:
+ * m[k-1] + 4 m[k] + m[k+1] = 6 (y[k+1] - 2 y[k] + y[k-1]) / h^2 (indices mod K). The cyclic system
+ * is small and strictly diagonally dominant: plain Gaussian elimination without pivoting. */
+void rw_cpg_spline_prepare(const double knots[RW_CPG_KNOTS], RwCpgSpline *s)
+{
+    enum { K = RW_CPG_KNOTS };
+    double a[RW_CPG_KNOTS][RW_CPG_KNOTS];
+    double rhs[RW_CPG_KNOTS];
+    const double h = 1.0 / (double)K;
+    int i, j, k;
+    for (k = 0; k < K; k++) {
+        s->y[k] = knots[k];
+    }
+    for (i = 0; i < K; i++) {
+        for (j = 0; j < K; j++) {
+            a[i][j] = 0.0;
+        }
+        a[i][i] = 4.0;
+        a[i][(i + 1) % K] += 1.0;
+        a[i][(i + K - 1) % K] += 1.0;
+        rhs[i] = 6.0 * (s->y[(i + 1) % K] - 2.0 * s->y[i] + s->y[(i + K - 1) % K]) / (h * h);
+    }
+    for (k = 0; k < K; k++) {
+        for (i = k + 1; i < K; i++) {
+            const double f = a[i][k] / a[k][k];
+            if (f == 0.0) {
+                continue;
+            }
+            for (j = k; j < K; j++) {
+                a[i][j] -= f * a[k][j];
+            }
+            rhs[i] -= f * rhs[k];
+        }
+    }
+    for (i = K - 1; i >= 0; i--) {
+        double sum = rhs[i];
+        for (j = i + 1; j < K; j++) {
+            sum -= a[i][j] * s->m[j];
+        }
+        s->m[i] = sum / a[i][i];
+    }
+}
+
+void rw_cpg_spline_eval(const RwCpgSpline *s, double theta, double *g, double *dg)
+{
+    enum { K = RW_CPG_KNOTS };
+    const double h = 1.0 / (double)K;
+    double pos = theta * (double)K;
+    int j;
+    double u, v;
+    int j1;
+    if (!(pos >= 0.0)) {
+        pos = 0.0;
+    }
+    j = (int)floor(pos);
+    if (j > K - 1) {
+        j = K - 1;
+    }
+    u = pos - (double)j;
+    v = 1.0 - u;
+    j1 = (j + 1) % K;
+    *g = v * s->y[j] + u * s->y[j1] + h * h / 6.0 * ((v * v * v - v) * s->m[j] + (u * u * u - u) * s->m[j1]);
+    *dg = (s->y[j1] - s->y[j]) / h + h / 6.0 * (-(3.0 * v * v - 1.0) * s->m[j] + (3.0 * u * u - 1.0) * s->m[j1]);
+}
+
+/* Eq. 14 at constant omega: theta = omega t_i until t_i = p / omega, then
+ * c(t_i) = omega exp(-(omega t_i - p) / (1 - p)) (the paper's 10 omega exp(-10 omega t_i - ln 10 + 9)
+ * for p = 0.9), which is d theta / dt = omega (1 - theta) / (1 - p) as a function of the phase. */
+double rw_cpg_phase_advance(double theta, double omega, double p, double dt)
+{
+    double rest = dt;
+    if (theta < p) {
+        const double to_onset = (p - theta) / omega;
+        if (to_onset >= rest) {
+            return theta + omega * rest;
+        }
+        rest -= to_onset;
+        theta = p;
+    }
+    return 1.0 - (1.0 - theta) * exp(-omega * rest / (1.0 - p));
+}
+
+int rw_cpg_oscillator_of(int c)
+{
+    return rw_pathways[rw_cpg_interneuron[c]].gate == RW_GATE_SWING ? RW_OSC_TAKEOFF : RW_OSC_TOUCHDOWN;
+}
+
+void rw_cpg_leg_init(RwCpgLegState *st, const RwCpgSpline splines[RW_N_CPG])
+{
+    int c;
+    for (c = 0; c < RW_N_OSC; c++) {
+        st->phase[c] = 0.0;
+        st->synced[c] = 0;
+    }
+    for (c = 0; c < RW_N_CPG; c++) {
+        double dg;
+        rw_cpg_spline_eval(&splines[c], 0.0, &st->x[c], &dg);
+    }
+}
+
+void rw_cpg_leg_sync(RwCpgLegState *st, int touched_down, int took_off)
+{
+    if (touched_down) {
+        st->phase[RW_OSC_TOUCHDOWN] = 0.0;
+        st->synced[RW_OSC_TOUCHDOWN] = 1;
+    }
+    if (took_off) {
+        st->phase[RW_OSC_TAKEOFF] = 0.0;
+        st->synced[RW_OSC_TAKEOFF] = 1;
+    }
+}
+
+void rw_cpg_leg_advance(RwCpgLegState *st, const RwCpgSpline splines[RW_N_CPG], double omega, double p,
+                        double dt, double decay)
+{
+    double before[RW_N_OSC];
+    int c;
+    for (c = 0; c < RW_N_OSC; c++) {
+        before[c] = st->phase[c];
+        st->phase[c] = rw_cpg_phase_advance(st->phase[c], omega, p, dt);
+    }
+    for (c = 0; c < RW_N_CPG; c++) {
+        const int o = rw_cpg_oscillator_of(c);
+        double g0, g1, dg;
+        rw_cpg_spline_eval(&splines[c], before[o], &g0, &dg);
+        rw_cpg_spline_eval(&splines[c], st->phase[o], &g1, &dg);
+        st->x[c] = g1 + (st->x[c] - g0) * decay; /* eq. 12: d(x - g)/dt = -gamma (x - g) */
+    }
+}
+
+double rw_cpg_predictor(const RwCpgPathwayParams *pp, double x, double mu)
+{
+    switch (pp->type) {
+    case RW_CPG_OSC:
+        return mu * x;
+    case RW_CPG_CST:
+        return mu * pp->mean;
+    default:
+        return 0.0;
+    }
+}
