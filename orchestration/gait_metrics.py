@@ -95,7 +95,7 @@ def _ratio(a: float, b: float) -> float:
     return a / b if b > 0 and math.isfinite(a) and math.isfinite(b) else math.nan
 
 
-def summarise(sig: AnalysisSignals, *, fell: bool, stop_reason: str | None) -> dict[str, Any]:
+def summarise(sig: AnalysisSignals, *, stop_reason: str | None, fall_reason: str | None) -> dict[str, Any]:
     """The summary.json keys that do not need the trace (see docs/outputs.md for their definitions)."""
     t = sig.time
     t_end = float(t[-1])
@@ -113,9 +113,9 @@ def summarise(sig: AnalysisSignals, *, fell: bool, stop_reason: str | None) -> d
                                  + np.maximum(sig.knee_right - math.pi, 0.0)) * (t[1] - t[0] if len(t) > 1 else 0))
     return {
         "duration_s": t_end,
-        "fell": fell,
-        "fall_time_s": t_end if fell else None,
-        "fall_reason": stop_reason if fell else None,
+        "fell": fall_reason is not None,
+        "fall_time_s": t_end if fall_reason is not None else None,
+        "fall_reason": fall_reason,
         "stop_reason": stop_reason,
         "distance_m": distance,
         "mean_speed_m_s": distance / t_end if t_end > 0 else math.nan,

@@ -129,7 +129,7 @@ def simulate(
 
     signals = AnalysisSignals.allocate(n_steps + 1)
     stop_reason: str | None = None
-    fell = False
+    fall_reason: str | None = None
     bar = None
     if progress:
         from tqdm import tqdm
@@ -157,9 +157,9 @@ def simulate(
                 recorder.time[recorder.rows] = t
                 recorder.values[recorder.rows] = row_buffer[picks]
                 recorder.rows += 1
-            reason = mech.fall_reason()
-            if reason is not None:
-                stop_reason, fell = f"fell at t = {t:.3f} s: {reason}", True
+            fall_reason = mech.fall_reason()
+            if fall_reason is not None:
+                stop_reason = f"fell at t = {t:.3f} s: {fall_reason}"
                 break
             if n == n_steps:
                 break
@@ -193,7 +193,7 @@ def simulate(
         fmu.close()
     wall = wallclock.perf_counter() - started
 
-    summary = summarise(signals.upto(n), fell=fell, stop_reason=stop_reason)
+    summary = summarise(signals.upto(n), stop_reason=stop_reason, fall_reason=fall_reason)
     summary["wall_time_s"] = wall
     summary["realtime_factor"] = (n * h) / wall if wall > 0 else math.inf
     timing = StepTiming(n_steps=n, wall_s=wall, fmu_s=fmu_time, mechanics_s=mech_time)
