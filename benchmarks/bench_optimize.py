@@ -17,8 +17,10 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import statistics
 import sys
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -69,7 +71,7 @@ def synthetic_requests(n: int):
                               scenario=None) for i in range(n)]
 
 
-def real_requests(n: int, duration_s: float):
+def real_requests(n: int, duration_s: float, fmu_path: Path):
     from reflexwalk.optimize.config import load_config
     from reflexwalk.optimize.evaluation import EvaluationRequest
     from reflexwalk.optimize.run import load_start, terrain_seeds
@@ -78,15 +80,15 @@ def real_requests(n: int, duration_s: float):
     base, start = load_start(config)
     seeds = (terrain_seeds(config, 0) * n)[:n]
     return [EvaluationRequest(overrides=dict(base), unit_point=tuple(start), terrain_seed=s,
-                              duration_s=duration_s, scenario=config.scenario) for s in seeds]
+                              duration_s=duration_s, scenario=config.scenario, fmu_path=fmu_path) for s in seeds]
 
 
-def real_unavailable(duration_s: float) -> str | None:
+def real_unavailable(duration_s: float, fmu_path: Path) -> str | None:
     """Why the walking simulation cannot be timed here (None if it can): one evaluation in this process."""
     from reflexwalk.optimize.evaluation import run_evaluation
 
     try:
-        request = real_requests(1, duration_s)[0]
+        request = real_requests(1, duration_s, fmu_path)[0]
     except Exception as exc:  # noqa: BLE001 - any reason is reported, the synthetic case still runs
         return f"{type(exc).__name__}: {exc}"
     outcome = run_evaluation("reflexwalk.optimize.simulation_evaluator:evaluate", {}, request)
@@ -153,13 +155,20 @@ def main(argv: list[str] | None = None) -> int:
     iterations = calibrate(args.seconds)
     cases = [("synthetic", "reflexwalk.optimize.synthetic:evaluate", {"work_iterations": iterations},
               synthetic_requests)]
+    scratch = Path(tempfile.mkdtemp(prefix="bench-optimize-"))
     if args.real:
-        reason = real_unavailable(args.real_duration)
+        try:
+            from reflexwalk.optimize.simulation_evaluator import freeze_fmu
+
+            fmu_path, _ = freeze_fmu(scratch)  # as in a run: one frozen copy for all workers
+            reason = real_unavailable(args.real_duration, fmu_path)
+        except Exception as exc:  # noqa: BLE001 - e.g. the FMU does not build right now
+            reason = f"{type(exc).__name__}: {exc}".splitlines()[0]
         if reason is None:
             cases.append(("simulation", "reflexwalk.optimize.simulation_evaluator:evaluate", {},
-                          lambda n: real_requests(n, args.real_duration)))
+                          lambda n: real_requests(n, args.real_duration, fmu_path)))
         else:
-            print(f"simulation: skipped ({reason})")
+            print(f"simulation: skipped ({reason[:300]})")
 
     results = []
     pairs = {"no Dask": [measure_plain_processes(iterations, w, args.per_worker, args.repeats) for w in (1, 2)]}
@@ -180,6 +189,7 @@ def main(argv: list[str] | None = None) -> int:
                         "busy_s": {m.workers: m.busy_s for m in pair},
                         "client_cpu_s": {m.workers: m.client_cpu_s for m in pair},
                         "evaluations": {m.workers: m.evaluations for m in pair}})
+    shutil.rmtree(scratch, ignore_errors=True)
     if args.json:
         args.json.write_text(json.dumps({"synthetic_iterations": iterations, "seconds": args.seconds,
                                          "results": results}, indent=1) + "\n")

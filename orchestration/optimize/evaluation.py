@@ -33,6 +33,7 @@ class EvaluationRequest:
     terrain_seed: int
     duration_s: float
     scenario: Path | None
+    fmu_path: Path | None = None  # the run's frozen copy of the controller FMU (simulation evaluator)
 
 
 @dataclass

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from .algorithms import make_optimizer
-from .config import OptimizeConfig, OptimizeConfigError
+from .config import SIMULATION_EVALUATOR, OptimizeConfig, OptimizeConfigError
 from .dask_pool import EvaluationPool, dask_client
 from .evaluation import SUMMARY_KEYS, EvaluationOutcome, EvaluationRequest
 from .fitness import FAILED, Fitness, best_index, score, stage_fitness, to_loss, worst
@@ -111,13 +111,15 @@ class Optimization:
 
     def __init__(self, config: OptimizeConfig, out_dir: Path) -> None:
         self.config = config
-        self.folder = RunFolder(out_dir)
+        self.folder = RunFolder(Path(out_dir).resolve())  # workers elsewhere need absolute paths
         self.base, self.start_unit = load_start(config)
         self.optimizer = make_optimizer(config, self.start_unit)
         self.generations_done = 0
         self.best: Fitness | None = None
         self.best_record: dict[str, Any] | None = None
         self.scores: list[float] = []
+        self.fmu_path: Path | None = None
+        self.fmu_sha256: str | None = None
 
     # -- bookkeeping -------------------------------------------------------------------------------------
 
@@ -146,6 +148,7 @@ class Optimization:
             "config_digest": self.config.digest(), "config": str(self.config.source),
             "generations_done": self.generations_done, "population": self.config.population,
             "records": self.generations_done * self.config.population, "elapsed_s": elapsed_s,
+            "fmu_sha256": self.fmu_sha256,
             "best": None if self.best is None else {"stage": self.best.stage, "value": self.best.value,
                                                     "record": self.best_record["index"] if self.best_record else None,
                                                     "generation": self.best_record["generation"] if self.best_record
@@ -157,6 +160,9 @@ class Optimization:
             raise OptimizeConfigError(
                 f"{self.folder.checkpoint_path}: was written for a different configuration than "
                 f"{self.config.source} (only 'generations' and 'timeout_s' may change on resume)")
+        if checkpoint.get("fmu_sha256") != self.fmu_sha256:
+            raise OptimizeConfigError(
+                f"{self.folder.path}: the frozen controller FMU is not the one the run started with")
         done = int(checkpoint["generations_done"])
         records = self.folder.read_history(done * self.config.population)
         for generation in range(done):
@@ -181,7 +187,8 @@ class Optimization:
         seeds = terrain_seeds(config, generation)
         requests = [EvaluationRequest(overrides=candidate_overrides(config, self.base, point),
                                       unit_point=tuple(float(u) for u in point), terrain_seed=seed,
-                                      duration_s=config.duration_s, scenario=config.scenario)
+                                      duration_s=config.duration_s, scenario=config.scenario,
+                                      fmu_path=self.fmu_path)
                     for point in points for seed in seeds]
         started = time.perf_counter()
         outcomes = pool.map(config.evaluator.function, config.evaluator.options, requests)
@@ -220,10 +227,11 @@ class Optimization:
     def run(self, client: Any, resume: bool = False,
             on_generation: Callable[[GenerationReport], None] | None = None) -> OptimizeResult:
         if resume:
-            elapsed_before = self._resume()
+            self.folder.read_checkpoint()  # a missing or unreadable checkpoint is reported before anything else
         else:
             self.folder.create()
-            elapsed_before = 0.0
+        self._freeze_fmu()
+        elapsed_before = self._resume() if resume else 0.0
         pool = EvaluationPool(client, self.config.timeout_s)
         started = time.perf_counter()
         try:
@@ -238,6 +246,13 @@ class Optimization:
         return OptimizeResult(self.best, candidate_overrides(self.config, self.base,
                                                              np.array(self.best_record["unit_point"])),
                               self.generations_done, self.folder.path)
+
+    def _freeze_fmu(self) -> None:
+        """The simulation evaluator walks one fixed copy of the FMU in the run folder (see its module)."""
+        if self.config.evaluator.function == SIMULATION_EVALUATOR:
+            from .simulation_evaluator import freeze_fmu
+
+            self.fmu_path, self.fmu_sha256 = freeze_fmu(self.folder.path)
 
     def write_plot(self) -> None:
         if not self.scores:

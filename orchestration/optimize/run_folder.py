@@ -72,7 +72,6 @@ class RunFolder:
                 f"{self.path}: already holds an optimization run; pass --resume to continue it or choose "
                 "another --out folder")
         self.path.mkdir(parents=True, exist_ok=True)
-        self.history_path.write_text("", encoding="utf-8")
 
     def append_generation(self, records: Iterable[dict[str, Any]]) -> None:
         lines = "".join(json.dumps(json_safe(r), sort_keys=True) + "\n" for r in records)

@@ -1,13 +1,20 @@
 """The real evaluator: one walking simulation of the scenario on the candidate's terrain.
 
-`reflexwalk.simulation` is imported inside the function, so the optimization framework (and its tests with
+`reflexwalk.simulation` is imported inside the functions, so the optimization framework (and its tests with
 the synthetic evaluator) works without the walking model.
+
+The controller FMU is frozen per run: `freeze_fmu` builds it if needed and copies it into the run folder once,
+and every evaluation (also after `--resume`) uses that copy. Workers never rebuild the FMU concurrently, and
+editing the controller during a run cannot mix two controllers in one optimization.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import shutil
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 from .evaluation import EvaluationRequest
@@ -22,4 +29,20 @@ def evaluate(request: EvaluationRequest) -> Mapping[str, Any]:
         raise ValueError("the simulation evaluator needs a scenario (CONFIG key 'scenario')")
     scenario = dataclasses.replace(load_scenario(request.scenario), seed=request.terrain_seed,
                                    duration_s=request.duration_s)
-    return simulate(scenario, overrides=dict(request.overrides), record=False).summary
+    return simulate(scenario, overrides=dict(request.overrides), fmu_path=request.fmu_path, record=False).summary
+
+
+FROZEN_FMU = "controller.fmu"
+
+
+def freeze_fmu(out_dir: Path) -> tuple[Path, str]:
+    """The run's copy of the controller FMU (made from the freshly built one if absent) and its SHA-256."""
+    frozen = Path(out_dir) / FROZEN_FMU
+    if not frozen.is_file():
+        from reflexwalk.simulation import default_fmu_path
+
+        built = default_fmu_path()
+        tmp = frozen.with_name(f".{FROZEN_FMU}.tmp")
+        shutil.copyfile(built, tmp)
+        tmp.replace(frozen)
+    return frozen, hashlib.sha256(frozen.read_bytes()).hexdigest()
