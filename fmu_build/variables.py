@@ -221,6 +221,8 @@ def _cpg_parameters() -> list[Variable]:
                       "eq. 12 rate at which a morphed oscillator converges to its shape"))
     out.append(_param("cpg.slowdown_onset", "par.cpg.slowdown_onset", 0.9, "1", 0.05, 0.99,
                       "eq. 14 p: phase from which the oscillator slows down so that theta never exceeds 1"))
+    out.append(_param("cpg.engage_time", "par.cpg.engage_time", 0.0, "s", 0.0, 3600.0,
+                      "CPGs act (alpha < 1) only from the first synchronisation event at or after this time"))
     out.append(_param("supraspinal.frequency_start", "par.cpg.frequency_start", CPG_FREQUENCY_DEFAULT, "Hz",
                       0.05, 10.0, "omega while the input supraspinal.frequency is 0 (not driven)", "tunable"))
     out.append(_param("supraspinal.amplitude_start", "par.cpg.amplitude_start", 1.0, "1", 0.0, 10.0,

@@ -17,6 +17,9 @@ FMU_INPUTS = [*JOINT_ANGLES, *JOINT_VELOCITIES, "trunk.pitch", "trunk.pitch_rate
 I_ANGLES = slice(0, 6)
 I_VELOCITIES = slice(6, 12)
 I_PITCH, I_PITCH_RATE, I_GRF_LEFT, I_GRF_RIGHT = 12, 13, 14, 15
+# Supraspinal CPG inputs (3FBL, docs/cpg.md): appended to FMU_INPUTS only when a scenario schedules them.
+SUPRASPINAL_INPUTS = ["supraspinal.frequency", "supraspinal.amplitude"]
+I_SUPRASPINAL = slice(16, 18)
 
 TORQUES = [f"{s}.{j}.torque" for s in SIDES for j in JOINTS]
 LIMB_STATES = [f"{s}.limb_state" for s in SIDES]

@@ -12,6 +12,8 @@ Layout of a scenario file (every key is checked; see `docs/scenarios.md`)::
     [[push]]       # reflexwalk.mechanics.Push fields, one table per push
     [record]       # RecordConfig fields
     [overrides]    # FMU parameters set on top of the parameter file, e.g. "reflex.G_SOL" = 1.3
+    [[supraspinal]] # optional 3FBL schedule: time_s, frequency [Hz], amplitude; piecewise linear in time,
+                    # held before the first and after the last point (docs/cpg.md)
 """
 
 from __future__ import annotations
@@ -52,6 +54,31 @@ class RecordConfig:
 
 
 @dataclass(frozen=True)
+class SupraspinalPoint:
+    """One point of the supraspinal schedule: CPG frequency omega [Hz] and activity mu at time_s."""
+
+    time_s: float
+    frequency: float
+    amplitude: float
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.time_s) and self.time_s >= 0.0):
+            raise ValueError(f"time_s = {self.time_s!r}; expected a time >= 0 s")
+        if not (math.isfinite(self.frequency) and 0.05 <= self.frequency <= 10.0):
+            raise ValueError(f"frequency = {self.frequency!r}; expected a CPG frequency in [0.05, 10] Hz")
+        if not (math.isfinite(self.amplitude) and 0.0 < self.amplitude <= 10.0):
+            raise ValueError(f"amplitude = {self.amplitude!r}; expected a CPG activity in (0, 10]")
+
+
+def supraspinal_series(points: tuple[SupraspinalPoint, ...], times: Any) -> tuple[Any, Any]:
+    """omega(t) and mu(t) of a schedule at `times`: linear between points, held outside them."""
+    import numpy as np
+
+    t = np.array([p.time_s for p in points])
+    return (np.interp(times, t, [p.frequency for p in points]), np.interp(times, t, [p.amplitude for p in points]))
+
+
+@dataclass(frozen=True)
 class Scenario:
     name: str
     description: str
@@ -64,6 +91,7 @@ class Scenario:
     initial: InitialState = field(default_factory=InitialState)
     record: RecordConfig = field(default_factory=RecordConfig)
     source: Path | None = None
+    supraspinal: tuple[SupraspinalPoint, ...] = ()
 
     @property
     def n_steps(self) -> int:
@@ -82,6 +110,7 @@ class Scenario:
             "pushes": [dataclasses.asdict(p) for p in self.pushes],
             "initial": dataclasses.asdict(self.initial),
             "record": dataclasses.asdict(self.record),
+            "supraspinal": [dataclasses.asdict(p) for p in self.supraspinal],
         }
 
 
@@ -96,6 +125,7 @@ _TOP_LEVEL = {
     "push": list,
     "record": dict,
     "overrides": dict,
+    "supraspinal": list,
 }
 
 
@@ -150,6 +180,16 @@ def load_scenario(path: Path) -> Scenario:
             raise ScenarioError(f"{path}: push[{i}] must be a table ([[push]])")
         pushes.append(dataclass_from_table(Push, push_table, f"{path} [[push]] #{i + 1}"))
 
+    schedule = []
+    for i, point in enumerate(table.get("supraspinal", [])):
+        if not isinstance(point, dict):
+            raise ScenarioError(f"{path}: supraspinal[{i}] must be a table ([[supraspinal]])")
+        schedule.append(dataclass_from_table(SupraspinalPoint, point, f"{path} [[supraspinal]] #{i + 1}"))
+    for i in range(1, len(schedule)):
+        if not schedule[i].time_s > schedule[i - 1].time_s:
+            raise ScenarioError(f"{path} [[supraspinal]] #{i + 1}: time_s = {schedule[i].time_s!r} must be later "
+                                f"than the previous point's {schedule[i - 1].time_s!r}")
+
     return Scenario(
         name=table.get("name", path.stem),
         description=table.get("description", ""),
@@ -162,4 +202,5 @@ def load_scenario(path: Path) -> Scenario:
         initial=dataclass_from_table(InitialState, table.get("initial", {}), f"{path} [initial]"),
         record=dataclass_from_table(RecordConfig, table.get("record", {}), f"{path} [record]"),
         source=path.resolve(),
+        supraspinal=tuple(schedule),
     )

@@ -25,7 +25,7 @@ from .controller import FMI2_DISCARD, ControllerError, ControllerFmu
 from .fmu_interface import read_interface
 from .gait_metrics import AnalysisSignals, summarise
 from .params import check_params
-from .scenario import EXCHANGE_STEP_S, Scenario
+from .scenario import EXCHANGE_STEP_S, Scenario, supraspinal_series
 from .trace_io import Trace
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
@@ -111,20 +111,25 @@ def simulate(
     real_outputs = [v.name for v in interface.by_causality("output") if v.type == "Real"]
     outputs = ch.TORQUES + [n for n in real_outputs if n not in ch.TORQUES]
     i_energy = outputs.index(ch.METABOLIC_ENERGY)
-    fmu = ControllerFmu(fmu_path, ch.FMU_INPUTS, outputs)
     h = EXCHANGE_STEP_S
     n_steps = scenario.n_steps
+    inputs = list(ch.FMU_INPUTS)
+    schedule = None
+    if scenario.supraspinal:  # 3FBL: omega and mu driven every exchange step (docs/cpg.md)
+        inputs += ch.SUPRASPINAL_INPUTS
+        schedule = np.column_stack(supraspinal_series(scenario.supraspinal, np.arange(n_steps + 1) * h))
+    fmu = ControllerFmu(fmu_path, inputs, outputs)
 
     recorder = None
     if record:
-        all_names = ch.FMU_INPUTS + outputs + ch.LIMB_STATES + ch.MECHANICS_CHANNELS
+        all_names = inputs + outputs + ch.LIMB_STATES + ch.MECHANICS_CHANNELS
         names = _select(all_names, scenario.record.channels)
         every = scenario.record.every_n_steps
         recorder = _Recorder(names, n_steps // every + 1, every)
         col = {n: i for i, n in enumerate(all_names)}
         picks = np.array([col[n] for n in names], dtype=int)
         row_buffer = np.empty(len(all_names))
-        n_in, n_fmu = len(ch.FMU_INPUTS), len(ch.FMU_INPUTS) + len(outputs)
+        n_in, n_fmu = len(inputs), len(inputs) + len(outputs)
         limb_states = fmu.watch_integers(ch.LIMB_STATES)
 
     signals = AnalysisSignals.allocate(n_steps + 1)
@@ -144,6 +149,8 @@ def simulate(
     try:
         s = mech.sensors()
         _fill_inputs(u, s)
+        if schedule is not None:
+            u[ch.I_SUPRASPINAL] = schedule[0]
         fmu.initialize(params, u.copy(), stop_time=n_steps * h)
         while True:
             t = n * h
@@ -164,6 +171,8 @@ def simulate(
             if n == n_steps:
                 break
             _fill_inputs(u, s)
+            if schedule is not None:
+                u[ch.I_SUPRASPINAL] = schedule[n]
             c0 = clock()
             status = fmu.step(t, h)
             c1 = clock()

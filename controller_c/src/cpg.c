@@ -110,15 +110,15 @@ void rw_cpg_leg_init(RwCpgLegState *st, const RwCpgSpline splines[RW_N_CPG])
     }
 }
 
-void rw_cpg_leg_sync(RwCpgLegState *st, int touched_down, int took_off)
+void rw_cpg_leg_sync(RwCpgLegState *st, int touched_down, int took_off, int engaged)
 {
     if (touched_down) {
         st->phase[RW_OSC_TOUCHDOWN] = 0.0;
-        st->synced[RW_OSC_TOUCHDOWN] = 1;
+        st->synced[RW_OSC_TOUCHDOWN] |= engaged;
     }
     if (took_off) {
         st->phase[RW_OSC_TAKEOFF] = 0.0;
-        st->synced[RW_OSC_TAKEOFF] = 1;
+        st->synced[RW_OSC_TAKEOFF] |= engaged;
     }
 }
 

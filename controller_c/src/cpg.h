@@ -43,6 +43,7 @@ typedef struct {
     double slowdown_onset;  /* p of eq. 14, 0.9 in the paper */
     double frequency_start; /* omega while the input supraspinal.frequency is 0 [Hz] */
     double amplitude_start; /* mu while the input supraspinal.amplitude is 0 [1] */
+    double engage_time;     /* CPGs act from the first synchronisation event at or after this time [s] */
 } RwCpgParams;
 
 /* Periodic cubic spline through K equidistant knots on [0, 1): values and second derivatives. */
@@ -74,8 +75,9 @@ int rw_cpg_oscillator_of(int c);
 /* Puts every oscillator of a leg at phase 0 and every output on its shape (x = g(0)). */
 void rw_cpg_leg_init(RwCpgLegState *st, const RwCpgSpline splines[RW_N_CPG]);
 
-/* Phase reset at the synchronisation events of this internal step (eq. 15 / 2.5.2.2 item 1). */
-void rw_cpg_leg_sync(RwCpgLegState *st, int touched_down, int took_off);
+/* Phase reset at the synchronisation events of this internal step (eq. 15 / 2.5.2.2 item 1);
+ * engaged = 0 resets the phase without marking the oscillator synchronised (before cpg.engage_time). */
+void rw_cpg_leg_sync(RwCpgLegState *st, int touched_down, int took_off, int engaged);
 
 /* Advances phases and outputs by dt: eq. 12 with K = 0 integrated exactly for the step,
  * x(t + dt) = g(theta(t + dt)) + (x(t) - g(theta(t))) exp(-gamma dt); decay = exp(-gamma dt). */

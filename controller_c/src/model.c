@@ -103,7 +103,8 @@ static double rw_cpg_mu(const RwModel *m)
 }
 
 /* X_in,cpg and alpha of every interneuron of a leg for eq. 9. A pathway without CPG, or whose
- * oscillator has not yet seen its first synchronisation event, is pure feedback (alpha = 1). */
+ * oscillator has not yet seen its first synchronisation event since cpg.engage_time, is pure feedback
+ * (alpha = 1): the CPGs take over from a settled gait, not from the start-up transient. */
 static void rw_cpg_mixing(RwModel *m, int leg)
 {
     const double mu = rw_cpg_mu(m);
@@ -146,7 +147,8 @@ static void rw_neural_update(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES])
             m->st.theta_to[leg] = sensor[RW_SEN_PITCH];
         }
         rw_interneurons(&m->par.reflex, sensor, m->st.theta_to[leg], m->st.activity[leg]);
-        rw_cpg_leg_sync(&m->st.cpg[leg], was_swing[leg] && limb_state != RW_SW, took_off[leg]);
+        rw_cpg_leg_sync(&m->st.cpg[leg], was_swing[leg] && limb_state != RW_SW, took_off[leg],
+                        rw_model_time(m) >= m->par.cpg.engage_time);
         rw_cpg_mixing(m, leg);
         rw_cpg_leg_advance(&m->st.cpg[leg], m->cpg_spline, omega, m->par.cpg.slowdown_onset, m->par.neural_step,
                            m->cpg_decay);

@@ -128,10 +128,10 @@ static void test_reset_and_convergence(void)
     /* take-off event resets only the take-off oscillator */
     {
         const double td = st.phase[RW_OSC_TOUCHDOWN];
-        rw_cpg_leg_sync(&st, 0, 1);
+        rw_cpg_leg_sync(&st, 0, 1, 1);
         check(st.phase[RW_OSC_TAKEOFF] == 0.0 && st.synced[RW_OSC_TAKEOFF] && st.phase[RW_OSC_TOUCHDOWN] == td,
               "take-off resets the take-off oscillator only", st.phase[RW_OSC_TOUCHDOWN], td);
-        rw_cpg_leg_sync(&st, 1, 0);
+        rw_cpg_leg_sync(&st, 1, 0, 1);
         check(st.phase[RW_OSC_TOUCHDOWN] == 0.0 && st.synced[RW_OSC_TOUCHDOWN], "touchdown resets its oscillator",
               st.phase[RW_OSC_TOUCHDOWN], 0.0);
     }

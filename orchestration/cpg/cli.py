@@ -1,0 +1,81 @@
+"""`reflexwalk cpg ...`: the 3FBL commands (docs/cpg.md).
+
+    reflexwalk cpg models   [--out params]           FBL reference walk -> params/3fbl_<model>.toml
+    reflexwalk cpg passive  [--params FILE]          section 3.2.1 check (predictor vs feedback r >= 0.98)
+    reflexwalk cpg grid     MODEL [--out DIR]        omega x mu 11 x 11 grid on Dask -> grid.csv + heat maps
+    reflexwalk cpg replacement [--out DIR]           beta sweep per pathway -> feedback sensitivity table
+    reflexwalk cpg alpha    [--out DIR]              alpha sweeps, cst and osc -> Figure 6 plots
+    reflexwalk cpg transition [--out DIR]            speed-transition scenario -> speed over time plot
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..simulation import REPO_ROOT
+
+PARAMS_DIR = REPO_ROOT / "params"
+
+
+def configure_parser(p: argparse.ArgumentParser) -> None:
+    p.description = __doc__
+    sub = p.add_subparsers(dest="cpg_command", metavar="COMMAND", required=True)
+
+    q = sub.add_parser("models", help="write params/3fbl_<model>.toml from the FBL reference walk")
+    q.add_argument("--out", default=str(PARAMS_DIR), metavar="DIR", help="output folder (default params/)")
+    q.add_argument("--duration", type=float, default=30.0, metavar="S", help="reference walk length (30 s)")
+
+    q = sub.add_parser("passive", help="run the CPGs without acting and correlate them with the feedbacks")
+    q.add_argument("--params", default=str(PARAMS_DIR / "3fbl_passive.toml"), metavar="FILE")
+    q.add_argument("--duration", type=float, default=20.0, metavar="S")
+
+    from .studies import configure_study_parsers
+
+    configure_study_parsers(sub)
+
+
+def _models(args: argparse.Namespace) -> int:
+    from .model_files import reference_patterns, write_model_files
+
+    ref = reference_patterns(duration_s=args.duration)
+    command = f"reflexwalk cpg models --duration {args.duration:g}"
+    for path in write_model_files(Path(args.out), ref, command):
+        print(f"wrote {path}")
+    print(f"omega = {ref.patterns.frequency_hz:.4f} Hz from {ref.patterns.n_cycles} gait cycles")
+    return 0
+
+
+def _passive(args: argparse.Namespace) -> int:
+    from .passive import correlations, format_result
+    from .runs import run, scenario_with
+
+    result = run(scenario_with(params_file=Path(args.params), duration_s=args.duration))
+    if result.trace is None or result.fell:
+        print(f"reflexwalk cpg passive: the walk did not complete: {result.stop_reason}", file=sys.stderr)
+        return 1
+    check = correlations(result.trace)
+    print(format_result(check))
+    return 0 if check.passed else 1
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.cpg_command == "models":
+        return _models(args)
+    if args.cpg_command == "passive":
+        return _passive(args)
+    from .studies import run_study
+
+    return run_study(args)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Stand-alone entry (until `cpg` is registered in reflexwalk.cli)."""
+    p = argparse.ArgumentParser(prog="reflexwalk cpg", formatter_class=argparse.RawDescriptionHelpFormatter)
+    configure_parser(p)
+    return run(p.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

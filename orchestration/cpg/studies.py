@@ -1,0 +1,260 @@
+"""3FBL studies on the optimizer's Dask pool (`reflexwalk.optimize.dask_pool`): one walk per cell.
+
+- grid: omega x mu, 11 x 11 over [0.2, 2.5] Hz x [0.1, 4.0] (paper 3.3.2, Figure 8) -> grid.csv + heat maps;
+  omega and mu are set as the start parameters `supraspinal.frequency_start/amplitude_start`, so each
+  row's `reproduce` command (`reflexwalk run ... --set ...`) recomputes that cell.
+- replacement: beta = 1 - alpha from 0 to 1 in steps of 0.1 per muscle-sensor pathway with an oscillator
+  (paper 3.2.2, Table 4) -> replacement.csv + sensitivity.csv (FDB_sen = largest beta still walking ...
+  reported as the first beta that falls, 0 if none falls).
+- alpha: alpha from 1 to 0 in steps of 0.1 per pathway with cst and osc (paper 3.2.3, Figure 6) -> alpha.csv
+  + speed / stride / CoT plots.
+- transition: `scenarios/speed_transition.toml` (omega and mu scheduled during the run) -> speed plot.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import shlex
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..simulation import REPO_ROOT
+from .models import MODELS
+from .pathways import PATHWAYS, TYPE_CODE
+
+GRID_OMEGA = (0.2, 2.5)  # Hz, paper 3.3.2
+GRID_MU = (0.1, 4.0)
+GRID_N = 11
+STUDY_DURATION_S = 20.0
+WALK = "scenarios/walk_flat.toml"
+EVALUATOR = "reflexwalk.cpg.studies:evaluate"
+KEEP = ("fell", "fall_time_s", "steady_speed_m_s", "stride_length_m", "stride_time_s", "cot_j_per_kg_m",
+        "distance_m")
+
+
+@dataclass(frozen=True)
+class Cell:
+    label: dict[str, Any]  # the study coordinates (written to the CSV)
+    overrides: dict[str, float | int]
+
+
+def evaluate(request: Any, params_file: str) -> dict[str, Any]:
+    """Dask evaluator: one walk of `request.scenario` with `params_file` and the request's overrides."""
+    from .runs import run, scenario_with
+
+    scenario = scenario_with(request.scenario, params_file=Path(params_file), duration_s=request.duration_s)
+    result = run(scenario, request.overrides, record=False, fmu_path=request.fmu_path)
+    return {k: result.summary.get(k) for k in KEEP}
+
+
+def _relative(path: Path) -> str:
+    try:
+        return str(Path(path).resolve().relative_to(REPO_ROOT))
+    except ValueError:
+        return str(path)
+
+
+def reproduce_command(params_file: Path, duration_s: float, overrides: Mapping[str, Any]) -> str:
+    parts = ["reflexwalk", "run", WALK, "--params", _relative(params_file), "--duration", f"{duration_s:g}"]
+    for name, value in overrides.items():
+        parts += ["--set", f"{name}={value!r}" if isinstance(value, float) else f"{name}={value}"]
+    return shlex.join(parts)
+
+
+def run_cells(cells: Sequence[Cell], params_file: Path, duration_s: float, *, scheduler: str | None = None,
+              workers: int | None = None, timeout_s: float = 600.0) -> list[dict[str, Any]]:
+    """Every cell on the Dask pool; rows = label + summary + reproduce command, in cell order."""
+    from reflexwalk.fmu_build import build_fmu
+    from reflexwalk.optimize.dask_pool import EvaluationPool, dask_client
+    from reflexwalk.optimize.evaluation import EvaluationRequest
+
+    fmu = build_fmu(REPO_ROOT / "build")
+    requests = [EvaluationRequest(overrides=dict(c.overrides), unit_point=(), terrain_seed=0, duration_s=duration_s,
+                                  scenario=REPO_ROOT / WALK, fmu_path=fmu) for c in cells]
+    with dask_client(scheduler, workers) as client:
+        outcomes = EvaluationPool(client, timeout_s).map(EVALUATOR, {"params_file": str(params_file)}, requests)
+    rows = []
+    for cell, outcome in zip(cells, outcomes, strict=True):
+        row = dict(cell.label)
+        row.update({k: outcome.summary.get(k) for k in KEEP})
+        if outcome.error:
+            row["fell"] = True
+        row["error"] = outcome.error or ""
+        row["reproduce"] = reproduce_command(params_file, duration_s, cell.overrides)
+        rows.append(row)
+    return rows
+
+
+def write_csv(path: Path, rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(columns), extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in columns})
+
+
+# -- grid --------------------------------------------------------------------------------------------------
+
+def grid_cells(n: int = GRID_N) -> list[Cell]:
+    cells = []
+    for omega in np.linspace(*GRID_OMEGA, n):
+        for mu in np.linspace(*GRID_MU, n):
+            o, m = round(float(omega), 6), round(float(mu), 6)
+            cells.append(Cell({"omega": o, "mu": m},
+                              {"supraspinal.frequency_start": o, "supraspinal.amplitude_start": m}))
+    return cells
+
+
+GRID_COLUMNS = ("omega", "mu", "fell", "steady_speed_m_s", "stride_length_m", "stride_time_s", "cot_j_per_kg_m",
+                "fall_time_s", "error", "reproduce")
+
+
+def grid_heat_maps(rows: Sequence[Mapping[str, Any]], out_png: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    omegas = sorted({r["omega"] for r in rows})
+    mus = sorted({r["mu"] for r in rows})
+    speed = np.full((len(mus), len(omegas)), np.nan)
+    stride = np.full_like(speed, np.nan)
+    for r in rows:
+        i, j = mus.index(r["mu"]), omegas.index(r["omega"])
+        if not _truthy(r["fell"]) and r.get("steady_speed_m_s") not in (None, ""):
+            speed[i, j] = float(r["steady_speed_m_s"])
+            stride[i, j] = float(r["stride_length_m"])
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), constrained_layout=True)
+    extent = (omegas[0], omegas[-1], mus[0], mus[-1])
+    for ax, data, label in ((axes[0], speed, "steady speed [m/s]"), (axes[1], stride, "stride length [m]")):
+        im = ax.imshow(data, origin="lower", aspect="auto", extent=extent, cmap="viridis")
+        ax.set_xlabel("omega [Hz]")
+        ax.set_ylabel("mu")
+        ax.set_title(f"{title}: {label} (blank = fell)")
+        fig.colorbar(im, ax=ax)
+    fig.savefig(out_png, dpi=110)
+    plt.close(fig)
+
+
+def _truthy(v: Any) -> bool:
+    return v is True or str(v).lower() == "true"
+
+
+# -- single-pathway sweeps (replacement, alpha) ---------------------------------------------------------------
+
+def sweep_cells(kinds: Sequence[str], steps: int = 11, pathways: Sequence[str] | None = None) -> list[Cell]:
+    names = pathways or [p.name for p in PATHWAYS if p.muscle_sensor]
+    cells = []
+    for kind in kinds:
+        for name in names:
+            for i in range(steps):
+                beta = round(i / (steps - 1), 6)
+                cells.append(Cell({"kind": kind, "pathway": name, "beta": beta, "alpha": round(1 - beta, 6)},
+                                  {f"cpg.{name}.type": TYPE_CODE[kind], f"cpg.{name}.alpha": round(1 - beta, 6)}))
+    return cells
+
+
+SWEEP_COLUMNS = ("kind", "pathway", "beta", "alpha", "fell", "steady_speed_m_s", "stride_length_m", "cot_j_per_kg_m",
+                 "fall_time_s", "error", "reproduce")
+
+
+def sensitivity(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Per pathway: FDB_sen (paper 2.5.3) = 1 - alpha at the first beta whose walk falls (0 if none)."""
+    out = []
+    for name in dict.fromkeys(r["pathway"] for r in rows):
+        mine = sorted((r for r in rows if r["pathway"] == name), key=lambda r: r["beta"])
+        falls = [r["beta"] for r in mine if _truthy(r["fell"])]
+        out.append({"pathway": name, "fdb_sen": falls[0] if falls else 0.0,
+                    "replaceable": "fully" if not falls else f"up to beta {max(0.0, falls[0] - 0.1):.1f}"})
+    return out
+
+
+def sweep_plots(rows: Sequence[Mapping[str, Any]], out_png: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    kinds = list(dict.fromkeys(r["kind"] for r in rows))
+    fig, axes = plt.subplots(3, len(kinds), figsize=(6 * len(kinds), 9), squeeze=False, constrained_layout=True)
+    for col, kind in enumerate(kinds):
+        for name in dict.fromkeys(r["pathway"] for r in rows if r["kind"] == kind):
+            mine = [r for r in rows if r["kind"] == kind and r["pathway"] == name and not _truthy(r["fell"])]
+            a = [r["alpha"] for r in mine]
+            for row, key in enumerate(("steady_speed_m_s", "stride_length_m", "cot_j_per_kg_m")):
+                axes[row][col].plot(a, [float(r[key]) for r in mine], "o-", label=name, ms=3)
+        for row, key in enumerate(("speed [m/s]", "stride length [m]", "CoT [J/(kg m)]")):
+            axes[row][col].set_ylabel(key)
+            axes[row][col].set_xlabel("alpha (feedback share)")
+            axes[row][col].set_title(f"IN_cpg^{kind}")
+        axes[0][col].legend(fontsize=6)
+    fig.savefig(out_png, dpi=110)
+    plt.close(fig)
+
+
+# -- commands ----------------------------------------------------------------------------------------------
+
+def configure_study_parsers(sub: Any) -> None:
+    def common(q: argparse.ArgumentParser, default_out: str) -> None:
+        q.add_argument("--out", default=default_out, metavar="DIR")
+        q.add_argument("--duration", type=float, default=STUDY_DURATION_S, metavar="S", help="per walk (20 s)")
+        q.add_argument("--scheduler", metavar="ADDRESS", help="existing Dask scheduler (default: local cluster)")
+        q.add_argument("--workers", type=int, metavar="N", help="local workers (default: one per core)")
+
+    q = sub.add_parser("grid", help="omega x mu grid of one 3FBL model on Dask")
+    q.add_argument("model", choices=MODELS)
+    q.add_argument("--n", type=int, default=GRID_N, help="points per axis (11)")
+    common(q, "studies/cpg_grid_{model}")
+    q = sub.add_parser("replacement", help="feedback replacement beta sweep (osc) -> sensitivity table")
+    q.add_argument("--params", default=str(REPO_ROOT / "params" / "3fbl_passive.toml"), metavar="FILE")
+    common(q, "studies/cpg_replacement")
+    q = sub.add_parser("alpha", help="alpha sweeps with cst and osc per pathway -> Figure 6 plots")
+    q.add_argument("--params", default=str(REPO_ROOT / "params" / "3fbl_passive.toml"), metavar="FILE")
+    common(q, "studies/cpg_alpha")
+    q = sub.add_parser("transition", help="speed-transition scenario -> speed over time")
+    q.add_argument("--scenario", default=str(REPO_ROOT / "scenarios" / "speed_transition.toml"), metavar="FILE")
+    q.add_argument("--out", default="studies/cpg_transition", metavar="DIR")
+
+
+def run_study(args: argparse.Namespace) -> int:
+    if args.cpg_command == "grid":
+        out = Path(args.out.format(model=args.model))
+        params = REPO_ROOT / "params" / f"3fbl_{args.model}.toml"
+        rows = run_cells(grid_cells(args.n), params, args.duration, scheduler=args.scheduler, workers=args.workers)
+        write_csv(out / "grid.csv", rows, GRID_COLUMNS)
+        grid_heat_maps(rows, out / "heat_maps.png", f"3FBL_{args.model}")
+        _print_range(rows)
+        return 0
+    if args.cpg_command in ("replacement", "alpha"):
+        out = Path(args.out)
+        kinds = ["osc"] if args.cpg_command == "replacement" else ["cst", "osc"]
+        rows = run_cells(sweep_cells(kinds), Path(args.params), args.duration, scheduler=args.scheduler,
+                         workers=args.workers)
+        write_csv(out / f"{args.cpg_command}.csv", rows, SWEEP_COLUMNS)
+        if args.cpg_command == "replacement":
+            table = sensitivity(rows)
+            write_csv(out / "sensitivity.csv", table, ("pathway", "fdb_sen", "replaceable"))
+            for r in table:
+                print(f"{r['pathway']:30s} FDB_sen {r['fdb_sen']:.1f}")
+        else:
+            sweep_plots(rows, out / "figure6.png")
+        return 0
+    from .transition import run_transition
+
+    return run_transition(Path(args.scenario), Path(args.out))
+
+
+def _print_range(rows: Sequence[Mapping[str, Any]]) -> None:
+    speeds = [float(r["steady_speed_m_s"]) for r in rows if not _truthy(r["fell"]) and r["steady_speed_m_s"]]
+    walked = len(speeds)
+    if speeds:
+        print(f"{walked}/{len(rows)} cells walk; speed {min(speeds):.3f} .. {max(speeds):.3f} m/s "
+              f"(range {max(speeds) - min(speeds):.3f} m/s)")
+    else:
+        print(f"0/{len(rows)} cells walk")

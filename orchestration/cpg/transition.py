@@ -1,0 +1,57 @@
+"""Speed transition (paper 3.3 / 4.2.1): omega and mu scheduled during one walk, speed over time plotted."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..scenario import load_scenario
+from .runs import run
+
+WINDOW_S = 2.0  # moving window of the forward speed (about two strides)
+
+
+def speed_over_time(time: np.ndarray, com_x: np.ndarray, window_s: float = WINDOW_S) -> tuple[np.ndarray, np.ndarray]:
+    """Forward speed as the CoM displacement over a centred window (removes the within-stride oscillation)."""
+    dt = float(time[1] - time[0])
+    half = max(1, round(window_s / dt / 2))
+    centre = np.arange(half, len(time) - half)
+    return time[centre], (com_x[centre + half] - com_x[centre - half]) / (time[centre + half] - time[centre - half])
+
+
+def run_transition(scenario_path: Path, out_dir: Path) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    scenario = load_scenario(scenario_path)
+    result = run(scenario)
+    trace = result.trace
+    t, v = speed_over_time(trace.time, trace["body.com.x"])
+    out_dir.mkdir(parents=True, exist_ok=True)
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, constrained_layout=True)
+    a1.plot(t, v)
+    a1.set_ylabel(f"forward speed [m/s] ({WINDOW_S:g} s window)")
+    a1.set_title(f"{scenario.name}: {'fell: ' + str(result.stop_reason) if result.fell else 'walked'}")
+    a2.plot(trace.time, trace["supraspinal.frequency_in_use"], label="omega [Hz]")
+    a2.plot(trace.time, trace["supraspinal.amplitude_in_use"], label="mu")
+    a2.set_xlabel("time [s]")
+    a2.legend()
+    fig.savefig(out_dir / "speed.png", dpi=110)
+    plt.close(fig)
+    points = [p.time_s for p in scenario.supraspinal] + [scenario.duration_s]
+    plateaus = []
+    for a, b in zip(points[:-1], points[1:], strict=True):
+        sel = (t >= a + WINDOW_S) & (t <= b - WINDOW_S / 2)
+        if sel.any():
+            plateaus.append({"from_s": a, "to_s": b, "mean_speed_m_s": float(v[sel].mean())})
+    summary = {"fell": result.fell, "stop_reason": result.stop_reason, "plateaus": plateaus,
+               "steady_speed_m_s": result.summary.get("steady_speed_m_s")}
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    for p in plateaus:
+        print(f"{p['from_s']:6.1f} .. {p['to_s']:6.1f} s: {p['mean_speed_m_s']:.3f} m/s")
+    print("fell: " + str(result.stop_reason) if result.fell else "walked the whole scenario")
+    return 0 if not result.fell else 1

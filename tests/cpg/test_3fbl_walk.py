@@ -1,0 +1,61 @@
+"""Short 3FBL walks (default suite): a Table 3 model walks with its CPGs acting, the passive check,
+and the supraspinal schedule of a scenario driving omega and mu."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from reflexwalk.cpg.passive import correlations
+from reflexwalk.cpg.runs import run, scenario_with
+from reflexwalk.errors import ScenarioError
+from reflexwalk.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_hipb_walks_with_its_cpgs_acting() -> None:
+    result = run(scenario_with(params_file=ROOT / "params" / "3fbl_hipB.toml", duration_s=9.0))
+    assert not result.fell, result.stop_reason
+    trace = result.trace
+    after = trace.time > 6.0  # the CPGs engage at the first take-off after 5 s
+    predictor = trace["left.cpg.HAM_from_HAM_force"][after]
+    assert np.ptp(predictor) > 0.05  # the oscillator runs with the learnt shape (peak ~0.19)
+    assert result.summary["steady_speed_m_s"] > 1.0
+
+
+def test_passive_cpgs_predict_their_feedbacks() -> None:
+    result = run(scenario_with(params_file=ROOT / "params" / "3fbl_passive.toml", duration_s=12.0))
+    assert not result.fell, result.stop_reason
+    check = correlations(result.trace, t_from=5.0)
+    assert check.passed, check.worst_muscle_pathway  # paper 3.2.1: r >= 0.98 for every muscle pathway
+
+
+def _scenario(tmp_path: Path, schedule: str) -> Path:
+    path = tmp_path / "s.toml"
+    path.write_text(f'duration_s = 1.0\nparams = "{ROOT / "params" / "3fbl_hipB.toml"}"\n'
+                    '[initial]\njoint_angles = [3.0543, 3.0543, 1.4835, 2.4435, 3.0543, 1.5708]\n'
+                    'trunk_pitch = 0.1047\nforward_speed_mps = 1.3\n' + schedule)
+    return path
+
+
+def test_supraspinal_schedule_drives_the_fmu_inputs(tmp_path: Path) -> None:
+    scenario = load_scenario(_scenario(tmp_path, "[[supraspinal]]\ntime_s = 0.2\nfrequency = 0.8\namplitude = 1.0\n"
+                                                 "[[supraspinal]]\ntime_s = 0.6\nfrequency = 1.6\namplitude = 3.0\n"))
+    trace = run(scenario).trace
+    omega, mu = trace["supraspinal.frequency_in_use"], trace["supraspinal.amplitude_in_use"]
+    t = trace.time
+    # held before the first point, linear in between, held after the last. The output row at t shows the
+    # input set at t - 1 ms (outputs come from the step that started at t - h, conventions.md)
+    np.testing.assert_allclose(omega[t < 0.2], 0.8)
+    np.testing.assert_allclose(omega[np.isclose(t, 0.401)], 1.2, rtol=1e-9)
+    np.testing.assert_allclose(mu[t > 0.601], 3.0)
+
+
+def test_bad_schedules_are_refused(tmp_path: Path) -> None:
+    with pytest.raises(ScenarioError, match="later"):
+        load_scenario(_scenario(tmp_path, "[[supraspinal]]\ntime_s = 1.0\nfrequency = 1.0\namplitude = 1.0\n"
+                                          "[[supraspinal]]\ntime_s = 0.5\nfrequency = 1.0\namplitude = 1.0\n"))
+    with pytest.raises((ScenarioError, ValueError), match="amplitude"):
+        load_scenario(_scenario(tmp_path, "[[supraspinal]]\ntime_s = 0.0\nfrequency = 1.0\namplitude = 0.0\n"))
