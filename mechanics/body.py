@@ -49,8 +49,10 @@ from .terrain import Terrain
 
 _instance_counter = itertools.count()
 _NO_FORCES = [(0.0, 0.0)] * 4
-_NEWTON_STEPS_REFRESH = 2
-"""Refresh modified Newton's Jacobian when the previous step needed more Newton iterations than this."""
+_NEWTON_STEPS_REFRESH = 3
+"""Refresh modified Newton's Jacobian when the previous step needed more Newton iterations than this
+(measured in walking: a 3-iteration step costs one residual, about 9 us, more than a 2-iteration one,
+a Jacobian with its factorization about 50 us)."""
 
 
 def _simulation_settings(cfg: MechanicsConfig) -> exu.SimulationSettings:
@@ -63,6 +65,7 @@ def _simulation_settings(cfg: MechanicsConfig) -> exu.SimulationSettings:
     ti.solverType = exu.DynamicSolverType.GeneralizedAlpha
     ti.newton.useModifiedNewton = True
     ti.newton.relativeTolerance = cfg.newton_relative_tolerance
+    ti.newton.maxIterations = cfg.newton_max_iterations
     ti.generalizedAlpha.spectralRadius = cfg.spectral_radius
     ti.verboseMode = 0
     ss.solution.file.write = False
@@ -273,6 +276,8 @@ class Mechanics:
             self._refresh_jacobian = self._refresh_jacobian or changed
         else:
             self._forces = _NO_FORCES
+        if self.ligaments is not None:
+            self.ligaments.update(ql, qtl)
         self._fall = self._check_fall(ql, qtl)
 
     def _check_fall(self, ql: list[float], qtl: list[float]) -> str | None:

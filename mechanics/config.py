@@ -115,7 +115,13 @@ class MechanicsConfig:
     fall_hip_height_m: float = 0.6
     fall_trunk_pitch_rad: float = math.radians(60.0)
     spectral_radius: float = 0.8  # generalized-alpha rho_inf; 0.8 walked in the prototype (walking_notes)
-    newton_relative_tolerance: float = 1e-6  # measured: no change in accuracy against 1e-8, 30 % faster
+    # measured: no change in accuracy against 1e-8, 30 % faster; 1e-5 loosens free-flight energy from
+    # 2e-4 J to 1.8e-3 J over 0.5 s (docs/mechanics.md, "Newton settings")
+    newton_relative_tolerance: float = 1e-6
+    # after this many Newton iterations exudyn halves the step (within the 1 ms) instead of iterating on:
+    # Newton can cycle between two branches of the piecewise contact law at impacts, and 25 cycling
+    # full-Newton iterations cost 25 Jacobians; 8 fails (minimum step size) under random 20 N m torques
+    newton_max_iterations: int = 10
     reuse_jacobian: bool = True  # keep modified Newton's Jacobian across steps (docs/mechanics.md, timing)
 
     def validate(self) -> None:
@@ -138,6 +144,9 @@ class MechanicsConfig:
                              "must be in (0, pi] rad")
         if not 0.0 <= self.spectral_radius <= 1.0:
             raise ValueError(f"MechanicsConfig.spectral_radius = {self.spectral_radius!r}: must be in [0, 1]")
+        if not (isinstance(self.newton_max_iterations, int) and 10 <= self.newton_max_iterations <= 100):
+            raise ValueError(f"MechanicsConfig.newton_max_iterations = {self.newton_max_iterations!r}: "
+                             "must be an integer in [10, 100]")
         if not 0.0 < self.newton_relative_tolerance < 1e-2:
             raise ValueError(f"MechanicsConfig.newton_relative_tolerance = {self.newton_relative_tolerance!r}: "
                              "must be in (0, 1e-2)")

@@ -18,6 +18,12 @@ stiction damping bracket is clamped at >= 0 like the vertical one (newer [AS]); 
 function regularised below v_reg = 1 mm/s so that Newton sees a continuous force.
 Mode switches (checked after every 1 ms step): slide -> stick when |t.v| < v_limit (anchor = p);
 stick -> slide when |F_t| reaches mu_stick F_n; any mode -> slide when the point leaves the ground.
+
+Speed: the connector of a point well above its ground line is switched off (``activeConnector``), so that
+exudyn neither evaluates it nor differentiates it numerically for the Newton Jacobian (about 5 us per
+Jacobian and 0.8 us per residual each). Its force is exactly zero there, so the trajectory is bitwise the
+same; ``update`` switches it on again while the point is still ACTIVATION_CLEARANCE_M plus
+ACTIVATION_LOOKAHEAD_S times its current approach speed above the line.
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ import exudyn as exu
 import numpy as np
 from exudyn.utilities import CreateSymbolicUserFunction, MarkerBodyPosition, ObjectConnectorCartesianSpringDamper
 
+from .errors import MechanicsError
 from .parameters import ContactParameters
 from .terrain import Terrain
 
@@ -33,6 +40,11 @@ esym = exu.symbolic
 SLIDE, STICK = 1.0, 0.0
 _FORCE = exu.OutputVariableType.Force
 _ZERO = (0.0, 0.0)
+ACTIVATION_CLEARANCE_M = 0.005
+"""A contact connector is on while its point is less than this above the ground line (plus the look-ahead)."""
+ACTIVATION_LOOKAHEAD_S = 0.005
+"""... plus the distance the point approaches the line in this time at its current normal speed (5 steps;
+within one 1 ms step a swing foot's speed changes by far less than it covers)."""
 
 
 class GroundContact:
@@ -42,7 +54,9 @@ class GroundContact:
                  local_points: np.ndarray, params: ContactParameters, terrain: Terrain, tag: str) -> None:
         self.params = params
         self.terrain = terrain
+        self.mbs = mbs
         self.objects: list[int] = []
+        self.active: list[bool] = []  # activeConnector of each object, as last set
         self._vars: list[tuple] = []  # per point: (c, s, e, anchor, mode) symbolic variables
         self._user_functions = []  # must stay referenced as long as the model lives
         n = len(foot_bodies)
@@ -61,6 +75,7 @@ class GroundContact:
             uf = CreateSymbolicUserFunction(mbs, self._law(variables), "springForceUserFunction", obj)
             mbs.SetObjectParameter(obj, "springForceUserFunction", uf)
             self.objects.append(obj)
+            self.active.append(True)
             self._vars.append(variables)
             self._user_functions.append(uf)
 
@@ -112,11 +127,12 @@ class GroundContact:
 
         positions, velocities: per point (x, y) at the end of a step. Returns the force of the ground
         on each point as [(Fx, Fy), ...] (read from exudyn only for points below their ground line)
-        and whether any discrete state changed (the solver's Jacobian is then refreshed).
+        and whether any discrete state changed (the solver's Jacobian is then refreshed). Switching a
+        connector on or off is no such change (its force and Jacobian are zero either way).
         """
         p = self.params
         single = self.terrain.is_single_line
-        modes, lines = self.mode, self.lines
+        modes, lines, active = self.mode, self.lines, self.active
         forces = []
         changed = False
         for i, obj in enumerate(self.objects):
@@ -127,7 +143,16 @@ class GroundContact:
                     self.set_line(i, segment)
                     changed = True
             c, s, e = lines[i]
-            if e + s * px - c * py <= 0.0:  # off the ground: no force; reset to sliding
+            height = c * py - s * px - e  # above the ground line along its normal (= -penetration)
+            vx, vy = velocities[i]
+            near = height < ACTIVATION_CLEARANCE_M + ACTIVATION_LOOKAHEAD_S * max(s * vx - c * vy, 0.0)
+            if near != active[i]:
+                if height < 0.0:
+                    raise MechanicsError(f"contact point {i} is {-height * 1e3:.2f} mm in the ground while its "
+                                         "connector was off: activation margin too small")
+                self.mbs.SetObjectParameter(obj, "activeConnector", near)
+                active[i] = near
+            if height >= 0.0:  # off the ground: no force; reset to sliding
                 forces.append(_ZERO)
                 if modes[i] != SLIDE:
                     self._set_mode(i, SLIDE)
@@ -137,7 +162,6 @@ class GroundContact:
             fx, fy = -fx, -fy  # the connector reports minus the force on the foot
             forces.append((fx, fy))
             if modes[i] == SLIDE:
-                vx, vy = velocities[i]
                 if abs(c * vx + s * vy) < p.stick_speed:
                     self.anchor[i] = (px, py)
                     self._vars[i][3].SetValue(c * px + s * py)

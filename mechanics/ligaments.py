@@ -11,6 +11,12 @@ One ObjectConnectorCoordinateSpringDamper per limited joint acts between the rot
 of its two bodies with a symbolic spring-force user function. In exudyn 1.13 that function receives
 u = q_distal - q_proximal and its rate (no reference values, no offset), and the connector applies
 +f to the proximal and -f to the distal coordinate.
+
+Speed: a connector whose joint is far inside its limits is switched off (``activeConnector``), so that
+exudyn neither evaluates it nor differentiates it numerically for the Newton Jacobian (about 1.8 us per
+Jacobian and 0.2 us per residual each). Its torque is exactly zero there, so the trajectory is bitwise the
+same; ``Ligaments.update`` switches it on again while the joint is still ACTIVATION_MARGIN_RAD plus
+ACTIVATION_LOOKAHEAD_S times its current rate away from the limit.
 """
 
 from __future__ import annotations
@@ -18,18 +24,28 @@ from __future__ import annotations
 import exudyn as exu
 from exudyn.utilities import CreateSymbolicUserFunction, MarkerNodeCoordinate, ObjectConnectorCoordinateSpringDamper
 
+from .errors import MechanicsError
 from .kinematics import JOINTS
 from .parameters import LigamentParameters
 
 esym = exu.symbolic
+
+ACTIVATION_MARGIN_RAD = 0.02
+"""A ligament connector is on while its joint is closer to a limit than this (plus the look-ahead)."""
+ACTIVATION_LOOKAHEAD_S = 0.005
+"""... plus the angle the joint covers in this time at its current rate (5 steps; one step moves it
+|phi'| h, and the rate changes by less than 1 rad/s within a step even at impacts)."""
 
 
 class Ligaments:
     """The ligament connectors of the 6 joints (only joints with at least one limit get one)."""
 
     def __init__(self, mbs: exu.MainSystem, nodes: list[int], params: LigamentParameters) -> None:
+        self.mbs = mbs
         self.objects: list[int] = []
         self.joint_of_object: list[int] = []
+        self.active: list[bool] = []  # activeConnector of each object, as last set
+        self._watch: list[tuple] = []  # per object: (proximal, distal coordinate index, constant, sign, lower, upper)
         self._user_functions = []  # must stay referenced as long as the model lives
         for j, (prox, dist, constant, sign, kind) in enumerate(JOINTS):
             lower, upper = params.limits(kind)
@@ -43,7 +59,28 @@ class Ligaments:
             mbs.SetObjectParameter(obj, "springForceUserFunction", uf)
             self.objects.append(obj)
             self.joint_of_object.append(j)
+            self.active.append(True)
+            self._watch.append((3 * prox + 2, 3 * dist + 2, constant, sign, lower, upper))
             self._user_functions.append(uf)
+
+    def update(self, q: list[float], q_t: list[float]) -> None:
+        """Switch each connector on near its limits and off far inside them (module docstring), from the
+        node coordinates q and velocities q_t (lists of 21) at the end of a step.
+
+        Raises MechanicsError if a joint is past a limit while its connector was off (the margins were too
+        small: the step just taken lacked the ligament torque)."""
+        mbs, active = self.mbs, self.active
+        for k, (i_prox, i_dist, constant, sign, lower, upper) in enumerate(self._watch):
+            phi = constant + sign * (q[i_dist] - q[i_prox])
+            margin = ACTIVATION_MARGIN_RAD + ACTIVATION_LOOKAHEAD_S * abs(q_t[i_dist] - q_t[i_prox])
+            past = (upper is not None and phi > upper) or (lower is not None and phi < lower)
+            if past and not active[k]:
+                raise MechanicsError(f"ligament of joint {self.joint_of_object[k]} past its limit (angle "
+                                     f"{phi:.4f} rad) while its connector was off: activation margin too small")
+            near = (upper is not None and phi > upper - margin) or (lower is not None and phi < lower + margin)
+            if near != active[k]:
+                mbs.SetObjectParameter(self.objects[k], "activeConnector", near)
+                active[k] = near
 
 
 def _limit_law(k: float, omega: float, constant: float, sign: float, lower: float | None, upper: float | None):

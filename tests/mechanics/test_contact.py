@@ -33,9 +33,10 @@ def test_standing_carries_the_weight_without_drift(mg: float) -> None:
     assert abs(fy.mean() - mg) < 0.005 * mg
     depth = -mech.sensors().contact_points[:, 1]
     assert np.all((depth > 0.0005) & (depth < 0.01))  # "a few millimetres" (m g / k_y = 10 mm on one point)
-    # no drift from 1 to 5 s: the hip moves less than 0.1 mm (what moves is the slow settling of the
-    # PD stand-in's sway, 0.08 mm; the anchored feet do not move)
-    assert np.ptp(hip, axis=0).max() < 1e-4
+    # no drift from 1 to 5 s: the hip moves less than 0.2 mm. What moves is the slow settling of the PD
+    # stand-in's sway (the anchored feet do not move): 0.08-0.10 mm at one GA step per ms, depending on
+    # when Newton halves a step (newton_max_iterations), and 0.17 mm with 16 steps per ms and relTol 1e-10
+    assert np.ptp(hip, axis=0).max() < 2e-4
     assert mech.contact.mode == [STICK] * 4
     assert mech.sensors().kinetic_energy < 1e-4
 

@@ -111,6 +111,7 @@ def test_bad_torque_shape_is_rejected() -> None:
     (MechanicsConfig(initial=InitialState(stance_foot="both")), "InitialState.stance_foot = 'both'"),
     (MechanicsConfig(fall_hip_height_m=-0.1), "MechanicsConfig.fall_hip_height_m = -0.1"),
     (MechanicsConfig(spectral_radius=1.5), "MechanicsConfig.spectral_radius = 1.5"),
+    (MechanicsConfig(newton_max_iterations=5), "MechanicsConfig.newton_max_iterations = 5"),
 ])
 def test_invalid_configuration_names_the_field(cfg: MechanicsConfig, message: str) -> None:
     with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)").replace("+", r"\+")):
