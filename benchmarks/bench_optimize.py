@@ -52,16 +52,17 @@ class Measurement:
 
 
 def calibrate(target_s: float) -> int:
-    """Iterations of the synthetic work that take `target_s` on one core now (median of 3 probes)."""
+    """Iterations of the synthetic work that take `target_s` on one idle core. The fastest of 3 probes is the
+    least disturbed by other jobs (a calibration, not a measurement, so not the median)."""
     from reflexwalk.optimize.synthetic import burn_cpu
 
-    probe = 20_000
+    probe = 100_000
     times = []
     for _ in range(3):
         started = time.perf_counter()
         burn_cpu(probe)
         times.append(time.perf_counter() - started)
-    return max(1, round(probe * target_s / statistics.median(times)))
+    return max(1, round(probe * target_s / min(times)))
 
 
 def synthetic_requests(n: int):

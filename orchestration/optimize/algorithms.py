@@ -49,7 +49,8 @@ class NevergradPso:
         pso = config.pso
         variant = ng.optimizers.ConfPSO(transform=pso.transform, popsize=config.population,
                                         omega=pso.inertia, phip=pso.phi_personal, phig=pso.phi_global)
-        self._optimizer = variant(space, budget=config.budget, num_workers=config.population)
+        # No budget: the candidates must not depend on `generations`, which may be raised on resume.
+        self._optimizer = variant(space, budget=None, num_workers=config.population)
         self._population = config.population
         self._pending: list = []
         self._n = n

@@ -56,12 +56,17 @@ def dask_client(scheduler: str | None = None, n_workers: int | None = None,
         return
     scratch = tempfile.mkdtemp(prefix="reflexwalk-dask-")
     try:
+        # The settings are read when the scheduler and workers start; they are not left in the global config.
+        # worker-saturation 1.0: a worker holds one task at a time, so restarting a worker to stop an
+        # overrunning evaluation never takes a queued, innocent evaluation down with it.
         with dask.config.set({"distributed.scheduler.allowed-failures": worker_death_retries,
+                              "distributed.scheduler.worker-saturation": 1.0,
                               "temporary-directory": scratch}):
-            with LocalCluster(n_workers=n_workers or default_worker_count(), threads_per_worker=1,
-                              processes=True, dashboard_address=":0", local_directory=scratch,
-                              silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
-                yield client
+            cluster = LocalCluster(n_workers=n_workers or default_worker_count(), threads_per_worker=1,
+                                   processes=True, dashboard_address=":0", local_directory=scratch,
+                                   silence_logs=logging.ERROR)
+        with cluster, Client(cluster) as client:
+            yield client
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
 

@@ -11,6 +11,7 @@ versions) and detects a changed config or library: the replayed candidates would
 
 from __future__ import annotations
 
+import inspect
 import logging
 import math
 import time
@@ -24,7 +25,7 @@ import numpy as np
 from .algorithms import make_optimizer
 from .config import SIMULATION_EVALUATOR, OptimizeConfig, OptimizeConfigError
 from .dask_pool import EvaluationPool, dask_client
-from .evaluation import SUMMARY_KEYS, EvaluationOutcome, EvaluationRequest
+from .evaluation import SUMMARY_KEYS, EvaluationOutcome, EvaluationRequest, load_evaluator
 from .fitness import FAILED, Fitness, best_index, score, stage_fitness, to_loss, worst
 from .run_folder import BEST, PLOT, RunFolder
 
@@ -84,6 +85,21 @@ def load_start(config: OptimizeConfig) -> tuple[dict[str, Any], np.ndarray]:
     return base, np.array(unit, dtype=float)
 
 
+def check_evaluator(config: OptimizeConfig) -> None:
+    """The evaluator imports here and accepts the CONFIG's options (else every evaluation would fail)."""
+    function_path, options = config.evaluator.function, config.evaluator.options
+    try:
+        function = load_evaluator(function_path)
+    except (ImportError, AttributeError) as exc:
+        raise OptimizeConfigError(f"{config.source}: key 'evaluator.function' = {function_path!r}; cannot "
+                                  f"import it ({type(exc).__name__}: {exc})") from None
+    try:
+        inspect.signature(function).bind(None, **options)
+    except TypeError as exc:
+        raise OptimizeConfigError(f"{config.source}: key 'evaluator.options' = {options!r}; {function_path} "
+                                  f"does not take them ({exc})") from None
+
+
 def candidate_overrides(config: OptimizeConfig, base: dict[str, Any], unit_point: np.ndarray) -> dict[str, Any]:
     overrides = dict(base)
     for parameter, u in zip(config.parameters, unit_point, strict=True):
@@ -112,6 +128,7 @@ class Optimization:
     def __init__(self, config: OptimizeConfig, out_dir: Path) -> None:
         self.config = config
         self.folder = RunFolder(Path(out_dir).resolve())  # workers elsewhere need absolute paths
+        check_evaluator(config)
         self.base, self.start_unit = load_start(config)
         self.optimizer = make_optimizer(config, self.start_unit)
         self.generations_done = 0

@@ -73,3 +73,15 @@ def test_paper_study_has_the_25_open_parameters() -> None:
     assert (config.pso.phi_personal, config.pso.inertia) == (pytest.approx(0.729 * 2.05), 0.729)
     cmaes = load_config(REPO / "studies/optimize/paper_fbl_cmaes.toml")
     assert cmaes.algorithm == "cmaes" and cmaes.parameters == config.parameters  # the default list
+
+
+def test_evaluator_and_its_options_are_checked_before_the_run(tmp_path: Path,
+                                                              capsys: pytest.CaptureFixture[str]) -> None:
+    path = write_config(tmp_path, options="work_iteration = 5")  # typo of work_iterations
+    assert main([str(path), "--out", str(tmp_path / "run")]) == 2
+    err = capsys.readouterr().err
+    assert "key 'evaluator.options'" in err and "work_iteration" in err and err.count("\n") == 1
+    path.write_text(path.read_text().replace("reflexwalk.optimize.synthetic:evaluate", "reflexwalk.nowhere:f"))
+    assert main([str(path), "--out", str(tmp_path / "run")]) == 2
+    assert "key 'evaluator.function' = 'reflexwalk.nowhere:f'; cannot import it" in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()

@@ -92,7 +92,9 @@ def test_resume_refuses_a_changed_config_and_allows_more_generations(tmp_path: P
         optimize(config, tmp_path / "run", client=local_client)
     longer = load_config(write_config(tmp_path, name="longer.toml", population=4, generations=2, terrains=1))
     assert optimize(longer, tmp_path / "run", client=local_client, resume=True).generations_done == 2
+    optimize(longer, tmp_path / "straight", client=local_client)
     assert len(history(tmp_path / "run")) == 8
+    assert determined(history(tmp_path / "run")) == determined(history(tmp_path / "straight"))
 
 
 def failures_of(record: dict[str, Any]) -> list[str]:
