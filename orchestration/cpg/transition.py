@@ -42,7 +42,7 @@ def run_transition(scenario_path: Path, out_dir: Path) -> int:
     a2.legend()
     fig.savefig(out_dir / "speed.png", dpi=110)
     plt.close(fig)
-    points = [p.time_s for p in scenario.supraspinal] + [scenario.duration_s]
+    points = [0.0] + [p.time_s for p in scenario.supraspinal if p.time_s > 0.0] + [scenario.duration_s]
     plateaus = []
     for a, b in zip(points[:-1], points[1:], strict=True):
         sel = (t >= a + WINDOW_S) & (t <= b - WINDOW_S / 2)
