@@ -2,14 +2,16 @@
 
 The lead's `reflexwalk.cli` wires this in with `configure_parser` and `run`; `main` runs it standalone
 (`python -m reflexwalk.optimize.cli`). Mistakes in the CONFIG or the run folder print one line and exit 2;
-Ctrl-C exits 130 after the last complete generation is checkpointed (continue with --resume).
+Ctrl-C or SIGTERM exits 130 after the last complete generation is checkpointed (continue with --resume).
 """
 
 from __future__ import annotations
 
 import argparse
 import logging
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from ..errors import UserError
@@ -42,10 +44,17 @@ def _log_to_stderr() -> None:
         logger.propagate = False
 
 
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
 def run(args: argparse.Namespace) -> int:
     from .run import optimize
 
     _log_to_stderr()
+    # `kill` (SIGTERM) stops like Ctrl-C: the cluster shuts down, the last complete generation stays checkpointed.
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _interrupt) if in_main_thread else None
     try:
         config = load_config(args.config)
         if args.workers is not None and args.workers < 1:
@@ -58,6 +67,9 @@ def run(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print(f"reflexwalk optimize: interrupted; continue with --resume (run folder {args.out})", file=sys.stderr)
         return EXIT_INTERRUPTED
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, previous)
     print(f"best: stage {result.best.stage} ({result.best.stage_name}) value {result.best.value:.6g}; "
           f"parameters in {result.out_dir / 'best.toml'}")
     return 0

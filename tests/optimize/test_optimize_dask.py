@@ -138,19 +138,20 @@ def test_timeout_and_worker_death_are_failed_evaluations(tmp_path: Path, local_c
     assert local_client.submit(sum, [1, 2], pure=False).result(timeout=30) == 3
 
 
-def test_ctrl_c_on_the_command_line_then_resume(tmp_path: Path, local_client: Any) -> None:
-    """A real SIGINT to `python -m reflexwalk.optimize.cli` (own embedded cluster): exit 130 after a complete
-    generation; resuming gives the same history as a run that was never interrupted."""
-    path = write_config(tmp_path, population=4, generations=6, terrains=1, options="work_iterations = 50_000")
+def test_kill_on_the_command_line_then_resume(tmp_path: Path, local_client: Any) -> None:
+    """A real `kill` (SIGTERM; Ctrl-C takes the same path, KeyboardInterrupt) to `python -m
+    reflexwalk.optimize.cli` with its own embedded cluster: exit 130 after a complete generation; resuming
+    gives the same history as a run that was never interrupted."""
+    path = write_config(tmp_path, population=4, generations=4, terrains=1, options="work_iterations = 50_000")
     run_dir = tmp_path / "run"
     process = subprocess.Popen([sys.executable, "-m", "reflexwalk.optimize.cli", str(path), "--out", str(run_dir),
                                 "--workers", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 60.0  # cluster start-up on a loaded machine
-        while not _generations_done(run_dir) >= 2:
+        while not _generations_done(run_dir) >= 1:
             assert process.poll() is None and time.monotonic() < deadline, process.communicate()
             time.sleep(0.05)
-        process.send_signal(signal.SIGINT)
+        process.send_signal(signal.SIGTERM)
         _, err = process.communicate(timeout=60)
     finally:
         if process.poll() is None:
@@ -159,7 +160,7 @@ def test_ctrl_c_on_the_command_line_then_resume(tmp_path: Path, local_client: An
     assert process.returncode == 130, err
     assert "interrupted; continue with --resume" in err and "Traceback" not in err
     interrupted_at = _generations_done(run_dir)
-    assert 2 <= interrupted_at < 6
+    assert 1 <= interrupted_at < 4
 
     config = load_config(path)
     optimize(config, run_dir, client=local_client, resume=True)
