@@ -7,7 +7,8 @@ Scenarios:
 - walking-start: the GH2010 initial state with the PD stand-in holding the initial joint angles (1 s).
 
 Run: .venv/bin/python benchmarks/bench_mechanics.py [--repeats 5]
-The machine is shared, so the figures are medians; the real-time factor is 1000 / (us per step).
+The machine is shared, so the figures are medians; the real-time factor is 1000 / (us per step). Newton
+iterations and Jacobians per step do not depend on the machine load (the run is deterministic).
 """
 
 from __future__ import annotations
@@ -44,8 +45,8 @@ def scenario(name: str) -> tuple[MechanicsConfig, np.ndarray | None, int]:
     raise ValueError(f"unknown scenario {name!r}")
 
 
-def run(name: str) -> tuple[np.ndarray, float, str | None, float]:
-    """Per-step wall times (s), Newton iterations per step, fall reason, and CPU time per step (s)."""
+def run(name: str) -> tuple[np.ndarray, tuple[float, float], str | None, float]:
+    """Per-step wall times (s), (Newton iterations, Jacobians) per step, fall reason, CPU time per step (s)."""
     cfg, target, steps = scenario(name)
     mech = Mechanics(cfg)
     times = np.empty(steps)
@@ -67,7 +68,8 @@ def run(name: str) -> tuple[np.ndarray, float, str | None, float]:
         if reason is not None:
             break
     cpu = (time.process_time() - cpu0) / (n + 1)
-    return times[: n + 1], mech._solver.it.newtonStepsCount / (n + 1), reason, cpu
+    iterations, jacobians = mech.solver_counts()
+    return times[: n + 1], (iterations / (n + 1), jacobians / (n + 1)), reason, cpu
 
 
 def main() -> None:
@@ -75,15 +77,17 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--scenarios", nargs="*", default=["standing", "pushed", "falling", "walking-start"])
     args = parser.parse_args()
-    print(f"{'scenario':<14} {'steps':>6} {'median us':>10} {'p90 us':>8} {'cpu us':>8} {'RTF':>6}  outcome")
+    print(f"{'scenario':<14} {'steps':>6} {'median us':>10} {'p90 us':>8} {'cpu us':>8} {'RTF':>6} {'it/step':>8} "
+          f"{'jac/step':>8}  outcome")
     for name in args.scenarios:
         runs = [run(name) for _ in range(args.repeats)]
         times = np.concatenate([r[0] for r in runs]) * 1e6
         cpu = float(np.median([r[3] for r in runs])) * 1e6
         median = float(np.median(times))
         outcome = runs[0][2] or "upright"
+        iterations, jacobians = runs[0][1]  # deterministic: the same in every repeat
         print(f"{name:<14} {len(runs[0][0]):>6} {median:>10.1f} {np.percentile(times, 90):>8.1f} {cpu:>8.1f} "
-              f"{1000.0 / median:>6.1f}  {outcome}")
+              f"{1000.0 / median:>6.1f} {iterations:>8.2f} {jacobians:>8.3f}  {outcome}")
 
 
 if __name__ == "__main__":

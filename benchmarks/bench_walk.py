@@ -1,7 +1,7 @@
 """Benchmark of the co-simulation: microseconds per 1 ms exchange step, split into mechanics, FMU and master
 overhead, and the real-time factor of 10 s of walking (issue 4 target: at least 10x real time).
 
-    .venv/bin/python benchmarks/bench_walk.py [--repeats 5] [--duration 10] [--record]
+    .venv/bin/python benchmarks/bench_walk.py [--repeats 5] [--duration 10] [--record] [--fmu PATH]
 
 Prints the median over the repeats (and the min/max spread) of every figure.
 """
@@ -25,9 +25,10 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=10.0)
     parser.add_argument("--record", action="store_true", help="also record the full trace (as `run` does)")
     parser.add_argument("--scenario", default=str(REPO / "scenarios" / "walk_flat.toml"))
+    parser.add_argument("--fmu", default=None, help="controller FMU to use (default: the project's build)")
     args = parser.parse_args()
 
-    fmu = default_fmu_path()
+    fmu = Path(args.fmu) if args.fmu else default_fmu_path()
     scenario = dataclasses.replace(load_scenario(Path(args.scenario)), duration_s=args.duration)
     rows = []
     for _ in range(args.repeats):

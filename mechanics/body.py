@@ -49,10 +49,12 @@ from .terrain import Terrain
 
 _instance_counter = itertools.count()
 _NO_FORCES = [(0.0, 0.0)] * 4
-_NEWTON_STEPS_REFRESH = 3
-"""Refresh modified Newton's Jacobian when the previous step needed more Newton iterations than this
-(measured in walking: a 3-iteration step costs one residual, about 9 us, more than a 2-iteration one,
-a Jacobian with its factorization about 50 us)."""
+_JACOBIAN_COST_ITERATIONS = 5
+"""Refresh modified Newton's Jacobian once the steps since the last Jacobian have needed this many
+Newton iterations more than 2 in total (2: the least a step takes with a good Jacobian, as every Newton
+starts from zero Lagrange multipliers). A Jacobian with its factorization costs about 45-50 us, a
+residual with its back substitution about 8-9 us, so this is the break-even (docs/mechanics.md, timing)."""
+_MIN_ITERATIONS = 2
 
 
 def _simulation_settings(cfg: MechanicsConfig) -> exu.SimulationSettings:
@@ -178,6 +180,8 @@ class Mechanics:
         # SolveSteps requests a new Jacobian on every call (exudyn_notes pitfall 5); this replacement of the
         # solver's InitializeStep keeps the previous one unless it is known to be stale (see step()).
         self._refresh_jacobian = True
+        self._extra_iterations = 0  # Newton iterations beyond _MIN_ITERATIONS since the last Jacobian
+        self._jacobians = 0  # exudyn's Jacobian count after the last step
         self._conv = self._solver.conv  # a reference into the solver
         if cfg.reuse_jacobian:
             self._solver.SetUserFunctionInitializeStep(mbs, self._initialize_step)
@@ -242,8 +246,6 @@ class Mechanics:
         self.mbs.SetObjectParameter(self._force_object, "forceVector", force)
         solver = self._solver
         it = solver.it
-        # a Jacobian refresh is due after a discrete contact change or a slowly converging last step
-        self._refresh_jacobian = self._refresh_jacobian or it.newtonSteps > _NEWTON_STEPS_REFRESH
         it.currentTime = n * STEP_S  # exact times, never accumulated
         it.endTime = (n + 1) * STEP_S
         solver.it = it
@@ -254,7 +256,14 @@ class Mechanics:
         if not ok:
             raise MechanicsError(f"exudyn step at t = {self.time:.3f} s failed: {solver.GetErrorString()}")
         self._step_index = n + 1
-        self._refresh_jacobian = False
+        # a Jacobian refresh is due after a discrete contact change (_read_state) or once the extra
+        # iterations paid for the old Jacobian would have bought a new one
+        it = solver.it
+        if it.newtonJacobiCount != self._jacobians:
+            self._jacobians = it.newtonJacobiCount
+            self._extra_iterations = 0
+        self._extra_iterations += max(it.newtonSteps - _MIN_ITERATIONS, 0)
+        self._refresh_jacobian = self._extra_iterations >= _JACOBIAN_COST_ITERATIONS
         self._read_state()
 
     def _read_state(self) -> None:
@@ -334,6 +343,12 @@ class Mechanics:
         x, y, a = self._q[0:3].tolist()
         d = self.layout.distal[HAT]
         return x + d[0] * math.cos(a) - d[1] * math.sin(a), y + d[0] * math.sin(a) + d[1] * math.cos(a)
+
+    def solver_counts(self) -> tuple[int, int]:
+        """Newton iterations and Newton Jacobians (each with its LU factorization) since construction:
+        machine-independent cost figures (docs/mechanics.md, timing)."""
+        it = self._solver.it
+        return int(it.newtonStepsCount), int(it.newtonJacobiCount)
 
     def fall_reason(self) -> str | None:
         """None while upright, else why the run counts as fallen (limits in MechanicsConfig), checked
