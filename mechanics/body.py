@@ -245,7 +245,15 @@ class Mechanics:
                 force[0] += push
         self.mbs.SetObjectParameter(self._force_object, "forceVector", force)
         solver = self._solver
-        it = solver.it
+        it = solver.it  # a copy; its counters are those after the previous step
+        # a Jacobian refresh is due after a discrete contact change (_read_state) or once the extra
+        # iterations paid for the old Jacobian would have bought a new one
+        if it.newtonJacobiCount != self._jacobians:
+            self._jacobians = it.newtonJacobiCount
+            self._extra_iterations = 0
+        self._extra_iterations += max(it.newtonSteps - _MIN_ITERATIONS, 0)
+        if self._extra_iterations >= _JACOBIAN_COST_ITERATIONS:
+            self._refresh_jacobian = True
         it.currentTime = n * STEP_S  # exact times, never accumulated
         it.endTime = (n + 1) * STEP_S
         solver.it = it
@@ -256,14 +264,7 @@ class Mechanics:
         if not ok:
             raise MechanicsError(f"exudyn step at t = {self.time:.3f} s failed: {solver.GetErrorString()}")
         self._step_index = n + 1
-        # a Jacobian refresh is due after a discrete contact change (_read_state) or once the extra
-        # iterations paid for the old Jacobian would have bought a new one
-        it = solver.it
-        if it.newtonJacobiCount != self._jacobians:
-            self._jacobians = it.newtonJacobiCount
-            self._extra_iterations = 0
-        self._extra_iterations += max(it.newtonSteps - _MIN_ITERATIONS, 0)
-        self._refresh_jacobian = self._extra_iterations >= _JACOBIAN_COST_ITERATIONS
+        self._refresh_jacobian = False
         self._read_state()
 
     def _read_state(self) -> None:
