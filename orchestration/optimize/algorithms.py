@@ -39,14 +39,14 @@ class NevergradPso:
         import nevergrad as ng
 
         n = len(config.parameters)
-        with warnings.catch_warnings():
-            # nevergrad warns that [0, 1] spans only one sigma; sigma = 1 is what we want here: the particle
-            # space of the "identity" transform is then the normalised parameter space itself (shifted).
-            warnings.simplefilter("ignore")
-            space = ng.p.Array(init=np.asarray(start_unit, dtype=float)).set_bounds(
-                0.0, 1.0, method="clipping", full_range_sampling=True)
-        space.random_state = np.random.RandomState(_derived_seed(config.seed, 1))
         pso = config.pso
+        with warnings.catch_warnings():
+            # nevergrad warns when the bounds are less than 3 sigma apart; here that is intended: the particle
+            # space of the "identity" transform is the normalised parameter space in units of sigma.
+            warnings.simplefilter("ignore")
+            space = ng.p.Array(init=np.asarray(start_unit, dtype=float)).set_mutation(sigma=pso.sigma).set_bounds(
+                0.0, 1.0, method="clipping", full_range_sampling=pso.initialization == "uniform")
+        space.random_state = np.random.RandomState(_derived_seed(config.seed, 1))
         variant = ng.optimizers.ConfPSO(transform=pso.transform, popsize=config.population,
                                         omega=pso.inertia, phip=pso.phi_personal, phig=pso.phi_global)
         # No budget: the candidates must not depend on `generations`, which may be raised on resume.

@@ -23,6 +23,7 @@ from ..errors import UserError
 
 ALGORITHMS = ("pso", "cmaes")
 PSO_TRANSFORMS = ("identity", "arctan")
+PSO_INITIALIZATIONS = ("uniform", "around_start")
 SIMULATION_EVALUATOR = "reflexwalk.optimize.simulation_evaluator:evaluate"
 DEFAULT_START = "params/gh2010.toml"
 # The one data file with the paper's 25 open parameters and the authors' ranges (model_facts.md 4.6).
@@ -70,6 +71,11 @@ class PsoConfig:
     constriction: float = 0.729
     transform: Literal["identity", "arctan"] = "identity"  # nevergrad's map between particle space and [0, 1]
     include_start: bool = True  # the starting point is one particle of the first generation
+    initialization: Literal["uniform", "around_start"] = "uniform"  # first particles: over the ranges / near start
+    # nevergrad's sigma, in normalised units: the scale of the initial velocities (and, around_start, of the
+    # initial positions). sigma = 1 sends half the coordinates to a bound in generation 2; 0.1 is of the order
+    # of the authors' maximum velocity 0.3, which nevergrad cannot clamp.
+    sigma: float = 0.1
 
     @property
     def inertia(self) -> float:
@@ -211,6 +217,8 @@ _PSO: dict[str, Checker] = {
     "constriction": lambda w, k, v: _number(w, k, v, low=0.0, high=1.0, low_open=True),
     "transform": lambda w, k, v: _string(w, k, v, PSO_TRANSFORMS),
     "include_start": _boolean,
+    "initialization": lambda w, k, v: _string(w, k, v, PSO_INITIALIZATIONS),
+    "sigma": lambda w, k, v: _number(w, k, v, low=0.0, high=1.0, low_open=True),
 }
 _CMAES: dict[str, Checker] = {
     "sigma0": lambda w, k, v: _number(w, k, v, low=0.0, high=1.0, low_open=True),

@@ -155,7 +155,7 @@ class Optimization:
         assert record is not None and self.best is not None
         overrides = candidate_overrides(self.config, self.base, np.array(record["unit_point"]))
         header = (f"Best candidate of `reflexwalk optimize {self.config.source}` (seed {self.config.seed}, "
-                  f"{self.config.algorithm})\ngeneration {record['generation'] + 1}, candidate {record['index']}: "
+                  f"{self.config.algorithm})\ngeneration {record['generation']}, candidate {record['index']}: "
                   f"stage {self.best.stage} ({self.best.stage_name}), value {self.best.value:.6g} "
                   f"(worst of terrains {record['terrain_seeds']})")
         write_params(self.folder.path / BEST, overrides, header=header)
@@ -166,10 +166,9 @@ class Optimization:
             "generations_done": self.generations_done, "population": self.config.population,
             "records": self.generations_done * self.config.population, "elapsed_s": elapsed_s,
             "fmu_sha256": self.fmu_sha256,
-            "best": None if self.best is None else {"stage": self.best.stage, "value": self.best.value,
-                                                    "record": self.best_record["index"] if self.best_record else None,
-                                                    "generation": self.best_record["generation"] if self.best_record
-                                                    else None}})
+            "best": None if self.best is None or self.best_record is None else {
+                "stage": self.best.stage, "value": self.best.value,
+                "generation": self.best_record["generation"], "index": self.best_record["index"]}})
 
     def _resume(self) -> float:
         checkpoint = self.folder.read_checkpoint()
@@ -224,7 +223,7 @@ class Optimization:
             loss = to_loss(fitness, config.fitness)
             losses.append(loss)
             records.append({
-                "generation": generation, "index": index, "stage": fitness.stage, "value": fitness.value,
+                "generation": generation + 1, "index": index, "stage": fitness.stage, "value": fitness.value,
                 "loss": loss, "unit_point": [float(u) for u in point],
                 "parameters": {p.name: p.from_unit(float(u)) for p, u in zip(config.parameters, point, strict=True)},
                 "terrain_seeds": seeds,
@@ -267,9 +266,10 @@ class Optimization:
     def _freeze_fmu(self) -> None:
         """The simulation evaluator walks one fixed copy of the FMU in the run folder (see its module)."""
         if self.config.evaluator.function == SIMULATION_EVALUATOR:
-            from .simulation_evaluator import freeze_fmu
+            from .simulation_evaluator import check_open_parameters, freeze_fmu
 
             self.fmu_path, self.fmu_sha256 = freeze_fmu(self.folder.path)
+            check_open_parameters(self.fmu_path, self.config.parameters, self.config.source)
 
     def write_plot(self) -> None:
         if not self.scores:

@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import math
 import shutil
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from .config import OpenParameter, OptimizeConfigError
 from .evaluation import EvaluationRequest
 
 
@@ -33,6 +35,27 @@ def evaluate(request: EvaluationRequest) -> Mapping[str, Any]:
 
 
 FROZEN_FMU = "controller.fmu"
+
+
+def check_open_parameters(fmu_path: Path, parameters: Sequence[OpenParameter], source: Path) -> None:
+    """Every open parameter must be a Real parameter of the FMU, its range inside the FMU's min/max (else
+    candidates near the bounds would fail every evaluation)."""
+    from reflexwalk.fmu_interface import read_interface
+
+    declared = read_interface(fmu_path).parameters
+    for parameter in parameters:
+        var = declared.get(parameter.name)
+        if var is None:
+            close = [n for n in declared if n.split(".")[-1].lower() == parameter.name.split(".")[-1].lower()]
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise OptimizeConfigError(
+                f"{source}: key 'parameters.{parameter.name}': not a parameter of the controller FMU{hint}")
+        low = var.min if var.min is not None else -math.inf
+        high = var.max if var.max is not None else math.inf
+        if var.type != "Real" or parameter.lower < low or parameter.upper > high:
+            raise OptimizeConfigError(
+                f"{source}: key 'parameters.{parameter.name}' = [{parameter.lower:g}, {parameter.upper:g}]; "
+                f"the FMU declares a {var.type} in [{low:g}, {high:g}]")
 
 
 def freeze_fmu(out_dir: Path) -> tuple[Path, str]:

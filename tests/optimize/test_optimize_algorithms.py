@@ -67,3 +67,25 @@ def test_cmaes_starts_around_the_start_point(tmp_path: Path) -> None:
     points = make_optimizer(config, np.array([0.2, 0.5, 0.8])).ask()
     # 50 draws with sigma 0.05: the sample mean lies within ~4 standard errors (0.03) of the start.
     assert np.allclose(points.mean(axis=0), [0.2, 0.5, 0.8], atol=0.03)
+
+
+def test_pso_sigma_sets_the_initial_velocities_and_around_start_the_spread(tmp_path: Path) -> None:
+    def first_two(extra: str) -> tuple[np.ndarray, np.ndarray]:
+        config = load_config(write_config(tmp_path, population=40, extra=extra))
+        optimizer = make_optimizer(config, np.full(3, 0.5))
+        first = optimizer.ask()
+        optimizer.tell(first, sphere_losses(first))
+        return first, optimizer.ask()
+
+    small_first, small_second = first_two("[pso]\nsigma = 0.05\ninclude_start = false")
+    large_first, large_second = first_two("[pso]\nsigma = 1.0\ninclude_start = false")
+    # Uniform initial positions either way (std of U(0, 1) = 0.29; 120 draws, so +-0.03).
+    assert abs(small_first.std() - 0.29) < 0.03 and abs(large_first.std() - 0.29) < 0.03
+    # The first move scales with sigma: sigma = 1 throws many coordinates onto a bound, sigma = 0.05 few.
+    at_bound = [float(np.mean((s == 0.0) | (s == 1.0))) for s in (small_second, large_second)]
+    assert at_bound[0] < 0.1 < 0.3 < at_bound[1]
+    # The attraction to the bests moves both alike; the velocity term makes the large-sigma steps longer.
+    assert np.abs(small_second - small_first).mean() < 0.8 * np.abs(large_second - large_first).mean()
+
+    near, _ = first_two("[pso]\nsigma = 0.05\ninitialization = 'around_start'\ninclude_start = false")
+    assert np.abs(near - 0.5).max() < 0.05 * 5  # normal draws around the start; 5 sigma never reached in 120

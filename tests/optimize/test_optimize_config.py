@@ -85,3 +85,26 @@ def test_evaluator_and_its_options_are_checked_before_the_run(tmp_path: Path,
     assert main([str(path), "--out", str(tmp_path / "run")]) == 2
     assert "key 'evaluator.function' = 'reflexwalk.nowhere:f'; cannot import it" in capsys.readouterr().err
     assert not (tmp_path / "run").exists()
+
+
+def test_open_parameters_are_checked_against_the_fmu(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import reflexwalk.fmu_interface as fmu_interface
+    from reflexwalk.fmu_interface import FmuInterface, Variable
+    from reflexwalk.optimize.simulation_evaluator import check_open_parameters
+
+    def real(name: str, low: float, high: float) -> Variable:
+        return Variable(name, 0, "Real", "parameter", 0.5, low, high, None, "")
+
+    fake = FmuInterface(tmp_path / "x.fmu", "guid", "m", "2.0",
+                        {"p.a": real("p.a", 0.0, 1.0), "p.b": real("p.b", 0.0, 1.0), "p.C": real("p.C", 0, 2)})
+    monkeypatch.setattr(fmu_interface, "read_interface", lambda path: fake)
+    config = load_config(write_config(tmp_path))
+    with pytest.raises(OptimizeConfigError, match=r"'parameters.p.c': not a parameter of the controller FMU "
+                                                 r"\(did you mean 'p.C'\?\)"):
+        check_open_parameters(tmp_path / "x.fmu", config.parameters, config.source)
+    fake.variables["p.c"] = real("p.c", 0.0, 1.5)
+    with pytest.raises(OptimizeConfigError, match=r"'parameters.p.c' = \[0, 2\]; the FMU declares a Real in "
+                                                 r"\[0, 1.5\]"):
+        check_open_parameters(tmp_path / "x.fmu", config.parameters, config.source)
+    fake.variables["p.c"] = real("p.c", 0.0, 2.0)
+    check_open_parameters(tmp_path / "x.fmu", config.parameters, config.source)  # all inside: no error

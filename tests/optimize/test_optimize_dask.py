@@ -38,7 +38,7 @@ def test_tiny_optimization_writes_history_best_params_and_plot(tmp_path: Path, l
 
     records = history(tmp_path / "run")
     assert len(records) == 4 * 3
-    assert [r["generation"] for r in records] == [g for g in range(3) for _ in range(4)]
+    assert [r["generation"] for r in records] == [g for g in (1, 2, 3) for _ in range(4)]
     for record in records:
         assert len(record["terrain_seeds"]) == 2 and len(record["terrains"]) == 2
         assert record["stage"] == min(t["stage"] for t in record["terrains"])  # the worst terrain counts
