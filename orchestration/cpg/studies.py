@@ -121,6 +121,7 @@ def grid_heat_maps(rows: Sequence[Mapping[str, Any]], out_png: Path, title: str)
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    rows = [{**r, "omega": float(r["omega"]), "mu": float(r["mu"])} for r in rows]  # also rows read from CSV
     omegas = sorted({r["omega"] for r in rows})
     mus = sorted({r["mu"] for r in rows})
     speed = np.full((len(mus), len(omegas)), np.nan)
@@ -131,7 +132,9 @@ def grid_heat_maps(rows: Sequence[Mapping[str, Any]], out_png: Path, title: str)
             speed[i, j] = float(r["steady_speed_m_s"])
             stride[i, j] = float(r["stride_length_m"])
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), constrained_layout=True)
-    extent = (omegas[0], omegas[-1], mus[0], mus[-1])
+    d_omega = (omegas[-1] - omegas[0]) / max(1, len(omegas) - 1) / 2  # cell centres on the grid values
+    d_mu = (mus[-1] - mus[0]) / max(1, len(mus) - 1) / 2
+    extent = (omegas[0] - d_omega, omegas[-1] + d_omega, mus[0] - d_mu, mus[-1] + d_mu)
     for ax, data, label in ((axes[0], speed, "steady speed [m/s]"), (axes[1], stride, "stride length [m]")):
         im = ax.imshow(data, origin="lower", aspect="auto", extent=extent, cmap="viridis")
         ax.set_xlabel("omega [Hz]")
@@ -210,6 +213,7 @@ def configure_study_parsers(sub: Any) -> None:
     q = sub.add_parser("grid", help="omega x mu grid of one 3FBL model on Dask")
     q.add_argument("model", choices=MODELS)
     q.add_argument("--n", type=int, default=GRID_N, help="points per axis (11)")
+    q.add_argument("--replot", action="store_true", help="only redraw heat_maps.png from an existing grid.csv")
     common(q, "studies/cpg_grid_{model}")
     q = sub.add_parser("replacement", help="feedback replacement beta sweep (osc) -> sensitivity table")
     q.add_argument("--params", default=str(REPO_ROOT / "params" / "3fbl_passive.toml"), metavar="FILE")
@@ -226,6 +230,12 @@ def run_study(args: argparse.Namespace) -> int:
     if args.cpg_command == "grid":
         out = Path(args.out.format(model=args.model))
         params = REPO_ROOT / "params" / f"3fbl_{args.model}.toml"
+        if args.replot:
+            with open(out / "grid.csv", encoding="utf-8") as fh:
+                rows = list(csv.DictReader(fh))
+            grid_heat_maps(rows, out / "heat_maps.png", f"3FBL_{args.model}")
+            _print_range(rows)
+            return 0
         rows = run_cells(grid_cells(args.n), params, args.duration, scheduler=args.scheduler, workers=args.workers)
         write_csv(out / "grid.csv", rows, GRID_COLUMNS)
         grid_heat_maps(rows, out / "heat_maps.png", f"3FBL_{args.model}")
