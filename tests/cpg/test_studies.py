@@ -54,3 +54,29 @@ def test_cli_parser_knows_the_commands() -> None:
         assert p.parse_args(argv).cpg_command == argv[0]
     with pytest.raises(SystemExit):
         p.parse_args(["grid", "no_such_model"])
+
+
+def test_a_small_grid_on_the_dask_pool(tmp_path: Path) -> None:
+    from reflexwalk.cpg.studies import GRID_COLUMNS, grid_heat_maps, run_cells, write_csv
+
+    cells = grid_cells(2)  # corners of the paper's grid, 2 s walks (the CPGs engage at 5 s: FBL gait)
+    rows = run_cells(cells, ROOT / "params" / "3fbl_hipB.toml", 2.0, workers=2)
+    assert [(r["omega"], r["mu"]) for r in rows] == [(0.2, 0.1), (0.2, 4.0), (2.5, 0.1), (2.5, 4.0)]
+    assert all(r["error"] == "" and r["fell"] is False for r in rows)
+    assert len({r["distance_m"] for r in rows}) == 1  # omega and mu do not act before the CPGs engage
+    write_csv(tmp_path / "grid.csv", rows, GRID_COLUMNS)
+    grid_heat_maps(rows, tmp_path / "heat_maps.png", "test")
+    header = (tmp_path / "grid.csv").read_text().splitlines()[0].split(",")
+    assert {"omega", "mu", "fell", "steady_speed_m_s", "stride_length_m", "reproduce"} <= set(header)
+
+
+@pytest.mark.slow
+def test_full_grid_of_one_model(tmp_path: Path) -> None:
+    """The full 11 x 11 grid of 3FBL_hipB, 30 s walks (about 8 min on 2 cores): the committed grid.csv."""
+    import csv
+
+    assert cpg_cli.main(["grid", "hipB", "--duration", "30", "--out", str(tmp_path)]) == 0
+    got = list(csv.DictReader(open(tmp_path / "grid.csv", encoding="utf-8")))
+    committed = list(csv.DictReader(open(ROOT / "studies" / "cpg_grid_hipB" / "grid.csv", encoding="utf-8")))
+    assert [(r["omega"], r["mu"], r["fell"], r["steady_speed_m_s"]) for r in got] == \
+        [(r["omega"], r["mu"], r["fell"], r["steady_speed_m_s"]) for r in committed]
