@@ -116,7 +116,7 @@ class MechanicsConfig:
     fall_trunk_pitch_rad: float = math.radians(60.0)
     spectral_radius: float = 0.8  # generalized-alpha rho_inf; 0.8 walked in the prototype (walking_notes)
     # measured: no change in accuracy against 1e-8, 30 % faster; 1e-5 loosens free-flight energy from
-    # 2e-4 J to 1.8e-3 J over 0.5 s (docs/mechanics.md, "Newton settings")
+    # 2e-4 J to 1.8e-3 J over 0.5 s (docs/mechanics.md, "Speed")
     newton_relative_tolerance: float = 1e-6
     # after this many Newton iterations exudyn halves the step (within the 1 ms) instead of iterating on:
     # Newton can cycle between two branches of the piecewise contact law at impacts, and 25 cycling
