@@ -1,9 +1,10 @@
 """Evaluations on a Dask cluster, with per-evaluation timeouts and worker failures turned into failed runs.
 
-The pool keeps at most as many evaluations in flight as the cluster has worker threads, so an evaluation
-starts (almost) when it is submitted and its timeout can be measured from there on the client. An
-evaluation that overruns is reported as failed and its worker is restarted through its nanny (a running
-Python task cannot be interrupted otherwise). A worker that dies mid-evaluation makes Dask rerun the
+The pool keeps at most as many evaluations in flight as the cluster has worker threads. The timeout of an
+evaluation runs from when the scheduler first reports it as processing on a worker (checked once per
+second), so waiting for a worker, e.g. one that is being restarted, does not count. An evaluation that
+overruns is reported as failed and its worker is restarted through its nanny (a running Python task cannot
+be interrupted otherwise). A worker that dies mid-evaluation makes Dask rerun the
 evaluation elsewhere; after `allowed-failures` deaths Dask gives up (KilledWorker) and it counts as failed.
 Results come back in submission order, whatever order they finish in.
 """
@@ -71,6 +72,11 @@ def dask_client(scheduler: str | None = None, n_workers: int | None = None,
         shutil.rmtree(scratch, ignore_errors=True)
 
 
+def _processing(dask_scheduler: Any, keys: list[str]) -> list[str]:
+    """Runs on the scheduler: the keys whose task is being processed by a worker."""
+    return [k for k in keys if (task := dask_scheduler.tasks.get(k)) is not None and task.state == "processing"]
+
+
 class EvaluationPool:
     def __init__(self, client: Any, timeout_s: float) -> None:
         self.client = client
@@ -100,13 +106,18 @@ class EvaluationPool:
                 log.warning("could not restart worker %s (%s); it stays busy until the evaluation ends",
                             address, exc)
 
+    def _started(self, keys: list[str]) -> set[str]:
+        """Which of `keys` a worker is processing now (the scheduler knows; one round trip)."""
+        return set(self.client.run_on_scheduler(_processing, keys=keys)) if keys else set()
+
     def map(self, function_path: str, options: Mapping[str, Any],
             requests: Sequence[EvaluationRequest]) -> list[EvaluationOutcome]:
         from distributed import wait
 
         batch = uuid.uuid4().hex[:8]
         queue = deque(enumerate(requests))
-        running: dict[Any, tuple[int, float]] = {}
+        running: dict[Any, int] = {}
+        started: dict[Any, float] = {}  # when the scheduler first reported the evaluation as processing
         results: list[EvaluationOutcome | None] = [None] * len(requests)
         while queue or running:
             capacity = self._capacity()
@@ -114,18 +125,23 @@ class EvaluationPool:
                 index, request = queue.popleft()
                 future = self.client.submit(run_evaluation, function_path, options, request,
                                             key=f"evaluation-{batch}-{index}", pure=False)
-                running[future] = (index, time.monotonic())
+                running[future] = index
             with contextlib.suppress(TimeoutError):
                 wait(list(running), timeout=POLL_S, return_when="FIRST_COMPLETED")
+            waiting = [f for f in running if f not in started and not f.done()]
+            processing = self._started([f.key for f in waiting])
             now = time.monotonic()
-            for future, (index, started) in list(running.items()):
+            for future in waiting:
+                if future.key in processing:
+                    started[future] = now
+            for future, index in list(running.items()):
                 if future.done():
                     del running[future]
                     results[index] = self._collect(future)
-                elif now - started > self.timeout_s:
+                elif future in started and now - started[future] > self.timeout_s:
                     del running[future]
                     results[index] = EvaluationOutcome(error=f"timed out after {self.timeout_s:g} s",
-                                                       wall_time_s=now - started)
+                                                       wall_time_s=now - started[future])
                     self._abandon(future)
         return [r if r is not None else EvaluationOutcome(error="lost") for r in results]
 

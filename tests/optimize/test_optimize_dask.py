@@ -140,14 +140,16 @@ def test_timeout_and_worker_death_are_failed_evaluations(tmp_path: Path, local_c
 
 def test_kill_on_the_command_line_then_resume(tmp_path: Path, local_client: Any) -> None:
     """A real `kill` (SIGTERM; Ctrl-C takes the same path, KeyboardInterrupt) to `python -m
-    reflexwalk.optimize.cli` with its own embedded cluster: exit 130 after a complete generation; resuming
-    gives the same history as a run that was never interrupted."""
+    reflexwalk.optimize.cli`: exit 130 after a complete generation; resuming gives the same history as a run
+    that was never interrupted."""
     path = write_config(tmp_path, population=4, generations=4, terrains=1, options="work_iterations = 50_000")
     run_dir = tmp_path / "run"
+    # The command connects to the session's cluster (starting its own would cost seconds, not add coverage).
     process = subprocess.Popen([sys.executable, "-m", "reflexwalk.optimize.cli", str(path), "--out", str(run_dir),
-                                "--workers", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                                "--scheduler", local_client.scheduler.address],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        deadline = time.monotonic() + 60.0  # cluster start-up on a loaded machine
+        deadline = time.monotonic() + 60.0  # start-up on a loaded machine
         while not _generations_done(run_dir) >= 1:
             assert process.poll() is None and time.monotonic() < deadline, process.communicate()
             time.sleep(0.05)
