@@ -59,3 +59,12 @@ def test_bad_schedules_are_refused(tmp_path: Path) -> None:
                                           "[[supraspinal]]\ntime_s = 0.5\nfrequency = 1.0\namplitude = 1.0\n"))
     with pytest.raises((ScenarioError, ValueError), match="amplitude"):
         load_scenario(_scenario(tmp_path, "[[supraspinal]]\ntime_s = 0.0\nfrequency = 1.0\namplitude = 0.0\n"))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model", ["ankle", "biArt", "hipA", "hipB", "fdb_min"])
+def test_every_table3_model_walks_60_s_at_nominal_omega_and_mu(model: str) -> None:
+    """Issue 7 target (about 12 s of CPU per model)."""
+    result = run(scenario_with(params_file=ROOT / "params" / f"3fbl_{model}.toml", duration_s=60.0), record=False)
+    assert not result.fell, result.stop_reason
+    assert result.summary["steady_speed_m_s"] > 0.9
