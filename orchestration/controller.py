@@ -64,12 +64,9 @@ class ControllerFmu:
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(_free)
-        try:
-            from fmpy.logging import addLoggerProxy  # formats the variadic message natively
-
-            addLoggerProxy(ctypes.byref(self._callbacks))
-        except (ImportError, OSError, AttributeError):
-            pass
+        # No fmpy.logging.addLoggerProxy here: it keeps ONE process-wide pointer to the wrapped logger, so a
+        # second user (or this object's garbage collection) leaves fmpy's default callbacks calling a dead
+        # function. The controller FMU formats its messages itself (printf-escaped, '%' doubled).
         self._fmu.instantiate(callbacks=self._callbacks)
         self._component = self._fmu.component
         self._free_needed = True
@@ -94,6 +91,7 @@ class ControllerFmu:
 
     def _log(self, component, instance_name, status, category, message) -> None:  # noqa: ANN001
         text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+        text = text.replace("%%", "%")
         cat = category.decode("utf-8", "replace") if isinstance(category, bytes) else str(category)
         self.messages.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] {cat}: {text}")
 
