@@ -155,7 +155,7 @@ INTERNEURONS: tuple[tuple[str, str, str, str], ...] = (
 
 # --- 3FBL CPG predictors (Dzeladini et al. 2014, sections 2.4 to 2.7; docs/cpg.md) ---------------
 #: Knots per CPG shape (must equal RW_CPG_KNOTS in controller_c/src/cpg.h).
-CPG_KNOTS = 40
+CPG_KNOTS = 80
 #: CPG pathways (C enum, interneuron FMU name suffix); order = enum order in cpg.h. The 9 muscle-sensor
 #: interneurons of Table 3 plus VAS <- contralateral load and HF <- trunk lean (3FBL_fdb_min).
 CPG_PATHWAYS: tuple[tuple[str, str], ...] = (
@@ -198,7 +198,8 @@ def _cpg_outputs(leg: str) -> list[Variable]:
     for c_enum, name in CPG_OSCILLATORS:
         out.append(Variable(
             f"{leg}.cpg.phase.{name}", "Real", "output", "continuous", f"out.cpg_phase[{C_LEG[leg]}][{c_enum}]",
-            f"{leg} phase theta in [0, 1] of the oscillator synchronised at {name}", "1"))
+            f"{leg} phase theta in [0, 1] of the oscillator synchronised at {name}, at the last neural update "
+            f"(the phase {leg}.cpg.* were computed at)", "1"))
     return out
 
 

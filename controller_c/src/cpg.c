@@ -10,46 +10,55 @@ const int rw_cpg_interneuron[RW_N_CPG] = {
     RW_IN_GLU_GLU_FORCE, RW_IN_VAS_CONTRA_LOAD, RW_IN_HF_LEAN,
 };
 
+/* Tridiagonal solve (Thomas) of sub/diag/super = 1/diag[i]/1 with right-hand side r, into x. */
+static void rw_tridiagonal_ones(const double diag[RW_CPG_KNOTS], const double r[RW_CPG_KNOTS], double x[RW_CPG_KNOTS])
+{
+    double c[RW_CPG_KNOTS];
+    double d[RW_CPG_KNOTS];
+    int i;
+    c[0] = 1.0 / diag[0];
+    d[0] = r[0] / diag[0];
+    for (i = 1; i < RW_CPG_KNOTS; i++) {
+        const double m = diag[i] - c[i - 1];
+        c[i] = 1.0 / m;
+        d[i] = (r[i] - d[i - 1]) / m;
+    }
+    x[RW_CPG_KNOTS - 1] = d[RW_CPG_KNOTS - 1];
+    for (i = RW_CPG_KNOTS - 2; i >= 0; i--) {
+        x[i] = d[i] - c[i] * x[i + 1];
+    }
+}
+
 /* Second derivatives of the periodic interpolating cubic spline with knot spacing h = 1/K:
  * m[k-1] + 4 m[k] + m[k+1] = 6 (y[k+1] - 2 y[k] + y[k-1]) / h^2 (indices mod K). The cyclic system
- * is small and strictly diagonally dominant: plain Gaussian elimination without pivoting. */
+ * A = T + u v^T is solved with the Sherman-Morrison formula: T is A without its two corner entries and
+ * with the first and last diagonal entries corrected (shift g = -4), u = (g, 0, .., 0, 1),
+ * v = (1, 0, .., 0, 1/g); then m = y1 - (v.y1) / (1 + v.z) z with T y1 = rhs, T z = u. */
 void rw_cpg_spline_prepare(const double knots[RW_CPG_KNOTS], RwCpgSpline *s)
 {
     enum { K = RW_CPG_KNOTS };
-    double a[RW_CPG_KNOTS][RW_CPG_KNOTS];
-    double rhs[RW_CPG_KNOTS];
     const double h = 1.0 / (double)K;
-    int i, j, k;
+    const double g = -4.0;
+    double diag[RW_CPG_KNOTS], rhs[RW_CPG_KNOTS], u[RW_CPG_KNOTS], y1[RW_CPG_KNOTS], z[RW_CPG_KNOTS];
+    double factor;
+    int k;
     for (k = 0; k < K; k++) {
         s->y[k] = knots[k];
-    }
-    for (i = 0; i < K; i++) {
-        for (j = 0; j < K; j++) {
-            a[i][j] = 0.0;
-        }
-        a[i][i] = 4.0;
-        a[i][(i + 1) % K] += 1.0;
-        a[i][(i + K - 1) % K] += 1.0;
-        rhs[i] = 6.0 * (s->y[(i + 1) % K] - 2.0 * s->y[i] + s->y[(i + K - 1) % K]) / (h * h);
+        diag[k] = 4.0;
+        u[k] = 0.0;
     }
     for (k = 0; k < K; k++) {
-        for (i = k + 1; i < K; i++) {
-            const double f = a[i][k] / a[k][k];
-            if (f == 0.0) {
-                continue;
-            }
-            for (j = k; j < K; j++) {
-                a[i][j] -= f * a[k][j];
-            }
-            rhs[i] -= f * rhs[k];
-        }
+        rhs[k] = 6.0 * (s->y[(k + 1) % K] - 2.0 * s->y[k] + s->y[(k + K - 1) % K]) / (h * h);
     }
-    for (i = K - 1; i >= 0; i--) {
-        double sum = rhs[i];
-        for (j = i + 1; j < K; j++) {
-            sum -= a[i][j] * s->m[j];
-        }
-        s->m[i] = sum / a[i][i];
+    diag[0] -= g;
+    diag[K - 1] -= 1.0 / g;
+    u[0] = g;
+    u[K - 1] = 1.0;
+    rw_tridiagonal_ones(diag, rhs, y1);
+    rw_tridiagonal_ones(diag, u, z);
+    factor = (y1[0] + y1[K - 1] / g) / (1.0 + z[0] + z[K - 1] / g);
+    for (k = 0; k < K; k++) {
+        s->m[k] = y1[k] - factor * z[k];
     }
 }
 

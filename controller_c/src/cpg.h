@@ -9,7 +9,7 @@
 RW_HIDDEN_BEGIN
 
 /* Knots of one CPG shape: g is the periodic cubic spline through (k / K, shape[k]), k = 0..K-1. */
-#define RW_CPG_KNOTS 40
+#define RW_CPG_KNOTS 80
 
 /* Type of a CPG pathway (parameter cpg.<pathway>.type). */
 enum { RW_CPG_NONE = 0, RW_CPG_OSC = 1, RW_CPG_CST = 2 };
@@ -57,6 +57,7 @@ typedef struct {
     double phase[RW_N_OSC];  /* theta in [0, 1] */
     int synced[RW_N_OSC];    /* 1 after the first synchronisation event of the oscillator */
     double x[RW_N_CPG];      /* morphed oscillator outputs (eq. 12) */
+    double mixed_phase[RW_N_OSC]; /* phases at the last mixing (what X_in,cpg was computed at) */
 } RwCpgLegState;
 
 /* Fits the periodic cubic spline through knots (eq. 13, "third order spline"). */

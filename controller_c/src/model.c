@@ -108,8 +108,11 @@ static double rw_cpg_mu(const RwModel *m)
 static void rw_cpg_mixing(RwModel *m, int leg)
 {
     const double mu = rw_cpg_mu(m);
-    const RwCpgLegState *cs = &m->st.cpg[leg];
+    RwCpgLegState *cs = &m->st.cpg[leg];
     int c;
+    for (c = 0; c < RW_N_OSC; c++) {
+        cs->mixed_phase[c] = cs->phase[c];
+    }
     for (c = 0; c < RW_N_CPG; c++) {
         const RwCpgPathwayParams *pp = &m->par.cpg.pathway[c];
         const int i = rw_cpg_interneuron[c];
@@ -236,7 +239,7 @@ static void rw_update_outputs(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES],
             m->out.cpg[leg][i] = m->st.x_cpg[leg][rw_cpg_interneuron[i]];
         }
         for (i = 0; i < RW_N_OSC; i++) {
-            m->out.cpg_phase[leg][i] = m->st.cpg[leg].phase[i];
+            m->out.cpg_phase[leg][i] = m->st.cpg[leg].mixed_phase[i];
         }
     }
     m->out.omega = rw_cpg_omega(m);

@@ -14,6 +14,7 @@ from pathlib import Path
 from ..params import ParamValue, write_params
 from .extraction import Patterns, extract_patterns, pattern_parameters
 from .models import TABLE3, cpg_parameters, feedback_activity, passive_parameters
+from .pathways import KNOTS
 from .runs import WALK_SCENARIO, run, scenario_with
 
 REFERENCE_DURATION_S = 30.0
@@ -60,7 +61,8 @@ def write_model_files(out_dir: Path, ref: ReferenceWalk, command: str) -> list[P
             f"{ref.steady_speed_m_s:.3f} m/s); omega = {ref.patterns.frequency_hz:.4f} Hz.\n"
             f"Feedback activity sum(alpha)/N: {100 * activity['muscle']:.1f} % of the 9 muscle-sensor pathways, "
             f"{100 * activity['all']:.1f} % of all 15 feedbacks.\n"
-            "cpg.<pathway>.shape.kNN = g(NN / 40): periodic cubic spline knots, shared by both legs (docs/cpg.md)."
+            f"cpg.<pathway>.shape.kNN = g(NN / {KNOTS}): periodic cubic spline knots, shared by both legs "
+            "(docs/cpg.md)."
         )
         path = out_dir / f"3fbl_{model}.toml"
         write_params(path, values, header=header)

@@ -226,6 +226,26 @@ def configure_study_parsers(sub: Any) -> None:
     q.add_argument("--out", default="studies/cpg_transition", metavar="DIR")
 
 
+def write_provenance(out: Path, args: argparse.Namespace) -> None:
+    """The command and the code it ran on (git HEAD, and whether the tree had local changes)."""
+    import json
+    import subprocess
+    import sys
+
+    def git(*cmd: str) -> str:
+        done = subprocess.run(["git", *cmd], cwd=REPO_ROOT, capture_output=True, text=True)
+        return done.stdout.strip() if done.returncode == 0 else "unknown"
+
+    out.mkdir(parents=True, exist_ok=True)
+    info = {"command": "reflexwalk cpg " + shlex.join(sys.argv[1:] if sys.argv[0].endswith("cli.py") else sys.argv[2:]),
+            "arguments": {k: v for k, v in vars(args).items() if k != "func"},
+            "git_head": git("rev-parse", "HEAD"), "local_changes": bool(git("status", "--porcelain", "--",
+                                                                              "controller_c", "fmu_build",
+                                                                              "mechanics", "orchestration",
+                                                                              "params"))}
+    (out / "provenance.json").write_text(json.dumps(info, indent=2, default=str) + "\n")
+
+
 def run_study(args: argparse.Namespace) -> int:
     if args.cpg_command == "grid":
         out = Path(args.out.format(model=args.model))
@@ -236,6 +256,7 @@ def run_study(args: argparse.Namespace) -> int:
             grid_heat_maps(rows, out / "heat_maps.png", f"3FBL_{args.model}")
             _print_range(rows)
             return 0
+        write_provenance(out, args)
         rows = run_cells(grid_cells(args.n), params, args.duration, scheduler=args.scheduler, workers=args.workers)
         write_csv(out / "grid.csv", rows, GRID_COLUMNS)
         grid_heat_maps(rows, out / "heat_maps.png", f"3FBL_{args.model}")
@@ -244,6 +265,7 @@ def run_study(args: argparse.Namespace) -> int:
     if args.cpg_command in ("replacement", "alpha"):
         out = Path(args.out)
         kinds = ["osc"] if args.cpg_command == "replacement" else ["cst", "osc"]
+        write_provenance(out, args)
         rows = run_cells(sweep_cells(kinds), Path(args.params), args.duration, scheduler=args.scheduler,
                          workers=args.workers)
         write_csv(out / f"{args.cpg_command}.csv", rows, SWEEP_COLUMNS)

@@ -26,7 +26,7 @@ def test_hipb_walks_with_its_cpgs_acting() -> None:
 
 
 def test_passive_cpgs_predict_their_feedbacks() -> None:
-    result = run(scenario_with(params_file=ROOT / "params" / "3fbl_passive.toml", duration_s=12.0))
+    result = run(scenario_with(params_file=ROOT / "params" / "3fbl_passive.toml", duration_s=20.0))
     assert not result.fell, result.stop_reason
     check = correlations(result.trace, t_from=5.0)
     assert check.passed, check.worst_muscle_pathway  # paper 3.2.1: r >= 0.98 for every muscle pathway

@@ -98,9 +98,9 @@ def test_phases_reset_at_the_limb_state_events(fmu_path: Path) -> None:
     assert len(touchdowns) >= 2 and len(takeoffs) >= 2
     omega = 1.0 / 0.6
     # the event is seen in the first of the two 0.5 ms neural steps of the exchange step; the phase is set
-    # to 0 there and advanced over both steps: theta = omega * 1 ms in the output after the event
-    np.testing.assert_allclose(td[touchdowns], omega * 0.001, rtol=1e-9)
-    np.testing.assert_allclose(to[takeoffs], omega * 0.001, rtol=1e-9)
+    # to 0 there and the output shows the phase of the second step's update: theta = omega * 0.5 ms
+    np.testing.assert_allclose(td[touchdowns], omega * 0.0005, rtol=1e-9)
+    np.testing.assert_allclose(to[takeoffs], omega * 0.0005, rtol=1e-9)
     assert np.all(td[touchdowns - 1] > 0.1)  # a real reset, from a phase well away from 0
     assert np.all(td <= 1.0) and np.all(to <= 1.0)
 
@@ -121,4 +121,28 @@ def test_supraspinal_inputs_drive_frequency_and_activity(fmu_path: Path) -> None
     # below the slow-down onset the phase grows at omega [Hz] (the phases here are < 0.9)
     assert before[-1] < 0.9 and after[-1][td] < 0.9
     np.testing.assert_allclose([rate_start, rate_driven], [1.0 / 0.6, 0.5], rtol=1e-9)
+    c.close()
+
+
+def test_the_fmu_shape_is_the_periodic_cubic_spline_of_its_knots(fmu_path: Path) -> None:
+    """Away from phase resets, the oscillator output is g(theta): the FMU's spline must equal scipy's periodic
+    cubic spline through the same knots (the one the extraction uses)."""
+    from reflexwalk.cpg.extraction import periodic_spline
+
+    u = scripted_inputs(N_STEPS)
+    config = cpg_config(1.0, kind=1)
+    c = Controller(fmu_path)
+    c.start(u[0], config)
+    out = c.run(u)
+    name = NAMES[7]  # HAM_from_HAM_force, synchronised at take-off
+    knots = np.array([config[f"cpg.{name}.shape.k{k:02d}"] for k in range(CPG_KNOTS)])
+    theta = out[:, c.column("left.cpg.phase.takeoff")]
+    x = out[:, c.column(f"left.cpg.{name}")]
+    steps_since_reset = np.zeros(len(theta), dtype=int)
+    for i in range(1, len(theta)):
+        steps_since_reset[i] = 0 if theta[i] < theta[i - 1] else steps_since_reset[i - 1] + 1
+    settled = (steps_since_reset > 300) & (np.arange(len(theta)) > 300)  # 0.3 s = 30 time constants of gamma
+    assert settled.sum() > 100
+    # 1e-9: the state decays to machine precision; what is left is the round-off of two spline codes
+    np.testing.assert_allclose(x[settled], periodic_spline(knots)(theta[settled]), atol=1e-9)
     c.close()
