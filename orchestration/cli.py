@@ -28,6 +28,9 @@ examples:
   reflexwalk report runs/push                       redraw report.png from trace.csv
   reflexwalk compare runs/a runs/b --json cmp.json  regression-compare two traces
   reflexwalk build                                  (re)build build/NeuromuscularController.fmu
+  reflexwalk optimize studies/optimize/quick_fbl.toml --out runs/opt
+  reflexwalk cpg models                             regenerate params/3fbl_*.toml from the FBL walk
+  reflexwalk cpg grid hipA                          the omega x mu grid of 3FBL_hipA (Figure 8)
 """
 
 
@@ -171,12 +174,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run_dir", metavar="RUN_DIR")
     p.set_defaults(func=cmd_report)
 
-    _add_optional(sub, "compare", "reflexwalk.compare", "regression-compare two traces (csv-compare tube, cycles)")
-    _add_optional(sub, "optimize", "reflexwalk.optimize.cli", "optimize the reflex parameters (PSO / CMA-ES on Dask)")
+    for name, module, help_text in (
+        ("compare", "reflexwalk.compare", "regression-compare two traces (csv-compare tube, cycles)"),
+        ("optimize", "reflexwalk.optimize.cli", "optimize the reflex parameters (PSO / CMA-ES on Dask)"),
+        ("cpg", "reflexwalk.cpg.cli", "3FBL: CPG patterns, passive check, grids and other studies"),
+        ("robustness", "reflexwalk.robustness", "push and initial-speed sweeps of a gait"),
+    ):
+        _add_module_command(sub, name, module, help_text)
     return parser
 
 
-def _add_optional(sub: Any, name: str, module: str, help_text: str) -> None:
+def _add_module_command(sub: Any, name: str, module: str, help_text: str) -> None:
     """Subcommands implemented in their own modules: each provides configure_parser(p) and run(args)."""
     import importlib
 

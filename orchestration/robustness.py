@@ -90,14 +90,15 @@ def to_markdown(rows: list[dict[str, Any]], scenario_path: Path, duration: float
     return "\n".join(out) + "\n"
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m reflexwalk.robustness", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", required=True, type=Path)
+def configure_parser(parser: argparse.ArgumentParser) -> None:
+    parser.description = __doc__
+    parser.add_argument("--out", required=True, type=Path, help="output folder")
     parser.add_argument("--scenario", type=Path, default=REPO / "scenarios" / "walk_flat.toml")
-    parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--duration", type=float, default=20.0)
-    args = parser.parse_args(argv)
+    parser.add_argument("--workers", type=int, default=2, help="parallel processes (default 2)")
+    parser.add_argument("--duration", type=float, default=20.0, help="simulated seconds per run")
+
+
+def run(args: argparse.Namespace) -> int:
     rows = run_study(args.scenario, args.workers, args.duration)
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=list(rows[0]), lineterminator="\n")
@@ -107,6 +108,12 @@ def main(argv: list[str] | None = None) -> int:
     write_bytes_atomic(args.out / "robustness.md", to_markdown(rows, args.scenario, args.duration).encode())
     print((args.out / "robustness.md").read_text())
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="reflexwalk robustness", formatter_class=argparse.RawDescriptionHelpFormatter)
+    configure_parser(parser)
+    return run(parser.parse_args(argv))
 
 
 if __name__ == "__main__":
