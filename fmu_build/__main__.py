@@ -1,4 +1,5 @@
-"""``python -m reflexwalk.fmu_build [build_dir] [--force]``: build the FMU and print its path."""
+"""``python -m reflexwalk.fmu_build [build_dir] [--force] [--docs]``: build the FMU and print its path;
+with ``--docs``, regenerate docs/fmu_variables.md (the variable table) instead."""
 
 from __future__ import annotations
 
@@ -6,13 +7,21 @@ import argparse
 from pathlib import Path
 
 from .build import build_fmu
+from .generate import documentation_markdown
+
+DOCS_TABLE = Path(__file__).resolve().parents[1] / "docs" / "fmu_variables.md"
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m reflexwalk.fmu_build", description=__doc__)
     parser.add_argument("build_dir", nargs="?", type=Path, default=Path("build"))
     parser.add_argument("--force", action="store_true", help="rebuild even if nothing changed")
+    parser.add_argument("--docs", action="store_true", help="write docs/fmu_variables.md and exit")
     args = parser.parse_args(argv)
+    if args.docs:
+        DOCS_TABLE.write_text(documentation_markdown(), encoding="utf-8")
+        print(DOCS_TABLE)
+        return 0
     print(build_fmu(args.build_dir, force=args.force))
     return 0
 

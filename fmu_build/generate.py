@@ -216,3 +216,37 @@ a whole number of neural steps; muscle.substeps are per 1 ms and must give whole
 {chr(10).join(rows)}
 </table></body></html>
 """
+
+
+def _md_cell(text: str) -> str:
+    return text.replace("|", "\\|").replace("\n", " ")
+
+
+def documentation_markdown(vs: list[Variable] | None = None) -> str:
+    """docs/fmu_variables.md: the variable table for readers of the repository (same content as index.html).
+
+    Regenerate with `python -m reflexwalk.fmu_build --docs`; a test keeps the committed file up to date.
+    """
+    vs = variables() if vs is None else vs
+    refs = value_references(vs)
+    out = [
+        f"# {MODEL_IDENTIFIER}: FMU variables",
+        "",
+        "Generated from `fmu_build/variables.py` by `python -m reflexwalk.fmu_build --docs`; do not edit by hand.",
+        f"GUID `{guid(vs)}`. Conventions: docs/conventions.md; the model: docs/controller.md and docs/cpg.md.",
+        "",
+        "## Interneurons",
+        "",
+        "| name (`left.` / `right.interneuron.*`) | effect | activity |",
+        "|---|---|---|",
+    ]
+    out += [f"| `{name}` | {_md_cell(effect)} | {_md_cell(law)} |" for _, name, effect, law in INTERNEURONS]
+    out += ["", "## Variables", "",
+            "| name | type | vr | causality | variability | unit | start | min | max | description |",
+            "|---|---|---|---|---|---|---|---|---|---|"]
+    for v in vs:
+        cells = (f"`{v.name}`", v.type, str(refs[v.name]), v.causality, v.variability, v.unit or "",
+                 "" if v.start is None else _number(v.start), "" if v.min is None else _number(v.min),
+                 "" if v.max is None else _number(v.max), _md_cell(v.description))
+        out.append("| " + " | ".join(cells) + " |")
+    return "\n".join(out) + "\n"
