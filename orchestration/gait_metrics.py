@@ -12,10 +12,12 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from reflexwalk.mechanics import GRAVITY, BodyParameters
 
 from .gait_events import GaitEvents, detect_events
 
-BODY_MASS_KG = 80.0  # GH2010 body (model_facts 1.1); the cost of transport uses it (paper 3.1.1)
+BODY_MASS_KG = BodyParameters().total_mass  # 80 kg GH2010 body (model_facts 1.1); CoT = E / (m d), paper 3.1.1
+BODY_WEIGHT_N = BODY_MASS_KG * GRAVITY  # 784.8 N
 STEADY_START_S = 5.0  # steady-state window starts here (issue 4), or at half time for runs < 10 s
 GOLDEN_RATIO = (1.0 + math.sqrt(5.0)) / 2.0  # Iosa et al. 2013, paper section 3.1.2
 

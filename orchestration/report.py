@@ -18,10 +18,10 @@ from reflexwalk.mechanics.kinematics import BodyLayout, stick_figure  # noqa: E4
 from .atomic import write_bytes_atomic  # noqa: E402
 from .channels import MUSCLES, SEGMENTS  # noqa: E402
 from .gait_cycles import CycleView  # noqa: E402
+from .gait_metrics import BODY_WEIGHT_N  # noqa: E402
 from .human_norms import emg_on_periods, geyer_to_clinical_deg, joint_angle_band  # noqa: E402
 from .trace_io import Trace  # noqa: E402
 
-BODY_WEIGHT_N = 784.8  # 80 kg x 9.81 m/s^2 (model_facts 1.1)
 PCT = np.linspace(0.0, 100.0, 101)
 SIDE_STYLE = {"left": dict(color="tab:blue", ls="-"), "right": dict(color="tab:red", ls="--")}
 

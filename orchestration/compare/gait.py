@@ -19,13 +19,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from reflexwalk.gait_events import GaitEvents, cycles, detect_events, normalise_cycles
+from reflexwalk.gait_metrics import BODY_MASS_KG  # CoT = E / (m d), [SEED] 3.1.1
 from reflexwalk.trace_io import Trace
 
 SIDES = ("left", "right")
 FORCE_COLUMN = "{side}.ground_force"  # vertical ground force per foot, N (docs/conventions.md)
 COM_X_COLUMN = "body.com.x"  # forward position of the centre of mass, m
 ENERGY_COLUMN = "metabolic.energy"  # J, cumulative (FMU output)
-BODY_MASS_KG = 80.0  # CoT = E / (m d) with m = 80 kg (model_facts.md section 5, [SEED] 3.1.1)
 
 
 @dataclass(frozen=True)
