@@ -8,8 +8,6 @@ parameter means.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
@@ -17,6 +15,7 @@ from typing import Any
 
 import tomli_w
 
+from .atomic import write_text_atomic
 from .errors import ParamsError
 from .fmu_interface import FmuInterface
 
@@ -97,15 +96,6 @@ def check_params(values: Mapping[str, Any], interface: FmuInterface, source: str
 
 def write_params(path: Path, values: Mapping[str, ParamValue], header: str = "") -> None:
     """Write a parameter file atomically (temp file in the same folder, then rename)."""
-    path = Path(path)
     body = tomli_w.dumps(nest(values))
     comment = "".join(f"# {line}\n" if line else "#\n" for line in header.splitlines())
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(comment + ("\n" if comment else "") + body)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_text_atomic(Path(path), comment + ("\n" if comment else "") + body)

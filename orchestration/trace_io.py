@@ -29,16 +29,14 @@ gained only 20 % for 30 % larger, less readable files, so it was not kept (docs/
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import io
-import os
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from reflexwalk.atomic import write_text_atomic
 
 TIME_COLUMN = "time"
 VALUE_FORMAT = "%.10g"  # see the module docstring for why ten significant digits
@@ -195,26 +193,6 @@ def format_trace(time: np.ndarray, names: Sequence[str], values: np.ndarray) -> 
     row_format = ",".join(["%r", *[VALUE_FORMAT] * len(names)])
     rows = (row_format % tuple(row) for row in np.column_stack([time, values]).tolist())
     return header + "\n" + "\n".join(rows) + "\n"
-
-
-def write_text_atomic(path: Path | str, text: str) -> None:
-    """Write a text file atomically: a temporary file in the same folder, fsync, then os.replace."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp_name, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual permissions
-        os.replace(tmp_name, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp_name)
-        raise
 
 
 def write_trace(path: Path | str, time: np.ndarray, names: Sequence[str], values: np.ndarray) -> None:

@@ -15,10 +15,11 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
+
+from reflexwalk.atomic import write_text_atomic
 
 from .config import OptimizeConfigError
 
@@ -40,17 +41,6 @@ def json_safe(value: Any) -> Any:
     return value
 
 
-def write_atomically(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 class RunFolder:
@@ -81,7 +71,7 @@ class RunFolder:
             os.fsync(fh.fileno())
 
     def write_checkpoint(self, data: dict[str, Any]) -> None:
-        write_atomically(self.checkpoint_path, json.dumps(json_safe({"format": CHECKPOINT_FORMAT, **data}),
+        write_text_atomic(self.checkpoint_path, json.dumps(json_safe({"format": CHECKPOINT_FORMAT, **data}),
                                                           indent=1, sort_keys=True) + "\n")
 
     def read_checkpoint(self) -> dict[str, Any]:
@@ -111,5 +101,5 @@ class RunFolder:
         except json.JSONDecodeError as exc:
             raise OptimizeConfigError(f"{self.history_path}: corrupt record ({exc})") from None
         if len(lines) > n_records:
-            write_atomically(self.history_path, "".join(kept))
+            write_text_atomic(self.history_path, "".join(kept))
         return records
