@@ -21,6 +21,7 @@ from pathlib import Path
 
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
+
 from reflexwalk.fmu_build import build_fmu, cmake_build_dir
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -18,6 +18,7 @@ import math
 import time
 
 import numpy as np
+
 from reflexwalk.mechanics import InitialState, Mechanics, MechanicsConfig, Push
 
 KP = np.array([3000.0, 3000.0, 3000.0] * 2)

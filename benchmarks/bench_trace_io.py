@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+
 from reflexwalk.trace_io import format_trace, read_trace, write_trace
 
 

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
 from reflexwalk.mechanics import GRAVITY, BodyParameters
 
 from .gait_events import GaitEvents, detect_events

@@ -12,6 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
 from reflexwalk.mechanics import BodyParameters, Terrain  # noqa: E402
 from reflexwalk.mechanics.kinematics import BodyLayout, stick_figure  # noqa: E402
 

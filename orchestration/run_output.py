@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from reflexwalk.mechanics import Terrain, TerrainConfig
 
 from . import __version__

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from reflexwalk.mechanics import Mechanics, MechanicsConfig, MechanicsError
 
 from . import channels as ch

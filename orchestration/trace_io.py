@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
 from reflexwalk.atomic import write_text_atomic
 
 TIME_COLUMN = "time"

@@ -18,6 +18,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+
 from reflexwalk.gait_events import GaitEvents, cycles, detect_events, normalise_cycles
 from reflexwalk.gait_metrics import BODY_MASS_KG  # CoT = E / (m d), [SEED] 3.1.1
 from reflexwalk.trace_io import Trace

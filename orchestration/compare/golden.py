@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from fnmatch import fnmatchcase
 
 import numpy as np
+
 from reflexwalk.trace_io import Trace
 
 

@@ -11,6 +11,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
 import numpy as np  # noqa: E402
+
 from reflexwalk.atomic import write_text_atomic  # noqa: E402
 from reflexwalk.compare.command import Comparison  # noqa: E402
 from reflexwalk.compare.tube import tube_bounds  # noqa: E402

@@ -7,10 +7,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from walk_factory import walk
+
 from reflexwalk.compare import main, make_golden
 from reflexwalk.compare.gait import compare_walks
 from reflexwalk.trace_io import Trace, read_trace, write_trace, write_trace_object
-from walk_factory import walk
 
 
 def _save(path: Path, trace: Trace) -> Path:

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from reflexwalk.gait_events import GaitEvents, cycles, detect_events, normalise_cycles
 from walk_factory import crossing_delay, stance_force, walk
+
+from reflexwalk.gait_events import GaitEvents, cycles, detect_events, normalise_cycles
 
 DT = 0.001
 

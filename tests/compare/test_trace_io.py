@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from reflexwalk.trace_io import TraceError, read_trace, write_trace
 
 

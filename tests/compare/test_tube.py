@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from reflexwalk.compare.tube import compare_signal, tube_bounds, tube_size
 from reflexwalk.trace_io import read_trace, write_trace
 

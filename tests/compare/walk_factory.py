@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
 from reflexwalk.trace_io import Trace
 
 BODY_WEIGHT_N = 784.8

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from reflexwalk.cpg.passive import correlations
 from reflexwalk.cpg.runs import run, scenario_with
 from reflexwalk.errors import ScenarioError

@@ -8,6 +8,7 @@ import shlex
 from pathlib import Path
 
 import pytest
+
 from reflexwalk.cli import main as reflexwalk_main
 from reflexwalk.cpg import cli as cpg_cli
 from reflexwalk.cpg.studies import evaluate, grid_cells, reproduce_command, sensitivity

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+
 from reflexwalk.fmu_build import build_fmu
 
 ROOT = Path(__file__).resolve().parents[2]

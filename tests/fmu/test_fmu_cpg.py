@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 from fmu_driver import Controller, scripted_inputs
+
 from reflexwalk.fmu_build.variables import CPG_KNOTS, CPG_PATHWAYS
 
 N_STEPS = 1500  # 1.5 s of the scripted gait: two touchdowns and take-offs per leg

@@ -5,6 +5,7 @@ A failure here means the model's behaviour changed. If that was deliberate, rege
 """
 
 import pytest
+
 from reflexwalk.compare import compare_traces
 from reflexwalk.compare.command import summary_lines
 from reflexwalk.golden import CASES, fresh_trace

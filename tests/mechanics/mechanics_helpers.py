@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
 from reflexwalk.mechanics import InitialState, Mechanics
 
 # joint PD gains that hold a standing body at a 1 ms torque hold; the ankle damping stays below the

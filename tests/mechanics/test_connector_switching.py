@@ -3,6 +3,7 @@ for speed only: the trajectory must be bitwise the same as with every connector 
 
 import numpy as np
 import pytest
+
 from reflexwalk.mechanics import InitialState, Mechanics, MechanicsConfig, MechanicsError, Push
 from reflexwalk.mechanics import contact as contact_module
 from reflexwalk.mechanics import ligaments as ligaments_module

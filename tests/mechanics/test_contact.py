@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 from mechanics_helpers import hold, standing_angles, standing_initial
+
 from reflexwalk.mechanics import (
     ContactParameters,
     InitialState,

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+
 from reflexwalk.mechanics import ContactParameters, InitialState, LigamentParameters, Mechanics, MechanicsConfig
 
 # a posture away from every ligament limit: hip 160, knee 150, ankle 100 deg

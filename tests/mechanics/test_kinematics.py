@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+
 from reflexwalk.mechanics import InitialState, Mechanics, MechanicsConfig, TerrainConfig, stick_figure
 from reflexwalk.mechanics.kinematics import (
     JOINT_MATRIX,

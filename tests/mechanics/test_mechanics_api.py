@@ -5,6 +5,7 @@ import re
 
 import numpy as np
 import pytest
+
 from reflexwalk.mechanics import (
     BodyParameters,
     ContactParameters,

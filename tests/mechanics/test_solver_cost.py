@@ -4,6 +4,7 @@ rather than only in a noisy timing benchmark (docs/mechanics.md, timing)."""
 
 import numpy as np
 from mechanics_helpers import hold, standing_angles, standing_initial
+
 from reflexwalk.mechanics import Mechanics, MechanicsConfig
 
 

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 from mechanics_helpers import hold, standing_angles
+
 from reflexwalk.mechanics import InitialState, Mechanics, MechanicsConfig, Terrain, TerrainConfig
 
 

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from optimize_helpers import write_config
+
 from reflexwalk.optimize.algorithms import make_optimizer
 from reflexwalk.optimize.config import load_config
 

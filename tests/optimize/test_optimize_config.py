@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 from optimize_helpers import write_config
+
 from reflexwalk.optimize.cli import main
 from reflexwalk.optimize.config import OptimizeConfigError, load_config
 

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 import pytest
 from optimize_helpers import write_config
+
 from reflexwalk.optimize.config import OptimizeConfigError, load_config
 from reflexwalk.optimize.run import GenerationReport, Optimization, optimize
 

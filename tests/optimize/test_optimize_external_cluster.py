@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 from optimize_helpers import write_config
+
 from reflexwalk.optimize.cli import main
 
 DASK = Path(sys.executable).with_name("dask")

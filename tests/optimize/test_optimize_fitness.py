@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
+
 from reflexwalk.optimize.config import FitnessConfig
 from reflexwalk.optimize.fitness import (
     FAILED,

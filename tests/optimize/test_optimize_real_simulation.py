@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
+
 from reflexwalk.optimize.config import load_config
 from reflexwalk.optimize.run import optimize
 

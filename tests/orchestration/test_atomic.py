@@ -5,6 +5,7 @@ import stat
 from pathlib import Path
 
 import pytest
+
 from reflexwalk.atomic import write_bytes_atomic, write_json_atomic, write_text_atomic
 
 

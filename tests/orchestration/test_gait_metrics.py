@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+
 from reflexwalk.gait_metrics import AnalysisSignals, steady_window, summarise
 
 H = 1e-3

@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import pytest
+
 from reflexwalk.errors import ParamsError
 from reflexwalk.fmu_interface import FmuInterface, Variable
 from reflexwalk.params import check_params, flatten, load_params, nest, write_params

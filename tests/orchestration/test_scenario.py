@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import pytest
+
 from reflexwalk.errors import ParamsError, ScenarioError
 from reflexwalk.scenario import load_scenario
 

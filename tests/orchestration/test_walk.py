@@ -5,6 +5,7 @@ import json
 from pathlib import Path
 
 import pytest
+
 from reflexwalk.cli import main as cli_main
 from reflexwalk.scenario import load_scenario
 from reflexwalk.simulation import simulate
