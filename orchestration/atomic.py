@@ -34,12 +34,12 @@ def write_text_atomic(path: Path | str, text: str) -> None:
     write_bytes_atomic(path, text.encode("utf-8"))
 
 
-def _jsonable(value: Any) -> Any:
+def json_safe(value: Any) -> Any:
     """NaN/inf are not JSON: write them as null; NumPy scalars and paths as plain values."""
     if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
+        return {str(k): json_safe(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
+        return [json_safe(v) for v in value]
     if isinstance(value, Path):
         return str(value)
     if hasattr(value, "item") and not isinstance(value, (str, bytes)):
@@ -50,5 +50,5 @@ def _jsonable(value: Any) -> Any:
 
 
 def write_json_atomic(path: Path, value: Any) -> None:
-    text = json.dumps(_jsonable(value), indent=2, sort_keys=False) + "\n"
+    text = json.dumps(json_safe(value), indent=2, sort_keys=False) + "\n"
     write_bytes_atomic(path, text.encode("utf-8"))

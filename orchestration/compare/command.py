@@ -7,12 +7,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from reflexwalk.atomic import write_text_atomic
+from reflexwalk.atomic import json_safe, write_text_atomic
 from reflexwalk.compare.gait import CycleTolerances, GaitComparison, compare_walks, is_walk
 from reflexwalk.compare.golden import select_columns
 from reflexwalk.compare.tube import DEFAULT_TOLERANCE, TubeResult, compare_signal
@@ -107,16 +106,6 @@ def compare_traces(base: Trace, new: Trace, *, tolerance: float = DEFAULT_TOLERA
                       notes=notes)
 
 
-def _json_safe(value: object) -> object:
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_json_safe(v) for v in value]
-    return value
-
-
 def summary_lines(result: Comparison) -> list[str]:
     failed = [r for r in result.signals.values() if not r.valid]
     lines = [f"tube (tolerance {result.tolerance}): {len(result.signals) - len(failed)} of "
@@ -171,7 +160,7 @@ def run(args: argparse.Namespace) -> int:
         for line in summary_lines(result):
             print(line)
         if args.json is not None:
-            write_text_atomic(args.json, json.dumps(_json_safe(result.as_json()), indent=2) + "\n")
+            write_text_atomic(args.json, json.dumps(json_safe(result.as_json()), indent=2) + "\n")
         if args.report is not None:
             from reflexwalk.compare.report import write_report  # matplotlib only when asked for
 

@@ -13,13 +13,12 @@
 from __future__ import annotations
 
 import json
-import math
 import os
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
-from reflexwalk.atomic import write_text_atomic
+from reflexwalk.atomic import json_safe, write_text_atomic
 
 from .config import OptimizeConfigError
 
@@ -28,17 +27,6 @@ CHECKPOINT = "checkpoint.json"
 BEST = "best.toml"
 PLOT = "convergence.png"
 CHECKPOINT_FORMAT = 1
-
-
-def json_safe(value: Any) -> Any:
-    """Non-finite floats -> None (strict JSON), recursively."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [json_safe(v) for v in value]
-    return value
 
 
 
