@@ -7,6 +7,7 @@ mistake is reported the same way: file, key, value, and what is allowed.
 from __future__ import annotations
 
 import dataclasses
+import tomllib
 import types
 import typing
 from pathlib import Path
@@ -97,3 +98,15 @@ def dataclass_from_table(cls: type[T], table: dict[str, Any], where: str) -> T:
 
 def describe(path: Path, section: str) -> str:
     return f"{path} [{section}]"
+
+
+def read_toml(path: Path, what: str, error: type[Exception] = ScenarioError) -> dict[str, Any]:
+    """Parse a TOML file; a missing, unreadable or malformed file raises `error` naming the file."""
+    try:
+        return tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise error(f"{path}: {what} not found") from None
+    except OSError as exc:
+        raise error(f"{path}: cannot read {what} ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{path}: not valid TOML ({exc})") from None

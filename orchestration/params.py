@@ -8,7 +8,6 @@ parameter means.
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -16,6 +15,7 @@ from typing import Any
 import tomli_w
 
 from .atomic import write_text_atomic
+from .config_tables import read_toml
 from .errors import ParamsError
 from .fmu_interface import FmuInterface
 
@@ -48,17 +48,7 @@ def nest(values: Mapping[str, Any]) -> dict[str, Any]:
 
 def load_params(path: Path) -> dict[str, ParamValue]:
     """Read a parameter file into `{fmu_parameter_name: value}` (no range check; see `check_params`)."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ParamsError(f"{path}: parameter file not found") from None
-    except OSError as exc:
-        raise ParamsError(f"{path}: cannot read parameter file ({exc.strerror})") from None
-    try:
-        table = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ParamsError(f"{path}: not valid TOML ({exc})") from None
+    table = read_toml(Path(path), "parameter file", ParamsError)
     return flatten(table)
 
 

@@ -20,14 +20,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from reflexwalk.mechanics import InitialState, Push, TerrainConfig
 
-from .config_tables import dataclass_from_table
+from .config_tables import dataclass_from_table, read_toml
 from .errors import ScenarioError
 from .params import ParamValue, flatten, load_params
 
@@ -147,14 +146,7 @@ def _check_top_level(path: Path, table: dict[str, Any]) -> None:
 def load_scenario(path: Path) -> Scenario:
     """Read and check a scenario file; raises ScenarioError / ParamsError naming the file and key."""
     path = Path(path)
-    try:
-        table = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: scenario file not found") from None
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read scenario file ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
+    table = read_toml(path, "scenario file", ScenarioError)
     _check_top_level(path, table)
 
     duration = float(table["duration_s"])

@@ -13,12 +13,12 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
+from ..config_tables import read_toml
 from ..errors import UserError
 
 ALGORITHMS = ("pso", "cmaes")
@@ -290,14 +290,7 @@ def default_parameters_file(config_path: Path) -> Path:
 
 
 def _read_toml(path: Path) -> dict[str, Any]:
-    try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise OptimizeConfigError(f"{path}: config file not found") from None
-    except OSError as exc:
-        raise OptimizeConfigError(f"{path}: cannot read config file ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise OptimizeConfigError(f"{path}: not valid TOML ({exc})") from None
+    return read_toml(path, "config file", OptimizeConfigError)
 
 
 def load_config(path: Path | str) -> OptimizeConfig:
