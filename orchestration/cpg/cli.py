@@ -6,6 +6,7 @@
     reflexwalk cpg replacement [--out DIR]           beta sweep per pathway -> feedback sensitivity table
     reflexwalk cpg alpha    [--out DIR]              alpha sweeps, cst and osc -> Figure 6 plots
     reflexwalk cpg transition [--out DIR]            speed-transition scenario -> speed over time plot
+    reflexwalk cpg fdbmin   [--base FILE]            the paper's fdb_min procedure -> params/3fbl_fdb_min.toml
 """
 
 from __future__ import annotations
@@ -31,9 +32,11 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
     q.add_argument("--params", default=str(PARAMS_DIR / "3fbl_passive.toml"), metavar="FILE")
     q.add_argument("--duration", type=float, default=20.0, metavar="S")
 
+    from . import fdb_min_search
     from .studies import configure_study_parsers
 
     configure_study_parsers(sub)
+    fdb_min_search.configure_parser(sub)
 
 
 def _models(args: argparse.Namespace) -> int:
@@ -65,6 +68,10 @@ def run(args: argparse.Namespace) -> int:
         return _models(args)
     if args.cpg_command == "passive":
         return _passive(args)
+    if args.cpg_command == "fdbmin":
+        from .fdb_min_search import run as run_fdb_min
+
+        return run_fdb_min(args)
     from .studies import run_study
 
     return run_study(args)

@@ -51,7 +51,7 @@ def test_sensitivity_is_the_first_falling_beta() -> None:
 def test_cli_parser_knows_the_commands() -> None:
     p = argparse.ArgumentParser()
     cpg_cli.configure_parser(p)
-    for argv in (["models"], ["passive"], ["grid", "hipA"], ["replacement"], ["alpha"], ["transition"]):
+    for argv in (["models"], ["passive"], ["grid", "hipA"], ["replacement"], ["alpha"], ["transition"], ["fdbmin"]):
         assert p.parse_args(argv).cpg_command == argv[0]
     with pytest.raises(SystemExit):
         p.parse_args(["grid", "no_such_model"])

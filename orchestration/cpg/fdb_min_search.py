@@ -1,0 +1,167 @@
+"""`reflexwalk cpg fdbmin`: the paper's construction of 3FBL_fdb_min (section 2.6), rerun on this FBL gait.
+
+The paper builds its minimal-feedback model by a procedure, and Table 3 lists what that procedure gave on the
+authors' FBL gait: "IN_cpg are added starting from pathways acting on distal muscles. Pathways acting on distal
+muscles use CPG-CST models and pathways acting on proximal muscles use CPG-OSC models, using the lowest possible
+alpha (in the [0, 1] range)". Table 3 as printed cannot go below 48.7 % of all feedbacks with our N = 15 (docs/cpg.md),
+and the shares that suited the authors' gait need not suit ours. So the procedure itself is rerun here:
+
+1. the pathways in `ORDER` (ankle, then knee, then hip; within a joint as in Table 1), each with its CPG kind:
+   cst on ankle and knee muscles, osc on hip muscles, cst for the trunk-lean pathway (it samples one value per
+   step, paper's table note);
+2. for each pathway in turn, with the pathways before it fixed, the CPG share beta = 1 - alpha is tried from 1.0
+   down in steps of 0.1 (on the Dask pool, a batch of one walk per worker at a time); the first beta whose walk
+   neither falls nor slows below `min_speed_m_s` within `duration_s` is kept: that is the lowest possible alpha.
+   If none walks, the pathway stays pure feedback;
+3. the result is written as a parameter file (the base file + the chosen types and alphas), with every trial in
+   `trials.csv`; a final walk of `check_duration_s` checks it.
+
+The search is deterministic: the walks are, and the first walking beta in descending order does not depend on the
+batch size.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..params import ParamValue, load_params, write_params
+from .models import CpgSetting, cpg_parameters, feedback_activity
+from .studies import Cell
+
+#: Distal to proximal (paper 2.6), each with the CPG kind the procedure gives it.
+ORDER: tuple[tuple[str, str], ...] = (
+    ("SOL_from_SOL_force", "cst"),
+    ("TA_from_SOL_force", "cst"),
+    ("TA_from_TA_length", "cst"),
+    ("GAS_from_GAS_force", "cst"),
+    ("VAS_from_VAS_force", "cst"),
+    ("VAS_from_contralateral_load", "cst"),
+    ("HAM_from_HAM_force", "osc"),
+    ("GLU_from_GLU_force", "osc"),
+    ("HF_from_HF_length", "osc"),
+    ("HF_from_HAM_length", "osc"),
+    ("HF_from_trunk_lean", "cst"),
+)
+BETAS = tuple(round(1.0 - 0.1 * i, 1) for i in range(10))  # 1.0, 0.9, ..., 0.1
+SEARCH_DURATION_S = 30.0
+CHECK_DURATION_S = 60.0
+MIN_SPEED_M_S = 0.5  # a "walk" that creeps slower than this is not walking (no fall criterion sees it)
+TRIAL_COLUMNS = ("step", "pathway", "kind", "beta", "alpha", "walks", "fell", "fall_time_s", "steady_speed_m_s",
+                 "stride_length_m", "cot_j_per_kg_m", "error", "reproduce")
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    settings: dict[str, CpgSetting]
+    trials: list[dict[str, Any]]
+    activity: dict[str, float]
+
+
+def walks(row: Mapping[str, Any], min_speed_m_s: float) -> bool:
+    """The walk completed without falling and at a walking speed."""
+    speed = row.get("steady_speed_m_s")
+    return not row.get("fell") and not row.get("error") and speed is not None and float(speed) >= min_speed_m_s
+
+
+def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_speed_m_s: float = MIN_SPEED_M_S,
+           scheduler: str | None = None, workers: int | None = None, progress: bool = True) -> SearchResult:
+    """Run the procedure of the module docstring on the Dask pool."""
+    from reflexwalk.optimize.dask_pool import dask_client
+
+    from .studies import run_cells
+
+    with dask_client(scheduler, workers) as client:
+        infos = client.scheduler_info(n_workers=-1)["workers"].values()
+        batch = max(1, sum(int(w.get("nthreads", 1)) for w in infos))
+        return greedy_search(lambda cells: run_cells(cells, base_params, duration_s, client=client), batch,
+                             min_speed_m_s, progress)
+
+
+def greedy_search(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, min_speed_m_s: float = MIN_SPEED_M_S,
+                  progress: bool = False) -> SearchResult:
+    """Steps 1 and 2 of the module docstring; `walk` runs cells and returns their rows in cell order."""
+    settings: dict[str, CpgSetting] = {}
+    trials: list[dict[str, Any]] = []
+    for step, (name, kind) in enumerate(ORDER):
+        chosen = None
+        for start in range(0, len(BETAS), batch):
+            cells = [Cell({"step": step, "pathway": name, "kind": kind, "beta": beta, "alpha": round(1.0 - beta, 1)},
+                          cpg_parameters({**settings, name: CpgSetting(kind, beta)}))
+                     for beta in BETAS[start:start + batch]]
+            rows = walk(cells)
+            for row in rows:
+                row["walks"] = walks(row, min_speed_m_s)
+            trials.extend(rows)
+            walking = [r for r in rows if r["walks"]]
+            if walking:
+                chosen = walking[0]  # rows are in descending beta order
+                break
+        if chosen is not None:
+            settings[name] = CpgSetting(kind, float(chosen["beta"]))
+        if progress:
+            got = (f"{kind} beta {chosen['beta']:.1f} (alpha {chosen['alpha']:.1f}), "
+                   f"{float(chosen['steady_speed_m_s']):.3f} m/s" if chosen else "stays feedback (no beta walks)")
+            print(f"[{step + 1}/{len(ORDER)}] {name}: {got}", flush=True)
+    return SearchResult(settings, trials, feedback_activity(settings))
+
+
+def write_result(path: Path, base_params: Path, result: SearchResult, command: str, check: Mapping[str, Any]) -> None:
+    values: dict[str, ParamValue] = {**load_params(base_params), **cpg_parameters(result.settings)}
+    lines = [f"{name}: {s.kind} 1 - alpha = {s.beta:.1f}" for name, s in result.settings.items()]
+    header = (
+        f"3FBL_fdb_min: the paper's minimal-feedback procedure (section 2.6) rerun on {base_params.name}\n"
+        f"Generated by: {command}\n"
+        "Distal to proximal, cst on ankle and knee, osc on hip, lowest alpha that walks (docs/cpg.md):\n"
+        + "\n".join(f"  {line}" for line in lines) + "\n"
+        f"Feedback activity sum(alpha)/N: {100 * result.activity['muscle']:.1f} % of the 9 muscle-sensor pathways, "
+        f"{100 * result.activity['all']:.1f} % of all 15 feedbacks.\n"
+        f"Check walk ({check.get('duration_s', 0):g} s, walk_flat): fell {check.get('fell')}, "
+        f"steady speed {check.get('steady_speed_m_s')} m/s."
+    )
+    write_params(path, values, header=header)
+
+
+def configure_parser(sub: Any) -> None:
+    from ..simulation import REPO_ROOT
+
+    q = sub.add_parser("fdbmin", help="rerun the paper's fdb_min procedure -> params/3fbl_fdb_min.toml")
+    q.add_argument("--base", default=str(REPO_ROOT / "params" / "3fbl_passive.toml"), metavar="FILE",
+                   help="FBL gains + CPG shapes to start from (default params/3fbl_passive.toml)")
+    q.add_argument("--out", default=str(REPO_ROOT / "params" / "3fbl_fdb_min.toml"), metavar="FILE")
+    q.add_argument("--trials", default=str(REPO_ROOT / "studies" / "cpg_fdb_min"), metavar="DIR",
+                   help="folder for trials.csv and provenance.json")
+    q.add_argument("--duration", type=float, default=SEARCH_DURATION_S, metavar="S", help="per trial walk (30 s)")
+    q.add_argument("--check-duration", type=float, default=CHECK_DURATION_S, metavar="S",
+                   help="final check walk (60 s)")
+    q.add_argument("--min-speed", type=float, default=MIN_SPEED_M_S, metavar="M_S")
+    q.add_argument("--scheduler", metavar="ADDRESS")
+    q.add_argument("--workers", type=int, metavar="N")
+
+
+def run(args: argparse.Namespace) -> int:
+    import shlex
+    import sys
+
+    from .runs import run as run_walk
+    from .runs import scenario_with
+    from .studies import write_csv, write_provenance
+
+    base = Path(args.base)
+    trials_dir = Path(args.trials)
+    write_provenance(trials_dir, args)
+    result = search(base, duration_s=args.duration, min_speed_m_s=args.min_speed, scheduler=args.scheduler,
+                    workers=args.workers)
+    write_csv(trials_dir / "trials.csv", result.trials, TRIAL_COLUMNS)
+    overrides = cpg_parameters(result.settings)
+    check = run_walk(scenario_with(params_file=base, duration_s=args.check_duration), overrides, record=False)
+    summary = {**check.summary, "duration_s": args.check_duration}
+    command = "reflexwalk cpg " + shlex.join(sys.argv[2:] if len(sys.argv) > 2 else ["fdbmin"])
+    write_result(Path(args.out), base, result, command, summary)
+    print(f"feedback activity {100 * result.activity['muscle']:.1f} % (muscle), {100 * result.activity['all']:.1f} % "
+          f"(all 15); check walk {args.check_duration:g} s: fell {check.summary['fell']}, steady speed "
+          f"{check.summary['steady_speed_m_s']} m/s; wrote {args.out}")
+    return 0 if not check.summary["fell"] else 1

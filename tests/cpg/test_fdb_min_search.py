@@ -1,0 +1,71 @@
+"""The fdb_min procedure (paper 2.6): greedy distal-to-proximal, lowest alpha that walks, on a synthetic walker."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+from reflexwalk.cpg.fdb_min_search import BETAS, ORDER, greedy_search, walks
+from reflexwalk.cpg.models import N_FEEDBACKS
+from reflexwalk.cpg.pathways import PATHWAYS, TYPE_CODE
+
+# Synthetic walker: it falls once the summed CPG share exceeds a budget, and a pathway-specific share limit
+# applies on top (SOL at most 0.4, HF <- HF length never). These are the known answers the greedy must find.
+LIMIT = {"SOL_from_SOL_force": 0.4, "HF_from_HF_length": 0.0}
+BUDGET = 5.0
+
+
+def _share(overrides: dict[str, Any], name: str) -> float:
+    return 0.0 if overrides[f"cpg.{name}.type"] == 0 else round(1.0 - overrides[f"cpg.{name}.alpha"], 6)
+
+
+def fake_walk(calls: list[int]):
+    def walk(cells: list[Any]) -> list[dict[str, Any]]:
+        calls.append(len(cells))
+        rows = []
+        for c in cells:
+            shares = {p.name: _share(c.overrides, p.name) for p in PATHWAYS}
+            ok = sum(shares.values()) <= BUDGET + 1e-9 and all(shares[n] <= lim + 1e-9 for n, lim in LIMIT.items())
+            rows.append({**c.label, "fell": not ok, "error": "", "steady_speed_m_s": 1.2 if ok else 0.3})
+        return rows
+
+    return walk
+
+
+@pytest.mark.parametrize("batch", [1, 2, 3, 10])
+def test_greedy_takes_the_lowest_alpha_that_walks_whatever_the_batch(batch: int) -> None:
+    calls: list[int] = []
+    result = greedy_search(fake_walk(calls), batch)
+    got = {name: s.beta for name, s in result.settings.items()}
+    # SOL limited to 0.4; then full shares while the budget lasts (0.4 + 4 x 1.0 = 4.4), the next one gets the
+    # 0.6 that is left; every later pathway finds no walking share and stays pure feedback.
+    assert got == {"SOL_from_SOL_force": 0.4, "TA_from_SOL_force": 1.0, "TA_from_TA_length": 1.0,
+                   "GAS_from_GAS_force": 1.0, "VAS_from_VAS_force": 1.0, "VAS_from_contralateral_load": 0.6}
+    assert max(calls) <= batch
+    kinds = {name: s.kind for name, s in result.settings.items()}
+    assert kinds == {name: kind for name, kind in ORDER if name in kinds}
+    # activity: 9 muscle pathways with alphas 0.6, 0, 0, 0, 0 and four at 1 -> 4.6 / 9
+    assert result.activity["muscle"] == pytest.approx(4.6 / 9)
+    assert result.activity["all"] == pytest.approx((4.6 + 0.4 + 1.0 + (N_FEEDBACKS - 11)) / N_FEEDBACKS)
+
+
+def test_trials_are_walked_from_full_share_down_and_stop_at_the_first_walk() -> None:
+    result = greedy_search(fake_walk([]), 1)
+    sol = [r["beta"] for r in result.trials if r["pathway"] == "SOL_from_SOL_force"]
+    assert sol == [1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4]
+    hf = [r["beta"] for r in result.trials if r["pathway"] == "HF_from_HF_length"]
+    assert hf == list(BETAS)  # none walks: all ten tried
+
+
+def test_a_trial_walks_only_without_fall_error_and_at_walking_speed() -> None:
+    assert walks({"fell": False, "error": "", "steady_speed_m_s": 1.0}, 0.5)
+    assert not walks({"fell": True, "error": "", "steady_speed_m_s": 1.0}, 0.5)
+    assert not walks({"fell": False, "error": "timeout", "steady_speed_m_s": 1.0}, 0.5)
+    assert not walks({"fell": False, "error": "", "steady_speed_m_s": 0.4}, 0.5)
+    assert not walks({"fell": False, "error": "", "steady_speed_m_s": None}, 0.5)
+
+
+def test_every_pathway_is_in_the_order_once_with_a_known_kind() -> None:
+    assert sorted(n for n, _ in ORDER) == sorted(p.name for p in PATHWAYS)
+    assert {k for _, k in ORDER} <= set(TYPE_CODE)
