@@ -12,7 +12,8 @@ and the shares that suited the authors' gait need not suit ours. So the procedur
 2. for each pathway in turn, with the pathways before it fixed, the CPG share beta = 1 - alpha is tried from 1.0
    down in steps of 0.1 (on the Dask pool, a batch of one walk per worker at a time); the first beta whose walk
    neither falls nor slows below `min_speed_m_s` within `duration_s` is kept: that is the lowest possible alpha.
-   If none walks, the pathway stays pure feedback;
+   If none walks, the pathway stays pure feedback. Then the pathways are gone through again (at most
+   `MAX_PASSES` passes, until one changes nothing), each trying only shares above its current one;
 3. the result is written as a parameter file (the base file + the chosen types and alphas), with every trial in
    `trials.csv`; a final walk of `check_duration_s` checks it.
 
@@ -49,8 +50,9 @@ ORDER: tuple[tuple[str, str], ...] = (
 BETAS = tuple(round(1.0 - 0.1 * i, 1) for i in range(10))  # 1.0, 0.9, ..., 0.1
 SEARCH_DURATION_S = 30.0
 CHECK_DURATION_S = 60.0
+MAX_PASSES = 3  # passes over all pathways; the search stops early once a pass changes nothing
 MIN_SPEED_M_S = 0.5  # a "walk" that creeps slower than this is not walking (no fall criterion sees it)
-TRIAL_COLUMNS = ("step", "pathway", "kind", "beta", "alpha", "walks", "fell", "fall_time_s", "steady_speed_m_s",
+TRIAL_COLUMNS = ("pass", "step", "pathway", "kind", "beta", "alpha", "walks", "fell", "fall_time_s", "steady_speed_m_s",
                  "stride_length_m", "cot_j_per_kg_m", "error", "reproduce")
 
 
@@ -82,30 +84,42 @@ def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_spee
 
 
 def greedy_search(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, min_speed_m_s: float = MIN_SPEED_M_S,
-                  progress: bool = False) -> SearchResult:
-    """Steps 1 and 2 of the module docstring; `walk` runs cells and returns their rows in cell order."""
+                  progress: bool = False, passes: int = MAX_PASSES) -> SearchResult:
+    """Steps 1 and 2 of the module docstring; `walk` runs cells and returns their rows in cell order.
+
+    Later passes go through the pathways again and try the shares above each one's current share: a pathway
+    that could not be replaced early may become replaceable once the pathways after it act (the gait changed)."""
     settings: dict[str, CpgSetting] = {}
     trials: list[dict[str, Any]] = []
-    for step, (name, kind) in enumerate(ORDER):
-        chosen = None
-        for start in range(0, len(BETAS), batch):
-            cells = [Cell({"step": step, "pathway": name, "kind": kind, "beta": beta, "alpha": round(1.0 - beta, 1)},
-                          cpg_parameters({**settings, name: CpgSetting(kind, beta)}))
-                     for beta in BETAS[start:start + batch]]
-            rows = walk(cells)
-            for row in rows:
-                row["walks"] = walks(row, min_speed_m_s)
-            trials.extend(rows)
-            walking = [r for r in rows if r["walks"]]
-            if walking:
-                chosen = walking[0]  # rows are in descending beta order
-                break
-        if chosen is not None:
-            settings[name] = CpgSetting(kind, float(chosen["beta"]))
-        if progress:
-            got = (f"{kind} beta {chosen['beta']:.1f} (alpha {chosen['alpha']:.1f}), "
-                   f"{float(chosen['steady_speed_m_s']):.3f} m/s" if chosen else "stays feedback (no beta walks)")
-            print(f"[{step + 1}/{len(ORDER)}] {name}: {got}", flush=True)
+    for pass_index in range(passes):
+        changed = False
+        for step, (name, kind) in enumerate(ORDER):
+            current = settings[name].beta if name in settings else 0.0
+            betas = [b for b in BETAS if b > current + 1e-9]
+            chosen = None
+            for start in range(0, len(betas), batch):
+                cells = [Cell({"pass": pass_index + 1, "step": step, "pathway": name, "kind": kind, "beta": beta,
+                               "alpha": round(1.0 - beta, 1)},
+                              cpg_parameters({**settings, name: CpgSetting(kind, beta)}))
+                         for beta in betas[start:start + batch]]
+                rows = walk(cells)
+                for row in rows:
+                    row["walks"] = walks(row, min_speed_m_s)
+                trials.extend(rows)
+                walking = [r for r in rows if r["walks"]]
+                if walking:
+                    chosen = walking[0]  # rows are in descending beta order
+                    break
+            if chosen is not None:
+                settings[name] = CpgSetting(kind, float(chosen["beta"]))
+                changed = True
+            if progress and betas:
+                got = (f"{kind} beta {chosen['beta']:.1f} (alpha {chosen['alpha']:.1f}), "
+                       f"{float(chosen['steady_speed_m_s']):.3f} m/s" if chosen else
+                       f"keeps beta {current:.1f} (no larger share walks)")
+                print(f"pass {pass_index + 1}, [{step + 1}/{len(ORDER)}] {name}: {got}", flush=True)
+        if not changed:
+            break
     return SearchResult(settings, trials, feedback_activity(settings))
 
 

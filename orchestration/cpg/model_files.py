@@ -3,7 +3,8 @@
 1. walk `scenarios/walk_flat.toml` (GH2010 gains) for `duration_s`, recording every interneuron;
 2. extract the CPG shapes, cst values and omega (`extraction`);
 3. write, per Table 3 model, a parameter file = the FBL parameter file + the patterns + type/alpha, and
-   `3fbl_passive.toml` (every CPG an oscillator with alpha = 1) for the passive check.
+   `3fbl_passive.toml` (every CPG an oscillator with alpha = 1) for the passive check. Table 3's fdb_min goes to
+   `3fbl_fdb_min_table3.toml`; `reflexwalk cpg fdbmin` then writes `3fbl_fdb_min.toml` from `3fbl_passive.toml`.
 """
 
 from __future__ import annotations
@@ -22,6 +23,9 @@ T_FROM_S = 5.0
 #: The CPGs act from the first synchronisation event after this time: they take over a settled gait,
 #: not the start-up transient from the initial conditions (with 0 s, ankle, biArt, hipB fall at ~2.7 s).
 ENGAGE_TIME_S = 5.0
+#: Table 3's fdb_min is written as 3fbl_fdb_min_table3.toml: the name 3fbl_fdb_min.toml belongs to the model the
+#: paper's procedure gives on this gait (`reflexwalk cpg fdbmin`, fdb_min_search.py), run after this command.
+FILE_STEM = {"fdb_min": "fdb_min_table3"}
 
 
 @dataclass(frozen=True)
@@ -64,7 +68,10 @@ def write_model_files(out_dir: Path, ref: ReferenceWalk, command: str) -> list[P
             f"cpg.<pathway>.shape.kNN = g(NN / {KNOTS}): periodic cubic spline knots, shared by both legs "
             "(docs/cpg.md)."
         )
-        path = out_dir / f"3fbl_{model}.toml"
+        if model == "fdb_min":
+            # Table 3 as printed; params/3fbl_fdb_min.toml is the procedure's own result (`reflexwalk cpg fdbmin`)
+            header += "\nTable 3's shares as printed; 3fbl_fdb_min.toml reruns the paper's procedure (cpg fdbmin)."
+        path = out_dir / f"3fbl_{FILE_STEM.get(model, model)}.toml"
         write_params(path, values, header=header)
         written.append(path)
     return written

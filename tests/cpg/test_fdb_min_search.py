@@ -52,10 +52,12 @@ def test_greedy_takes_the_lowest_alpha_that_walks_whatever_the_batch(batch: int)
 
 def test_trials_are_walked_from_full_share_down_and_stop_at_the_first_walk() -> None:
     result = greedy_search(fake_walk([]), 1)
-    sol = [r["beta"] for r in result.trials if r["pathway"] == "SOL_from_SOL_force"]
-    assert sol == [1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4]
-    hf = [r["beta"] for r in result.trials if r["pathway"] == "HF_from_HF_length"]
+    sol = [(r["pass"], r["beta"]) for r in result.trials if r["pathway"] == "SOL_from_SOL_force"]
+    # pass 1 stops at the first walking share; pass 2 tries only the shares above it (none walks: budget)
+    assert sol == [(1, b) for b in BETAS[:7]] + [(2, b) for b in BETAS[:6]]
+    hf = [r["beta"] for r in result.trials if r["pathway"] == "HF_from_HF_length" and r["pass"] == 1]
     assert hf == list(BETAS)  # none walks: all ten tried
+    assert max(r["pass"] for r in result.trials) == 2  # pass 2 changed nothing: the search ends
 
 
 def test_a_trial_walks_only_without_fall_error_and_at_walking_speed() -> None:
@@ -69,3 +71,22 @@ def test_a_trial_walks_only_without_fall_error_and_at_walking_speed() -> None:
 def test_every_pathway_is_in_the_order_once_with_a_known_kind() -> None:
     assert sorted(n for n, _ in ORDER) == sorted(p.name for p in PATHWAYS)
     assert {k for _, k in ORDER} <= set(TYPE_CODE)
+
+
+def test_a_later_pass_replaces_what_became_replaceable() -> None:
+    """GAS walks under a CPG only once HF <- HF length is replaced (a later pathway): pass 2 must find it."""
+
+    def walk(cells: list[Any]) -> list[dict[str, Any]]:
+        rows = []
+        for c in cells:
+            gas, hf = _share(c.overrides, "GAS_from_GAS_force"), _share(c.overrides, "HF_from_HF_length")
+            ok = gas == 0.0 or hf >= 0.5
+            rows.append({**c.label, "fell": not ok, "error": "", "steady_speed_m_s": 1.0})
+        return rows
+
+    result = greedy_search(walk, 2)
+    assert result.settings["GAS_from_GAS_force"].beta == 1.0
+    assert {r["pass"] for r in result.trials if r["pathway"] == "GAS_from_GAS_force" and r["walks"]} == {2}
+    # pass 2 replaces GAS; then every share is 1.0 and pass 3 has nothing left to try
+    assert max(r["pass"] for r in result.trials) == 2
+    assert all(s.beta == 1.0 for s in result.settings.values()) and len(result.settings) == len(ORDER)
