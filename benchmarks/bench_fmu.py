@@ -5,7 +5,17 @@ Reports medians over repeats (the machine is shared, single runs are noisy):
   dlopen: fmi2SetReal(16 inputs) + fmi2DoStep + fmi2GetReal(6 torques) per step;
 - fmpy: the same loop from Python with preallocated ctypes arrays.
 
-Usage: .venv/bin/python benchmarks/bench_fmu.py [--steps 2000] [--repeats 11]
+Usage: .venv/bin/python benchmarks/bench_fmu.py [--steps 2000] [--repeats 11] [--baseline OLD.fmu]
+
+--baseline compares with another build (an .fmu or its .so) of the same variable table (same GUID), e.g. of an
+older commit:
+  git worktree add /tmp/rw_old <commit>
+  (cd /tmp/rw_old && /path/to/.venv/bin/python -m fmu_build /tmp/rw_old/build)
+  .venv/bin/python benchmarks/bench_fmu.py --baseline /tmp/rw_old/build/NeuromuscularController.fmu
+The C harness then runs the two binaries alternately, repeat by repeat, so that load from other processes
+hits both alike; it reports both medians (wall clock, and CPU time of the thread, which other processes disturb
+less), the medians of the per-repeat ratios and whether the two produced bitwise the same torques, with the load
+average before and after.
 """
 
 from __future__ import annotations
@@ -13,6 +23,7 @@ from __future__ import annotations
 import argparse
 import ctypes
 import json
+import os
 import statistics
 import subprocess
 import time
@@ -33,14 +44,27 @@ INPUT_NAMES = [f"{leg}.{joint}.{q}" for leg in ("left", "right") for q in ("angl
 TORQUES = [f"{leg}.{joint}.torque" for leg in ("left", "right") for joint in ("hip", "knee", "ankle")]
 
 
-def bench_c(fmu: Path, build_dir: Path, steps: int, repeats: int) -> dict[str, float]:
-    """Median us per step of the C harness."""
-    unzip = build_dir / "fmu" / "bench_unzipped"
-    zipfile.ZipFile(fmu).extractall(unzip)
-    so = unzip / "binaries" / "linux64" / "NeuromuscularController.so"
-    exe = cmake_build_dir(build_dir) / "rw_bench"
-    out = subprocess.run([str(exe), str(so), str(steps), str(repeats)], capture_output=True, text=True, check=True)
-    return json.loads(out.stdout)
+def fmu_binary(path: Path, unzip: Path) -> Path:
+    """The controller binary: `path` itself if it is a .so, else extracted from the FMU archive into `unzip`."""
+    if path.suffix == ".so":
+        return path
+    zipfile.ZipFile(path).extractall(unzip)
+    return unzip / "binaries" / "linux64" / "NeuromuscularController.so"
+
+
+def bench_c(fmu: Path, build_dir: Path, steps: int, repeats: int, baseline: Path | None = None) -> dict:
+    """Median us per step of the C harness; with a baseline, both binaries interleaved (see the module doc)."""
+    command = [str(cmake_build_dir(build_dir) / "rw_bench"), str(fmu_binary(fmu, build_dir / "fmu" / "bench_unzipped")),
+               str(steps), str(repeats)]
+    if baseline is not None:
+        command.append(str(fmu_binary(baseline.resolve(), build_dir / "fmu" / "bench_baseline_unzipped")))
+    load_before = os.getloadavg()
+    out = subprocess.run(command, capture_output=True, text=True, check=True)
+    report = json.loads(out.stdout)
+    if baseline is not None:
+        report["baseline"]["path"] = str(baseline)
+        report["load_average_1min"] = {"before": load_before[0], "after": os.getloadavg()[0]}
+    return report
 
 
 def bench_fmpy(fmu: Path, steps: int, repeats: int) -> dict[str, float]:
@@ -79,9 +103,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=2000)
     parser.add_argument("--repeats", type=int, default=11)
     parser.add_argument("--build-dir", type=Path, default=ROOT / "build")
+    parser.add_argument("--baseline", type=Path, help="another build (.fmu or .so) to compare with, interleaved")
     args = parser.parse_args(argv)
     fmu = build_fmu(args.build_dir)
-    report = {"c_harness": bench_c(fmu, args.build_dir.resolve(), args.steps, args.repeats),
+    report = {"c_harness": bench_c(fmu, args.build_dir.resolve(), args.steps, args.repeats, args.baseline),
               "fmpy_preallocated": bench_fmpy(fmu, args.steps, args.repeats),
               "target_c_us_per_step": 10.0}
     print(json.dumps(report, indent=2))
