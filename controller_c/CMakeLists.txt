@@ -31,6 +31,14 @@ target_include_directories(NeuromuscularController PRIVATE src ${RW_GENERATED_DI
 target_link_options(NeuromuscularController PRIVATE -static-libgcc)
 target_link_libraries(NeuromuscularController PRIVATE m)
 rw_warnings(NeuromuscularController)
+# Link-time optimisation inlines the muscle, energy and delay functions into the sub-step loop of
+# model.c (about 20 % of a step). It changes no result: no -ffast-math, and without -march no FMA
+# contraction, so an FMU rebuilt from its sources without LTO (fmpy compile) computes the same bits.
+include(CheckIPOSupported)
+check_ipo_supported(RESULT RW_IPO_SUPPORTED OUTPUT RW_IPO_MESSAGE LANGUAGES C)
+if(RW_IPO_SUPPORTED)
+  set_property(TARGET NeuromuscularController PROPERTY INTERPROCEDURAL_OPTIMIZATION TRUE)
+endif()
 
 add_executable(rw_unit_tests tests/test_units.c ${RW_CORE_SOURCES})
 target_include_directories(rw_unit_tests PRIVATE src)

@@ -112,10 +112,12 @@ void rw_cpg_leg_init(RwCpgLegState *st, const RwCpgSpline splines[RW_N_CPG])
     for (c = 0; c < RW_N_OSC; c++) {
         st->phase[c] = 0.0;
         st->synced[c] = 0;
+        st->theta_g[c] = 0.0;
     }
     for (c = 0; c < RW_N_CPG; c++) {
         double dg;
         rw_cpg_spline_eval(&splines[c], 0.0, &st->x[c], &dg);
+        st->g[c] = st->x[c];
     }
 }
 
@@ -131,21 +133,35 @@ void rw_cpg_leg_sync(RwCpgLegState *st, int touched_down, int took_off, int enga
     }
 }
 
-void rw_cpg_leg_advance(RwCpgLegState *st, const RwCpgSpline splines[RW_N_CPG], double omega, double p,
-                        double dt, double decay)
+void rw_cpg_leg_advance(RwCpgLegState *st, const RwCpgSpline splines[RW_N_CPG],
+                        const RwCpgPathwayParams pathway[RW_N_CPG], double omega, double p, double dt,
+                        double decay)
 {
     double before[RW_N_OSC];
+    int moved[RW_N_OSC]; /* the phase is not where g was last evaluated (a synchronisation event) */
     int c;
     for (c = 0; c < RW_N_OSC; c++) {
         before[c] = st->phase[c];
+        moved[c] = st->phase[c] != st->theta_g[c];
         st->phase[c] = rw_cpg_phase_advance(st->phase[c], omega, p, dt);
+        st->theta_g[c] = st->phase[c];
     }
     for (c = 0; c < RW_N_CPG; c++) {
-        const int o = rw_cpg_oscillator_of(c);
+        int o;
         double g0, g1, dg;
-        rw_cpg_spline_eval(&splines[c], before[o], &g0, &dg);
+        if (pathway[c].type != RW_CPG_OSC) {
+            continue;
+        }
+        o = rw_cpg_oscillator_of(c);
+        /* g at the start of the step: the last step's end value (same phase, same spline) unless
+         * the phase was reset, which saves one spline evaluation per step */
+        g0 = st->g[c];
+        if (moved[o]) {
+            rw_cpg_spline_eval(&splines[c], before[o], &g0, &dg);
+        }
         rw_cpg_spline_eval(&splines[c], st->phase[o], &g1, &dg);
         st->x[c] = g1 + (st->x[c] - g0) * decay; /* eq. 12: d(x - g)/dt = -gamma (x - g) */
+        st->g[c] = g1;
     }
 }
 

@@ -56,8 +56,12 @@ typedef struct {
 typedef struct {
     double phase[RW_N_OSC];  /* theta in [0, 1] */
     int synced[RW_N_OSC];    /* 1 after the first synchronisation event of the oscillator */
-    double x[RW_N_CPG];      /* morphed oscillator outputs (eq. 12) */
+    double x[RW_N_CPG];      /* morphed oscillator outputs (eq. 12); only type osc pathways advance */
     double mixed_phase[RW_N_OSC]; /* phases at the last mixing (what X_in,cpg was computed at) */
+    /* g(theta) of each pathway at the phase theta_g[o] of its oscillator, as of the last advance:
+     * the next step starts where this one ended unless a synchronisation event moved the phase. */
+    double g[RW_N_CPG];
+    double theta_g[RW_N_OSC];
 } RwCpgLegState;
 
 /* Fits the periodic cubic spline through knots (eq. 13, "third order spline"). */
@@ -81,9 +85,12 @@ void rw_cpg_leg_init(RwCpgLegState *st, const RwCpgSpline splines[RW_N_CPG]);
 void rw_cpg_leg_sync(RwCpgLegState *st, int touched_down, int took_off, int engaged);
 
 /* Advances phases and outputs by dt: eq. 12 with K = 0 integrated exactly for the step,
- * x(t + dt) = g(theta(t + dt)) + (x(t) - g(theta(t))) exp(-gamma dt); decay = exp(-gamma dt). */
-void rw_cpg_leg_advance(RwCpgLegState *st, const RwCpgSpline splines[RW_N_CPG], double omega, double p,
-                        double dt, double decay);
+ * x(t + dt) = g(theta(t + dt)) + (x(t) - g(theta(t))) exp(-gamma dt); decay = exp(-gamma dt).
+ * Every phase advances; the output x only of the pathways of type osc (the only type whose predictor
+ * reads x, see rw_cpg_predictor; types are fixed parameters, so skipping the others is unobservable). */
+void rw_cpg_leg_advance(RwCpgLegState *st, const RwCpgSpline splines[RW_N_CPG],
+                        const RwCpgPathwayParams pathway[RW_N_CPG], double omega, double p, double dt,
+                        double decay);
 
 /* X_in,cpg of pathway c: mu x for the oscillator, mu mean for the constant model, 0 for none. */
 double rw_cpg_predictor(const RwCpgPathwayParams *pp, double x, double mu);

@@ -15,6 +15,11 @@ const RwPairAnatomy rw_pair_anatomy[RW_N_PAIRS] = {
     {RW_TA, RW_ANKLE, +1.0},  /* dorsiflexor */
 };
 
+void rw_pair_prepare(RwPairParams *p)
+{
+    p->sin_ref = sin(p->phi_ref - p->phi_max);
+}
+
 double rw_pair_moment_arm(const RwPairParams *p, double phi)
 {
     if (p->arm_model == RW_ARM_CONSTANT) {
@@ -28,7 +33,7 @@ double rw_pair_length_change(const RwPairParams *p, double phi)
     if (p->arm_model == RW_ARM_CONSTANT) {
         return p->r0 * (phi - p->phi_ref);
     }
-    return p->r0 * (sin(phi - p->phi_max) - sin(p->phi_ref - p->phi_max));
+    return p->r0 * (sin(phi - p->phi_max) - p->sin_ref);
 }
 
 void rw_mtu_lengths(const RwPairParams pairs[RW_N_PAIRS], const double l_rest[RW_N_MUSCLES],

@@ -13,7 +13,12 @@ typedef struct {
     double phi_ref; /* angle where l_MTU = l_slack + l_opt [rad] */
     double rho;     /* geometry (pennation) factor of the length change [1] */
     int arm_model;  /* RW_ARM_COSINE or RW_ARM_CONSTANT */
+    /* derived by rw_pair_prepare: sin(phi_ref - phi_max), a constant of the cosine length change */
+    double sin_ref;
 } RwPairParams;
+
+/* Compute the derived member (call after changing phi_ref or phi_max). */
+void rw_pair_prepare(RwPairParams *p);
 
 /* Anatomy of a pair: which muscle, which joint, and s = -1 if the muscle increases the angle. */
 typedef struct {
@@ -27,7 +32,7 @@ extern const RwPairAnatomy rw_pair_anatomy[RW_N_PAIRS];
 /* Moment arm r(phi): r0 cos(phi - phi_max) (cosine) or r0 (constant). */
 double rw_pair_moment_arm(const RwPairParams *p, double phi);
 
-/* Length change Delta(phi), the integral of r from phi_ref to phi. */
+/* Length change Delta(phi), the integral of r from phi_ref to phi (p prepared). */
 double rw_pair_length_change(const RwPairParams *p, double phi);
 
 /* l_MTU of every muscle of one leg: l_slack + l_opt + sum_j s_j rho_j Delta_j. */

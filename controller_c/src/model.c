@@ -153,8 +153,8 @@ static void rw_neural_update(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES])
         rw_cpg_leg_sync(&m->st.cpg[leg], was_swing[leg] && limb_state != RW_SW, took_off[leg],
                         rw_model_time(m) >= m->par.cpg.engage_time);
         rw_cpg_mixing(m, leg);
-        rw_cpg_leg_advance(&m->st.cpg[leg], m->cpg_spline, omega, m->par.cpg.slowdown_onset, m->par.neural_step,
-                           m->cpg_decay);
+        rw_cpg_leg_advance(&m->st.cpg[leg], m->cpg_spline, m->par.cpg.pathway, omega, m->par.cpg.slowdown_onset,
+                           m->par.neural_step, m->cpg_decay);
         for (i = 0; i < RW_N_MUSCLES; i++) {
             drive[i] = rw_delay_push(&dl->basal[i], k, rw_basal(&m->par.reflex, i, limb_state));
         }
@@ -165,36 +165,44 @@ static void rw_neural_update(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES])
         }
         for (i = 0; i < RW_N_MUSCLES; i++) {
             const double u = rw_clamp_stimulation(drive[i]);
+            /* the heat rates are a function of u alone (their parameters are fixed): recomputed only
+             * when u changed, which saves the sin/cos of every muscle held at the clamp's bound */
+            if (u != m->st.stimulation[leg][i]) {
+                rw_energy_drive(&m->par.energy, &m->par.muscle[i], m->mass[i], u, &m->st.drive[leg][i]);
+            }
             m->st.stimulation[leg][i] = u;
-            rw_energy_drive(&m->par.energy, &m->par.muscle[i], m->mass[i], u, &m->st.drive[leg][i]);
         }
     }
 }
 
-/* Muscle sub-steps over one neural step with the stimulation held. */
+/* Muscle sub-steps over one neural step with the stimulation held. The sub-step loop is outside the
+ * muscle loop: each muscle's Euler chain (l_CE -> exp -> divisions -> l_CE) is latency-bound, and the
+ * 14 independent chains side by side let the CPU overlap them. Every muscle still sees exactly the
+ * same operations in the same order as with one muscle at a time. */
 static void rw_muscle_substeps(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES])
 {
     const int n = m->substeps_per_neural_step;
     const double dt = m->muscle_dt;
     const double dt_over_tau = m->muscle_dt / m->par.tau_activation;
+    double energy[RW_N_LEGS][RW_N_MUSCLES] = {{0.0}};
     int leg;
-    for (leg = 0; leg < RW_N_LEGS; leg++) {
-        int i;
-        for (i = 0; i < RW_N_MUSCLES; i++) {
-            const RwMuscleParams *p = &m->par.muscle[i];
-            RwMuscleState *s = &m->st.muscle[leg][i];
-            const RwEnergyDrive *d = &m->st.drive[leg][i];
-            const double u = m->st.stimulation[leg][i];
-            const double lm = l_mtu[leg][i];
-            double energy = 0.0;
-            int j;
-            for (j = 0; j < n; j++) {
+    int i;
+    int j;
+    for (j = 0; j < n; j++) {
+        for (leg = 0; leg < RW_N_LEGS; leg++) {
+            for (i = 0; i < RW_N_MUSCLES; i++) {
+                const RwMuscleParams *p = &m->par.muscle[i];
+                RwMuscleState *s = &m->st.muscle[leg][i];
                 RwMuscleEval e;
-                rw_muscle_evaluate(&m->par.shape, p, lm, s, &e);
-                energy += rw_metabolic_power(&m->par.energy, p, d, s, &e) * dt;
-                rw_muscle_advance(p, dt_over_tau, u, dt, &e, s);
+                rw_muscle_evaluate(&m->par.shape, p, l_mtu[leg][i], s, &e);
+                energy[leg][i] += rw_metabolic_power(&m->par.energy, p, &m->st.drive[leg][i], s, &e) * dt;
+                rw_muscle_advance(p, dt_over_tau, m->st.stimulation[leg][i], dt, &e, s);
             }
-            m->st.energy[leg][i] += energy;
+        }
+    }
+    for (leg = 0; leg < RW_N_LEGS; leg++) {
+        for (i = 0; i < RW_N_MUSCLES; i++) {
+            m->st.energy[leg][i] += energy[leg][i];
         }
     }
 }
@@ -260,6 +268,9 @@ int rw_model_initialize(RwModel *m, double start_time, char *msg, size_t msg_siz
     rw_muscle_shape_prepare(&m->par.shape);
     for (i = 0; i < RW_N_MUSCLES; i++) {
         rw_muscle_prepare(&m->par.muscle[i]);
+    }
+    for (i = 0; i < RW_N_PAIRS; i++) {
+        rw_pair_prepare(&m->par.pair[i]);
     }
     m->substeps_per_neural_step = (int)rw_whole(m->par.neural_step * (double)m->par.substeps / RW_SUBSTEP_BASE);
     m->muscle_dt = m->par.neural_step / (double)m->substeps_per_neural_step;

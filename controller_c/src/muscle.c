@@ -18,6 +18,13 @@ void rw_muscle_shape_prepare(RwMuscleShape *shape)
     shape->inv_w = 1.0 / shape->w;
     shape->inv_half_w = 2.0 / shape->w;
     shape->inv_eps_ref = 1.0 / shape->eps_ref;
+    {
+        int exponent;
+        const double mantissa = frexp(shape->N - 1.0, &exponent);
+        /* the reciprocal of 2^(e-1) is exact if it is a normal number too */
+        shape->inv_N_minus_1_exact = mantissa == 0.5 && exponent > -1020 && exponent < 1020
+            ? 1.0 / (shape->N - 1.0) : 0.0;
+    }
 }
 
 void rw_muscle_prepare(RwMuscleParams *p)
@@ -63,7 +70,11 @@ double rw_muscle_velocity_from_fv(const RwMuscleShape *shape, double f_v)
     if (f_v <= 1.0) {
         return (f_v - 1.0) / (1.0 + shape->K * f_v);
     }
-    t = (f_v - shape->N) / (shape->N - 1.0);
+    if (shape->inv_N_minus_1_exact != 0.0) { /* bitwise the same as the division below */
+        t = (f_v - shape->N) * shape->inv_N_minus_1_exact;
+    } else {
+        t = (f_v - shape->N) / (shape->N - 1.0);
+    }
     return (1.0 + t) / (1.0 - RW_FV_ECCENTRIC_SLOPE * shape->K * t);
 }
 

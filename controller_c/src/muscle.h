@@ -18,6 +18,9 @@ typedef struct {
     double inv_w;
     double inv_half_w;
     double inv_eps_ref;
+    /* 1/(N - 1) if N - 1 is a power of two (N = 1.5), else 0: x/(N - 1) is then exactly
+     * x * (1/(N - 1)), and a multiplication instead of a division shortens the sub-step chain */
+    double inv_N_minus_1_exact;
 } RwMuscleShape;
 
 /* Compute the derived members (call after changing any constant). */

@@ -97,9 +97,20 @@ static void make_splines(RwCpgSpline splines[RW_N_CPG])
     }
 }
 
+static void all_osc(RwCpgPathwayParams pathway[RW_N_CPG])
+{
+    int c;
+    for (c = 0; c < RW_N_CPG; c++) {
+        pathway[c].type = RW_CPG_OSC;
+        pathway[c].alpha = 1.0;
+        pathway[c].mean = 0.0;
+    }
+}
+
 static void test_reset_and_convergence(void)
 {
     static RwCpgSpline splines[RW_N_CPG];
+    static RwCpgPathwayParams pathway[RW_N_CPG];
     RwCpgLegState st;
     const double dt = 0.0005, omega = 1.0, p = 0.9;
     const double decay = exp(-100.0 * dt);
@@ -107,6 +118,7 @@ static void test_reset_and_convergence(void)
     double g, dg;
     int k;
     make_splines(splines);
+    all_osc(pathway);
     rw_cpg_leg_init(&st, splines);
     check(st.phase[RW_OSC_TOUCHDOWN] == 0.0 && !st.synced[RW_OSC_TOUCHDOWN], "oscillators start at phase 0, unsynced",
           st.phase[RW_OSC_TOUCHDOWN], 0.0);
@@ -115,7 +127,7 @@ static void test_reset_and_convergence(void)
     rw_cpg_spline_eval(&splines[RW_CPG_SOL_SOL_FORCE], 0.0, &g, &dg);
     err_start = fabs(st.x[RW_CPG_SOL_SOL_FORCE] - g);
     for (k = 1; k <= 1200; k++) { /* 0.6 s */
-        rw_cpg_leg_advance(&st, splines, omega, p, dt, decay);
+        rw_cpg_leg_advance(&st, splines, pathway, omega, p, dt, decay);
         if (k > 200) { /* after 0.1 s the error is below e^-10 of the start */
             rw_cpg_spline_eval(&splines[RW_CPG_SOL_SOL_FORCE], st.phase[RW_OSC_TOUCHDOWN], &g, &dg);
             err_late = fmax(err_late, fabs(st.x[RW_CPG_SOL_SOL_FORCE] - g));
@@ -143,6 +155,50 @@ static void test_reset_and_convergence(void)
           "swing pathways use the take-off oscillator, the others the touchdown one", 0.0, 0.0);
 }
 
+/* The advance reuses g at the start of a step from the previous step and skips pathways that are not
+ * osc; both must leave the osc outputs bitwise equal to the plain formula with two fresh spline
+ * evaluations per step, also across synchronisation events. */
+static void test_advance_matches_formula(void)
+{
+    static RwCpgSpline splines[RW_N_CPG];
+    static RwCpgPathwayParams pathway[RW_N_CPG];
+    RwCpgLegState st;
+    double x_ref[RW_N_CPG];
+    double phase_ref[RW_N_OSC];
+    const double dt = 0.0005, omega = 1.3, p = 0.9;
+    const double decay = exp(-100.0 * dt);
+    int mismatches = 0;
+    int k, c;
+    make_splines(splines);
+    all_osc(pathway);
+    pathway[RW_CPG_TA_SOL_FORCE].type = RW_CPG_NONE;
+    pathway[RW_CPG_HF_LEAN].type = RW_CPG_CST;
+    rw_cpg_leg_init(&st, splines);
+    for (c = 0; c < RW_N_CPG; c++) {
+        st.x[c] += 0.01 * c; /* off the shape, so that g0 matters */
+        x_ref[c] = st.x[c];
+    }
+    for (k = 0; k < 3000; k++) {
+        const int touchdown = k % 700 == 350, takeoff = k % 700 == 600;
+        rw_cpg_leg_sync(&st, touchdown, takeoff, 1);
+        for (c = 0; c < RW_N_OSC; c++) {
+            phase_ref[c] = st.phase[c];
+        }
+        rw_cpg_leg_advance(&st, splines, pathway, omega, p, dt, decay);
+        for (c = 0; c < RW_N_CPG; c++) {
+            const int o = rw_cpg_oscillator_of(c);
+            double g0, g1, dg;
+            rw_cpg_spline_eval(&splines[c], phase_ref[o], &g0, &dg);
+            rw_cpg_spline_eval(&splines[c], rw_cpg_phase_advance(phase_ref[o], omega, p, dt), &g1, &dg);
+            x_ref[c] = g1 + (x_ref[c] - g0) * decay;
+            if (pathway[c].type == RW_CPG_OSC && st.x[c] != x_ref[c]) {
+                mismatches++;
+            }
+        }
+    }
+    check(mismatches == 0, "osc outputs bitwise equal to two fresh spline evaluations per step", mismatches, 0.0);
+}
+
 static void test_predictor(void)
 {
     RwCpgPathwayParams pp;
@@ -161,6 +217,7 @@ int main(void)
     test_spline();
     test_slowdown();
     test_reset_and_convergence();
+    test_advance_matches_formula();
     test_predictor();
     printf("%d failure(s)\n", failures);
     return failures;

@@ -19,7 +19,7 @@ static void check(int ok, const char *name, double got, double expected)
 }
 
 /* GH2010 shape and the SOL constants (model_facts 3.1, 3.2). */
-static RwMuscleShape shape = {0.56, 0.05, 1.5, 5.0, 0.04, 0.0, 0.0, 0.0, 0.0};
+static RwMuscleShape shape = {0.56, 0.05, 1.5, 5.0, 0.04, 0.0, 0.0, 0.0, 0.0, 0.0};
 static RwMuscleParams sol = {4000.0, 6.0, 0.04, 0.26, 0.81, 0.0, 0.0, 0.0};
 
 static void test_force_length(void)
@@ -57,6 +57,34 @@ static void test_force_velocity(void)
         }
     }
     check(1, "f_v inverse reproduces v on [-0.95, 0.95]", 0.0, 0.0);
+}
+
+/* With N - 1 a power of two the eccentric inverse multiplies by 1/(N - 1) instead of dividing:
+ * bitwise the same result for every f_v (a million points of (1, N], plus the ends). */
+static void test_force_velocity_inverse_exact(void)
+{
+    RwMuscleShape divided = shape;
+    RwMuscleShape other = shape;
+    unsigned long long x = 88172645463325252ULL;
+    int mismatches = 0;
+    int i;
+    divided.inv_N_minus_1_exact = 0.0; /* forces the division */
+    for (i = 0; i <= 1000001; i++) {
+        double f_v;
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        f_v = i == 0 ? 1.0 : i == 1 ? shape.N : 1.0 + (shape.N - 1.0) * (double)(x >> 11) / 9007199254740992.0;
+        if (rw_muscle_velocity_from_fv(&shape, f_v) != rw_muscle_velocity_from_fv(&divided, f_v)) {
+            mismatches++;
+        }
+    }
+    check(shape.inv_N_minus_1_exact == 2.0 && mismatches == 0,
+          "eccentric f_v inverse: x * 1/(N - 1) is bitwise x / (N - 1) for N = 1.5", mismatches, 0.0);
+    other.N = 1.7;
+    rw_muscle_shape_prepare(&other);
+    check(other.inv_N_minus_1_exact == 0.0, "N - 1 not a power of two: the division is kept",
+          other.inv_N_minus_1_exact, 0.0);
 }
 
 static void test_tendon(void)
@@ -198,6 +226,7 @@ int main(void)
     rw_muscle_prepare(&sol);
     test_force_length();
     test_force_velocity();
+    test_force_velocity_inverse_exact();
     test_tendon();
     test_quasi_static_stretch();
     test_equilibrium();
