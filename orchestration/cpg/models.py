@@ -38,7 +38,16 @@ TABLE3: dict[str, dict[str, CpgSetting]] = {
         "VAS_from_contralateral_load": CpgSetting("cst", 1.0),
     },
 }
-MODELS = tuple(TABLE3)
+#: Beyond the paper: 3FBL_hipB plus a cst predictor for half of SOL <- SOL force. mu then also scales half of
+#: the soleus push-off drive (the pathway that sets speed and stride most, Figure 6B and studies/cpg_alpha), while
+#: omega reshapes the hip patterns. Found by a coarse 6 x 6 omega x mu exploration of four hipB variants
+#: (docs/cpg.md, "A model for speed modulation").
+EXTRA_MODELS: dict[str, dict[str, CpgSetting]] = {
+    "hipB_SOLcst": {**TABLE3["hipB"], "SOL_from_SOL_force": CpgSetting("cst", 0.5)},
+}
+ALL_SETTINGS = {**TABLE3, **EXTRA_MODELS}
+#: The models with a parameter file params/3fbl_<model>.toml (fdb_min: the procedure's result, fdb_min_search.py).
+MODELS = (*TABLE3, *EXTRA_MODELS, "fdb_min_table3")
 #: Feedback pathways of the FBL (the 15 interneurons of Table 1), for the "all feedbacks" activity.
 N_FEEDBACKS = 15
 

@@ -214,7 +214,7 @@ def configure_study_parsers(sub: Any) -> None:
         q.add_argument("--workers", type=int, metavar="N", help="local workers (default: one per core)")
 
     q = sub.add_parser("grid", help="omega x mu grid of one 3FBL model on Dask")
-    q.add_argument("model", choices=(*MODELS, "fdb_min_table3"))
+    q.add_argument("model", choices=MODELS)
     q.add_argument("--n", type=int, default=GRID_N, help="points per axis (11)")
     q.add_argument("--replot", action="store_true", help="only redraw heat_maps.png from an existing grid.csv")
     common(q, "studies/cpg_grid_{model}")
