@@ -12,7 +12,8 @@ and the shares that suited the authors' gait need not suit ours. So the procedur
 2. for each pathway in turn, with the pathways before it fixed, the CPG share beta = 1 - alpha is tried from 1.0
    down in steps of 0.1 (on the Dask pool, a batch of one walk per worker at a time); the first beta whose walk
    neither falls nor slows below `min_speed_m_s` within `duration_s` is kept: that is the lowest possible alpha.
-   If none walks, the pathway stays pure feedback. Then the pathways are gone through again (at most
+   If none walks, a distal pathway tries the osc predictor the same way (deviation, `FALLBACK`), else it stays
+   pure feedback. Then the pathways are gone through again (at most
    `MAX_PASSES` passes, until one changes nothing), each trying only shares above its current one;
 3. the result is written as a parameter file (the base file + the chosen types and alphas), with every trial in
    `trials.csv`; a final walk of `check_duration_s` checks it.
@@ -50,6 +51,9 @@ ORDER: tuple[tuple[str, str], ...] = (
 BETAS = tuple(round(1.0 - 0.1 * i, 1) for i in range(10))  # 1.0, 0.9, ..., 0.1
 SEARCH_DURATION_S = 30.0
 CHECK_DURATION_S = 60.0
+#: Deviation from the paper: a distal pathway that no cst share can replace tries an osc predictor (which follows
+#: the feedback far more closely, studies/cpg_alpha), so GAS does not have to stay pure feedback.
+FALLBACK = {"cst": ("osc",)}
 MAX_PASSES = 3  # passes over all pathways; the search stops early once a pass changes nothing
 MIN_SPEED_M_S = 0.5  # a "walk" that creeps slower than this is not walking (no fall criterion sees it)
 TRIAL_COLUMNS = ("pass", "step", "pathway", "kind", "beta", "alpha", "walks", "fell", "fall_time_s", "steady_speed_m_s",
@@ -70,17 +74,41 @@ def walks(row: Mapping[str, Any], min_speed_m_s: float) -> bool:
 
 
 def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_speed_m_s: float = MIN_SPEED_M_S,
-           scheduler: str | None = None, workers: int | None = None, progress: bool = True) -> SearchResult:
-    """Run the procedure of the module docstring on the Dask pool."""
+           scheduler: str | None = None, workers: int | None = None, progress: bool = True,
+           reuse: Mapping[str, dict[str, Any]] | None = None) -> SearchResult:
+    """Run the procedure of the module docstring on the Dask pool. `reuse`: rows of an earlier search keyed by
+    their `reproduce` command; a trial with the same command is not walked again (walks are deterministic)."""
     from reflexwalk.optimize.dask_pool import dask_client
 
-    from .studies import run_cells
+    from .studies import reproduce_command, run_cells
+
+    known = dict(reuse or {})
+
+    def walk(cells: list[Cell], client: Any) -> list[dict[str, Any]]:
+        todo = [c for c in cells if reproduce_command(base_params, duration_s, c.overrides) not in known]
+        for row in run_cells(todo, base_params, duration_s, client=client) if todo else []:
+            known[row["reproduce"]] = row
+        return [{**known[reproduce_command(base_params, duration_s, c.overrides)], **c.label} for c in cells]
 
     with dask_client(scheduler, workers) as client:
         infos = client.scheduler_info(n_workers=-1)["workers"].values()
         batch = max(1, sum(int(w.get("nthreads", 1)) for w in infos))
-        return greedy_search(lambda cells: run_cells(cells, base_params, duration_s, client=client), batch,
-                             min_speed_m_s, progress)
+        return greedy_search(lambda cells: walk(cells, client), batch, min_speed_m_s, progress)
+
+
+def read_trials(path: Path) -> dict[str, dict[str, Any]]:
+    """The rows of an earlier trials.csv keyed by `reproduce`, with their values typed again."""
+    import csv
+
+    rows: dict[str, dict[str, Any]] = {}
+    with open(path, encoding="utf-8", newline="") as fh:
+        for r in csv.DictReader(fh):
+            typed: dict[str, Any] = {k: (float(v) if v not in ("", None) else None)
+                                     for k, v in r.items() if k in ("fall_time_s", "steady_speed_m_s",
+                                                                     "stride_length_m", "cot_j_per_kg_m")}
+            typed.update(fell=r["fell"] == "True", error=r["error"], reproduce=r["reproduce"])
+            rows[r["reproduce"]] = typed
+    return rows
 
 
 def greedy_search(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, min_speed_m_s: float = MIN_SPEED_M_S,
@@ -88,39 +116,51 @@ def greedy_search(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int
     """Steps 1 and 2 of the module docstring; `walk` runs cells and returns their rows in cell order.
 
     Later passes go through the pathways again and try the shares above each one's current share: a pathway
-    that could not be replaced early may become replaceable once the pathways after it act (the gait changed)."""
+    that could not be replaced early may become replaceable once the pathways after it act (the gait changed).
+    A pathway that no share of its cst predictor can replace tries the osc predictor (`FALLBACK`)."""
     settings: dict[str, CpgSetting] = {}
     trials: list[dict[str, Any]] = []
     for pass_index in range(passes):
         changed = False
-        for step, (name, kind) in enumerate(ORDER):
-            current = settings[name].beta if name in settings else 0.0
-            betas = [b for b in BETAS if b > current + 1e-9]
+        for step, (name, preferred) in enumerate(ORDER):
+            current = settings.get(name)
+            kinds = [current.kind] if current else [preferred, *FALLBACK.get(preferred, ())]
+            betas = [b for b in BETAS if b > (current.beta if current else 0.0) + 1e-9]
             chosen = None
-            for start in range(0, len(betas), batch):
-                cells = [Cell({"pass": pass_index + 1, "step": step, "pathway": name, "kind": kind, "beta": beta,
-                               "alpha": round(1.0 - beta, 1)},
-                              cpg_parameters({**settings, name: CpgSetting(kind, beta)}))
-                         for beta in betas[start:start + batch]]
-                rows = walk(cells)
-                for row in rows:
-                    row["walks"] = walks(row, min_speed_m_s)
-                trials.extend(rows)
-                walking = [r for r in rows if r["walks"]]
-                if walking:
-                    chosen = walking[0]  # rows are in descending beta order
+            for kind in kinds:
+                chosen = _first_walking(walk, batch, min_speed_m_s, settings, name, kind, betas,
+                                        {"pass": pass_index + 1, "step": step}, trials)
+                if chosen is not None:
+                    settings[name] = CpgSetting(kind, float(chosen["beta"]))
+                    changed = True
                     break
-            if chosen is not None:
-                settings[name] = CpgSetting(kind, float(chosen["beta"]))
-                changed = True
             if progress and betas:
-                got = (f"{kind} beta {chosen['beta']:.1f} (alpha {chosen['alpha']:.1f}), "
+                got = (f"{chosen['kind']} beta {chosen['beta']:.1f} (alpha {chosen['alpha']:.1f}), "
                        f"{float(chosen['steady_speed_m_s']):.3f} m/s" if chosen else
-                       f"keeps beta {current:.1f} (no larger share walks)")
+                       f"keeps {current.kind + ' beta ' + format(current.beta, '.1f') if current else 'feedback'}"
+                       " (no larger share walks)")
                 print(f"pass {pass_index + 1}, [{step + 1}/{len(ORDER)}] {name}: {got}", flush=True)
         if not changed:
             break
     return SearchResult(settings, trials, feedback_activity(settings))
+
+
+def _first_walking(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, min_speed_m_s: float,
+                   settings: Mapping[str, CpgSetting], name: str, kind: str, betas: list[float],
+                   label: Mapping[str, Any], trials: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """Walk `name` with `kind` at the shares `betas` (descending), a batch at a time; the first row that walks."""
+    for start in range(0, len(betas), batch):
+        cells = [Cell({**label, "pathway": name, "kind": kind, "beta": beta, "alpha": round(1.0 - beta, 1)},
+                      cpg_parameters({**settings, name: CpgSetting(kind, beta)}))
+                 for beta in betas[start:start + batch]]
+        rows = walk(cells)
+        for row in rows:
+            row["walks"] = walks(row, min_speed_m_s)
+        trials.extend(rows)
+        walking = [r for r in rows if r["walks"]]
+        if walking:
+            return walking[0]  # rows are in descending beta order
+    return None
 
 
 def write_result(path: Path, base_params: Path, result: SearchResult, command: str, check: Mapping[str, Any]) -> None:
@@ -152,6 +192,8 @@ def configure_parser(sub: Any) -> None:
     q.add_argument("--check-duration", type=float, default=CHECK_DURATION_S, metavar="S",
                    help="final check walk (60 s)")
     q.add_argument("--min-speed", type=float, default=MIN_SPEED_M_S, metavar="M_S")
+    q.add_argument("--reuse", metavar="CSV", help="trials.csv of an earlier search: identical trials are not walked "
+                   "again (the walks are deterministic)")
     q.add_argument("--scheduler", metavar="ADDRESS")
     q.add_argument("--workers", type=int, metavar="N")
 
@@ -167,8 +209,9 @@ def run(args: argparse.Namespace) -> int:
     base = Path(args.base)
     trials_dir = Path(args.trials)
     write_provenance(trials_dir, args)
+    reuse = read_trials(Path(args.reuse)) if args.reuse else None
     result = search(base, duration_s=args.duration, min_speed_m_s=args.min_speed, scheduler=args.scheduler,
-                    workers=args.workers)
+                    workers=args.workers, reuse=reuse)
     write_csv(trials_dir / "trials.csv", result.trials, TRIAL_COLUMNS)
     overrides = cpg_parameters(result.settings)
     check = run_walk(scenario_with(params_file=base, duration_s=args.check_duration), overrides, record=False)

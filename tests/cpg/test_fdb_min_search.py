@@ -7,7 +7,7 @@ from typing import Any
 import pytest
 
 from reflexwalk.cpg.fdb_min_search import BETAS, ORDER, greedy_search, walks
-from reflexwalk.cpg.models import N_FEEDBACKS
+from reflexwalk.cpg.models import N_FEEDBACKS, CpgSetting
 from reflexwalk.cpg.pathways import PATHWAYS, TYPE_CODE
 
 # Synthetic walker: it falls once the summed CPG share exceeds a budget, and a pathway-specific share limit
@@ -90,3 +90,33 @@ def test_a_later_pass_replaces_what_became_replaceable() -> None:
     # pass 2 replaces GAS; then every share is 1.0 and pass 3 has nothing left to try
     assert max(r["pass"] for r in result.trials) == 2
     assert all(s.beta == 1.0 for s in result.settings.values()) and len(result.settings) == len(ORDER)
+
+
+def test_a_distal_pathway_no_cst_share_replaces_tries_the_oscillator() -> None:
+    def walk(cells: list[Any]) -> list[dict[str, Any]]:
+        rows = []
+        for c in cells:
+            gas_cst = c.overrides["cpg.GAS_from_GAS_force.type"] == TYPE_CODE["cst"]
+            rows.append({**c.label, "fell": gas_cst, "error": "", "steady_speed_m_s": 1.0})
+        return rows
+
+    result = greedy_search(walk, 3)
+    assert result.settings["GAS_from_GAS_force"] == CpgSetting("osc", 1.0)
+    gas = [(r["kind"], r["beta"]) for r in result.trials if r["pathway"] == "GAS_from_GAS_force"]
+    assert gas == [("cst", b) for b in BETAS] + [("osc", 1.0), ("osc", 0.9), ("osc", 0.8)]  # one batch of 3
+
+
+def test_trials_written_and_read_back_keep_their_types(tmp_path) -> None:  # noqa: ANN001 - pytest fixture
+    from reflexwalk.cpg.fdb_min_search import TRIAL_COLUMNS, read_trials
+    from reflexwalk.cpg.studies import write_csv
+
+    rows = [{"pass": 1, "step": 0, "pathway": "SOL_from_SOL_force", "kind": "cst", "beta": 1.0, "alpha": 0.0,
+             "walks": False, "fell": True, "fall_time_s": 7.5, "steady_speed_m_s": None, "error": "",
+             "reproduce": "reflexwalk run a"},
+            {"pass": 1, "step": 0, "pathway": "SOL_from_SOL_force", "kind": "cst", "beta": 0.9, "alpha": 0.1,
+             "walks": True, "fell": False, "steady_speed_m_s": 0.91, "error": "", "reproduce": "reflexwalk run b"}]
+    write_csv(tmp_path / "trials.csv", rows, TRIAL_COLUMNS)
+    got = read_trials(tmp_path / "trials.csv")
+    assert got["reflexwalk run a"]["fell"] is True and got["reflexwalk run a"]["steady_speed_m_s"] is None
+    assert got["reflexwalk run b"]["fell"] is False and got["reflexwalk run b"]["steady_speed_m_s"] == 0.91
+    assert walks(got["reflexwalk run b"], 0.5) and not walks(got["reflexwalk run a"], 0.5)
