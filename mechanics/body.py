@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 
 import exudyn as exu
 import numpy as np
@@ -34,7 +35,11 @@ from .kinematics import (
     JOINT_OFFSET,
     JOINTS,
     L_FOOT,
+    L_SHANK,
+    L_THIGH,
     R_FOOT,
+    R_SHANK,
+    R_THIGH,
     BodyLayout,
     pose_from_angles,
     rotate,
@@ -55,6 +60,10 @@ Newton iterations more than 2 in total (2: the least a step takes with a good Ja
 starts from zero Lagrange multipliers). A Jacobian with its factorization costs about 45-50 us, a
 residual with its back substitution about 8-9 us, so this is the break-even (docs/mechanics.md, timing)."""
 _MIN_ITERATIONS = 2
+
+
+class _StopRun(Exception):
+    """Raised in the solver callback of Mechanics.run when the controller returns None."""
 
 
 def _simulation_settings(cfg: MechanicsConfig) -> exu.SimulationSettings:
@@ -159,8 +168,19 @@ class Mechanics:
         self._gravity_force[1::3] = -layout.masses * GRAVITY
         self._torque_map = np.zeros((21, 6))  # generalized force = torque_map @ tau (conventions.md)
         self._torque_map[2::3, :] = JOINT_MATRIX.T
-        self._force_object = mbs.AddObject(ObjectGenericODE2(nodeNumbers=self._nodes,
-                                                             forceVector=self._gravity_force.tolist()))
+        # One mass-less ObjectGenericODE2 per group of bodies carries these forces (HAT, left leg, right leg).
+        # exudyn differentiates such an object numerically for every Newton Jacobian, over all its coordinates,
+        # although its force is constant within a step: one object over all 21 coordinates cost 43 evaluations
+        # of a 21-coordinate force, these three 7 + 19 + 19 evaluations of 3- and 9-coordinate ones. Every
+        # coordinate still gets its force from exactly one such object, ahead of all connectors in exudyn's
+        # object order, so the residual and the Jacobian are the same to the bit.
+        self._force = self._gravity_force.copy()  # the generalized forces of the coming step (_begin_step)
+        self._force_groups = []  # (object, view of its coordinates in self._force: written every step)
+        for bodies in ((HAT,), (L_THIGH, L_SHANK, L_FOOT), (R_THIGH, R_SHANK, R_FOOT)):
+            coordinates = slice(3 * bodies[0], 3 * bodies[-1] + 3)
+            obj = mbs.AddObject(ObjectGenericODE2(nodeNumbers=[self._nodes[b] for b in bodies],
+                                                  forceVector=self._gravity_force[coordinates].tolist()))
+            self._force_groups.append((obj, self._force[coordinates]))
         tag = f"m{next(_instance_counter)}"
         ground = mbs.AddObject(ObjectGround())
         ground_marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
@@ -182,22 +202,37 @@ class Mechanics:
         self._refresh_jacobian = True
         self._extra_iterations = 0  # Newton iterations beyond _MIN_ITERATIONS since the last Jacobian
         self._jacobians = 0  # exudyn's Jacobian count after the last step
-        self._conv = self._solver.conv  # a reference into the solver
+        # References into the solver and the system (pybind returns the C++ members themselves, not copies:
+        # writing a field of self._it writes the solver's iteration data). Reading a field costs about 0.1 us,
+        # writing one about 0.7 us, so the per-step code below writes only what it must.
+        self._it = self._solver.it
+        self._conv = self._solver.conv
+        self._system_data = mbs.systemData
+        self._max_step = self._it.maxStepSize  # the step SolveSteps starts every call with (1 ms)
+        self._controller: Callable[[], np.ndarray | None] | None = None  # of the current run()
+        self._interval_end = 0.0  # run(): end time of the 1 ms step in progress
+        self._callback_error: BaseException | None = None  # run(): what the solver callback raised
         if cfg.reuse_jacobian:
             self._solver.SetUserFunctionInitializeStep(mbs, self._initialize_step)
-        self._contact_frames = [(3 * b, float(p[0])) for b, p in zip(CONTACT_BODIES, layout.contact_local,
-                                                                        strict=True)]
+        # generalized force vector written every step: gravity, plus the joint torques on the 7 angle
+        # coordinates (each a sum of at most two torques, conventions.md), plus the pushes on the HAT x
+        self._angle_torques = []  # per body: (i, sign_i, j, sign_j), j = -1 for a body with a single torque
+        for b in range(7):
+            terms = [(j, float(JOINT_MATRIX[j, b])) for j in range(6) if JOINT_MATRIX[j, b] != 0.0]
+            self._angle_torques.append((*terms[0], *(terms[1] if len(terms) > 1 else (-1, 0.0))))
+        self._contact_feet = [(3 * foot, [float(layout.contact_local[i][0]) for i in points])
+                              for foot, points in ((L_FOOT, (0, 1)), (R_FOOT, (2, 3)))]
         self._hip_local = (float(layout.distal[HAT][0]), float(layout.distal[HAT][1]))
         self._build_sensor_maps()
 
     def _initialize_step(self, solver: exu.MainSolverImplicitSecondOrder, mbs: exu.MainSystem,
                          settings: exu.SimulationSettings) -> bool:
-        """Replaces CSolverBase::InitializeStep (no pre-step function, no output): advance the time and
-        keep modified Newton's Jacobian from the previous step unless a refresh is due."""
+        """Replaces CSolverBase::InitializeStep in step() (no pre-step function, no output): advance the time
+        and keep modified Newton's Jacobian from the previous step unless a refresh is due."""
         solver.UpdateCurrentTime(mbs, settings)
-        mbs.systemData.SetTime(solver.it.currentTime)
+        self._system_data.SetTime(self._it.currentTime)
         if not self._refresh_jacobian:
-            self._conv.jacobianUpdateRequested = False
+            self._conv.jacobianUpdateRequested = False  # SolveSteps requests one on every call
         return True
 
     def _build_sensor_maps(self) -> None:
@@ -235,55 +270,181 @@ class Mechanics:
 
     def step(self, torques: np.ndarray) -> None:
         """Advance exactly 1 ms with the 6 joint torques (N m, conventions.md order and sign) held."""
+        self._begin_step(torques)
+        n = self._step_index
+        it = self._it
+        # exact times, never accumulated; the start time only needs writing when the last step's end time
+        # (exudyn's start + step) is not already n h in floating point
+        start = n * STEP_S
+        if it.currentTime != start:
+            it.currentTime = start
+        it.endTime = (n + 1) * STEP_S
+        try:
+            ok = self._solver.SolveSteps(self.mbs, self._settings)
+        except Exception as exc:  # exudyn raises on user-function or system errors
+            raise MechanicsError(f"exudyn step at t = {self.time:.3f} s failed: {exc}") from exc
+        if not ok:
+            raise MechanicsError(f"exudyn step at t = {self.time:.3f} s failed: {self._solver.GetErrorString()}")
+        self._finish_step()
+
+    def run(self, controller: Callable[[], np.ndarray | None], max_steps: int) -> int:
+        """Advance up to ``max_steps`` steps of 1 ms inside one exudyn solver call; returns the steps taken.
+
+        ``controller()`` is called before every step, with the body at ``time`` (read ``sensors()``,
+        ``fall_reason()``, ``time`` as after ``step``), and returns the 6 joint torques for that step or None to
+        stop; it must not step this Mechanics itself. After the last step it is not called again. The trajectory
+        is bitwise the same as ``step`` with the same torques (tested), but the per-step cost is lower: the
+        exchange happens inside the solver's step callback, so there is no solver call per step, and the time
+        and Jacobian bookkeeping that SolveSteps would reset on every call is only written when it changes.
+
+        Exceptions of the controller propagate unchanged; the Mechanics is then at the time of that call and
+        can be stepped on. A failed solver step raises MechanicsError as in ``step``.
+        """
+        start_index = self._step_index
+        if not self.config.reuse_jacobian:
+            # exudyn's own InitializeStep is in place (and cannot be put back once replaced): plain steps
+            while self._step_index - start_index < max_steps:
+                torques = controller()
+                if torques is None:
+                    break
+                self.step(torques)
+            return self._step_index - start_index
+        if max_steps <= 0:
+            return 0
+        torques = controller()
+        if torques is None:
+            return 0
+        self._begin_step(torques)
+        n = self._step_index
+        it = self._it
+        it.currentTime = n * STEP_S
+        it.endTime = (start_index + max_steps) * STEP_S  # SolveSteps returns after the last step
+        self._interval_end = (n + 1) * STEP_S
+        self._controller = controller
+        self._callback_error = None
+        self._solver.SetUserFunctionInitializeStep(self.mbs, self._run_initialize_step)
+        try:
+            ok = self._solver.SolveSteps(self.mbs, self._settings)
+        except BaseException as exc:
+            if exc is not self._callback_error:  # an exudyn error (a raise in the callback keeps its type)
+                raise MechanicsError(f"exudyn step at t = {self.time:.3f} s failed: {exc}") from exc
+            if isinstance(exc, _StopRun):
+                return self._step_index - start_index
+            raise
+        finally:
+            self._controller = None
+            self._solver.SetUserFunctionInitializeStep(self.mbs, self._initialize_step)
+        if not ok:
+            raise MechanicsError(f"exudyn step at t = {self.time:.3f} s failed: {self._solver.GetErrorString()}")
+        self._finish_step()
+        return self._step_index - start_index
+
+    def _run_initialize_step(self, solver: exu.MainSolverImplicitSecondOrder, mbs: exu.MainSystem,
+                             settings: exu.SimulationSettings) -> bool:
+        """The InitializeStep of run(): called by exudyn before every solver step (including the retries and
+        sub-steps of a halved step). At the end of a 1 ms step it does what step() does between two SolveSteps
+        calls (finish the step, ask the controller, set the forces) and restarts the time and Jacobian
+        bookkeeping exactly as a new SolveSteps call would; then it advances the time as
+        CSolverImplicitSecondOrderTimeInt::UpdateCurrentTime does with adaptive steps (the step is clipped to end
+        at the end of the 1 ms), here against the end of the 1 ms step instead of the solver's end time, which
+        must stay at the end of the run for SolveSteps to go on."""
+        try:
+            it, conv = self._it, self._conv
+            t = it.currentTime
+            if t >= self._interval_end - 1e-10:  # SolveSteps' end-of-loop test: this 1 ms step is complete
+                self._finish_step()
+                torques = self._controller()
+                if torques is None:
+                    raise _StopRun
+                self._begin_step(torques)
+                n = self._step_index
+                t = n * STEP_S
+                end = self._interval_end = (n + 1) * STEP_S
+                dt = self._max_step  # SolveSteps starts every call with the full step
+                # SolveSteps requests a Jacobian on every call and _initialize_step withdraws the request unless a
+                # refresh is due; after a converged Newton the request is already off
+                if self._refresh_jacobian:
+                    conv.jacobianUpdateRequested = True
+                elif conv.jacobianUpdateRequested:
+                    conv.jacobianUpdateRequested = False
+            else:  # the next sub-step of a halved step, or a retry (exudyn has reset the time to its start)
+                end = self._interval_end
+                dt = it.currentStepSize
+                if not self._refresh_jacobian and conv.jacobianUpdateRequested:
+                    conv.jacobianUpdateRequested = False
+            if t + dt > end:
+                dt = end - t
+            if dt != it.currentStepSize:
+                it.currentStepSize = dt
+            t += dt
+            it.currentTime = t
+            self._system_data.SetTime(t)
+        except BaseException as exc:
+            self._callback_error = exc
+            raise
+        return True
+
+    def _begin_step(self, torques: np.ndarray) -> None:
+        """Write the generalized forces of the coming step and decide whether it starts with a new Jacobian."""
         tau = np.asarray(torques, dtype=float)
         if tau.shape != (6,):
             raise ValueError(f"Mechanics.step(torques): shape {tau.shape}, expected (6,)")
-        force = self._gravity_force + self._torque_map @ tau
+        t = tau.tolist()
+        # gravity + S^T tau + pushes, with the same floating-point operations as the matrix form
+        # gravity + torque_map @ tau: every angle coordinate gets 0 + (+-tau_i [+- tau_j]), exactly
+        force = self._force
+        force[2::3] = [0.0 + (si * t[i] + sj * t[j]) if j >= 0 else 0.0 + si * t[i]
+                       for i, si, j, sj in self._angle_torques]
         n = self._step_index
+        push_x = 0.0
         for start, stop, push in self._push_schedule:
             if start <= n < stop:
-                force[0] += push
-        self.mbs.SetObjectParameter(self._force_object, "forceVector", force)
-        solver = self._solver
-        it = solver.it  # a copy; its counters are those after the previous step
+                push_x += push
+        force[0] = push_x
+        set_parameter = self.mbs.SetObjectParameter
+        for obj, view in self._force_groups:
+            set_parameter(obj, "forceVector", view)
         # a Jacobian refresh is due after a discrete contact change (_read_state) or once the extra
         # iterations paid for the old Jacobian would have bought a new one
-        if it.newtonJacobiCount != self._jacobians:
-            self._jacobians = it.newtonJacobiCount
+        it = self._it
+        jacobians = it.newtonJacobiCount
+        if jacobians != self._jacobians:
+            self._jacobians = jacobians
             self._extra_iterations = 0
         self._extra_iterations += max(it.newtonSteps - _MIN_ITERATIONS, 0)
         if self._extra_iterations >= _JACOBIAN_COST_ITERATIONS:
             self._refresh_jacobian = True
-        it.currentTime = n * STEP_S  # exact times, never accumulated
-        it.endTime = (n + 1) * STEP_S
-        solver.it = it
-        try:
-            ok = solver.SolveSteps(self.mbs, self._settings)
-        except Exception as exc:  # exudyn raises on user-function or system errors
-            raise MechanicsError(f"exudyn step at t = {self.time:.3f} s failed: {exc}") from exc
-        if not ok:
-            raise MechanicsError(f"exudyn step at t = {self.time:.3f} s failed: {solver.GetErrorString()}")
-        self._step_index = n + 1
+
+    def _finish_step(self) -> None:
+        self._step_index += 1
         self._refresh_jacobian = False
         self._read_state()
 
     def _read_state(self) -> None:
         """Read q, q_t and contact forces once; update the contact's discrete state and the fall check."""
-        sd = self.mbs.systemData
+        sd = self._system_data
         self._q = q = sd.GetODE2Coordinates()
         self._qt = qt = sd.GetODE2Coordinates_t()
         ql, qtl = q.tolist(), qt.tolist()
-        positions, velocities = [], []
+        positions, velocities, marker_velocities = [], [], []
         cos, sin = math.cos, math.sin
-        for b, lx in self._contact_frames:
-            a, w = ql[b + 2], qtl[b + 2]
-            c, s = lx * cos(a), lx * sin(a)
-            positions.append((ql[b] + c, ql[b + 1] + s))
-            velocities.append((qtl[b] - s * w, qtl[b + 1] + c * w))
+        for b, heel_and_ball in self._contact_feet:
+            x, y, a = ql[b], ql[b + 1], ql[b + 2]
+            vx, vy, w = qtl[b], qtl[b + 1], qtl[b + 2]
+            ca, sa = cos(a), sin(a)
+            for lx in heel_and_ball:
+                c, s = lx * ca, lx * sa
+                positions.append((x + c, y + s))  # = exudyn's marker position, bit for bit
+                velocities.append((vx - s * w, vy + c * w))
+                # exudyn's marker velocity, v + A (omega x l): the same value up to the rounding of the products,
+                # which the contact law must reproduce exactly; the switching decisions keep the form above
+                wl = w * lx
+                marker_velocities.append((vx - sa * wl, vy + ca * wl))
         self._contact_points = positions
         if self.contact is not None:
-            self._forces, changed = self.contact.update(self.mbs, positions, velocities)
-            self._refresh_jacobian = self._refresh_jacobian or changed
+            self._forces, changed = self.contact.update(self.mbs, positions, velocities, marker_velocities)
+            if changed:
+                self._refresh_jacobian = True
         else:
             self._forces = _NO_FORCES
         if self.ligaments is not None:
@@ -297,7 +458,8 @@ class Mechanics:
             return "non-finite body state"
         x, y, a = ql[0], ql[1], ql[2]
         dx, dy = self._hip_local
-        hx, hy = x + dx * math.cos(a) - dy * math.sin(a), y + dx * math.sin(a) + dy * math.cos(a)
+        ca, sa = math.cos(a), math.sin(a)
+        hx, hy = x + dx * ca - dy * sa, y + dx * sa + dy * ca
         height = hy - self.terrain.height_at(hx)
         if height < cfg.fall_hip_height_m:
             return f"hip height {height:.2f} m below {cfg.fall_hip_height_m:.2f} m"
@@ -310,22 +472,36 @@ class Mechanics:
     def sensors(self) -> Sensors:
         """The body state at ``time`` (conventions.md)."""
         q, qt = self._q, self._qt
-        lin = self._position_map @ q + self._position_offset
-        rate = self._velocity_map @ qt
-        f = self._forces
+        lin = self._position_map.dot(q)  # .dot: the same BLAS call as @, without the ufunc overhead
+        lin += self._position_offset
+        rate = self._velocity_map.dot(qt)
+        (hx, hy), (bx, by), (rhx, rhy), (rbx, rby) = self._forces
+        # positional arguments, in the field order of Sensors (keywords cost 0.5 us more per call)
         return Sensors(
-            time=self.time,
-            joint_angle=lin[0:6],
-            joint_velocity=rate[0:6],
-            trunk_pitch=float(lin[6]),
-            trunk_pitch_rate=float(rate[6]),
-            grf=np.array(((f[0][0] + f[1][0], f[0][1] + f[1][1]), (f[2][0] + f[3][0], f[2][1] + f[3][1]))),
-            contact_points=np.array(self._contact_points),
-            com_position=lin[7:9],
-            com_velocity=rate[7:9],
-            kinetic_energy=float(self._kinetic_weights @ (qt * qt)),
-            potential_energy=float(lin[9]),
+            self._step_index * STEP_S,  # time
+            lin[0:6],  # joint_angle
+            rate[0:6],  # joint_velocity
+            float(lin[6]),  # trunk_pitch
+            float(rate[6]),  # trunk_pitch_rate
+            np.array((hx + bx, hy + by, rhx + rbx, rhy + rby)).reshape(2, 2),  # grf
+            np.array(self._contact_points),  # contact_points
+            lin[7:9],  # com_position
+            rate[7:9],  # com_velocity
+            float(self._kinetic_weights.dot(qt * qt)),  # kinetic_energy
+            float(lin[9]),  # potential_energy
         )
+
+    def controller_values(self) -> list[float]:
+        """The sensor values a controller reads at every step, as a list of 17 floats: the 6 joint angles, the 6
+        joint velocities, trunk pitch, trunk pitch rate, the vertical ground force on the left and on the right
+        foot, and the centre-of-mass x: the same numbers as the fields of ``sensors()``, bit for bit, at about a
+        quarter of its cost (no Sensors record with its seven arrays is built)."""
+        lin = self._position_map.dot(self._q)  # the same products and sums as in sensors()
+        lin += self._position_offset
+        rate = self._velocity_map.dot(self._qt).tolist()
+        angles = lin.tolist()
+        (_, hy), (_, by), (_, rhy), (_, rby) = self._forces
+        return angles[0:6] + rate[0:6] + [angles[6], rate[6], hy + by, rhy + rby, angles[7]]
 
     def contact_forces(self) -> np.ndarray:
         """(4, 2) force of the ground on left heel, left ball, right heel, right ball (N)."""

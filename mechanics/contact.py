@@ -19,6 +19,13 @@ function regularised below v_reg = 1 mm/s so that Newton sees a continuous force
 Mode switches (checked after every 1 ms step): slide -> stick when |t.v| < v_limit (anchor = p);
 stick -> slide when |F_t| reaches mu_stick F_n; any mode -> slide when the point leaves the ground.
 
+The law is written once (``contact_force``) and evaluated twice: by exudyn, as the symbolic user function, at
+every Newton iteration; and in Python on floats after each step, for the ground reaction forces that the
+mechanics reports and the stick/slip switch needs. Both evaluations perform the same floating-point operations in
+the same order on the same inputs (the marker velocity as exudyn computes it, see body.py), so the Python value
+equals the connector's force output to the bit (tested; only the sign of an exactly zero force may differ, see
+contact_force), at less cost than a ``GetObjectOutput`` call.
+
 Speed: the connector of a point well above its ground line is switched off (``activeConnector``), so that
 exudyn neither evaluates it nor differentiates it numerically for the Newton Jacobian (about 5 us per
 Jacobian and 0.8 us per residual each). Its force is exactly zero there, so the trajectory is bitwise the
@@ -27,6 +34,8 @@ ACTIVATION_LOOKAHEAD_S times its current approach speed above the line.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import exudyn as exu
 import numpy as np
@@ -37,14 +46,56 @@ from .parameters import ContactParameters
 from .terrain import Terrain
 
 esym = exu.symbolic
+Value = Any
+"""A float, or an exudyn.symbolic expression while the user function is being recorded."""
 SLIDE, STICK = 1.0, 0.0
-_FORCE = exu.OutputVariableType.Force
 _ZERO = (0.0, 0.0)
 ACTIVATION_CLEARANCE_M = 0.005
 """A contact connector is on while its point is less than this above the ground line (plus the look-ahead)."""
 ACTIVATION_LOOKAHEAD_S = 0.005
 """... plus the distance the point approaches the line in this time at its current normal speed (5 steps;
 within one 1 ms step a swing foot's speed changes by far less than it covers)."""
+
+
+class FloatOps:
+    """The exudyn.symbolic functions that contact_force uses, for Python floats, with exudyn's semantics:
+    Symbolic max/min are std::max/std::min, which return the first argument on a tie, as the builtins do; sign is
+    EXUstd::SignReal, (0 < x) - (x < 0); IfThenElse picks by the truth of its condition."""
+
+    Real = float
+    max = staticmethod(max)
+    min = staticmethod(min)
+
+    @staticmethod
+    def IfThenElse(condition: bool, if_true: float, if_false: float) -> float:  # noqa: N802 - exudyn's name
+        return if_true if condition else if_false
+
+    @staticmethod
+    def sign(x: float) -> float:
+        return float((0.0 < x) - (x < 0.0))
+
+
+def contact_force(ops: Any, p: ContactParameters, pen: Value, v_n: Value, v_t: Value, p_t: Value, anchor: Value,
+                  mode: Value) -> tuple[Value, Value]:
+    """Tangential and normal force (F_t, F_n) of the ground on a point in the frame of its ground line (module
+    docstring), from the penetration, the normal and tangential speed, the tangential position, the stiction
+    anchor (tangential) and the mode (SLIDE 1, STICK 0). ``ops`` is exudyn.symbolic (the arguments are then
+    symbolic expressions and so is the result) or FloatOps (Python floats)."""
+    zero, one = ops.Real(0.0), ops.Real(1.0)
+    f_n = ops.IfThenElse(pen > 0.0, ops.max(p.normal_stiffness * pen * (1.0 - v_n / p.normal_relaxation_speed),
+                                            zero), zero)
+    dist = p_t - anchor
+    bracket = ops.max(1.0 + ops.sign(dist) * v_t / p.tangential_relaxation_speed, zero)
+    limit = p.mu_stick * f_n
+    f_stick = ops.min(ops.max(-p.tangential_stiffness * dist * bracket, -limit), limit)
+    f_slide = -p.mu_slide * f_n * ops.min(ops.max(v_t / p.slide_regularization_speed, -one), one)
+    if ops is esym:
+        # in the solver only the branch of the current mode is evaluated (exudyn evaluates the expression tree
+        # node by node, each use of f_n anew: a third fewer operations per evaluation)
+        return esym.IfThenElse(mode, f_slide, f_stick), f_n
+    # the reported force: the blend the law was first written with; it equals the branch above except that an
+    # exactly zero force may differ in its sign (0 * x), which keeps the reported numbers and traces as they were
+    return mode * f_slide + (1.0 - mode) * f_stick, f_n
 
 
 class GroundContact:
@@ -63,7 +114,9 @@ class GroundContact:
         self.segment = [-1] * n
         self.mode = [SLIDE] * n
         self.anchor = [(0.0, 0.0)] * n  # world point of the stiction anchor
+        self._anchor_t = [0.0] * n  # its tangential coordinate along the point's line (the law's "anchor")
         self.lines = [(1.0, 0.0, 0.0)] * n
+        self._flat = terrain.is_single_line and terrain.line(0) == (1.0, 0.0, 0.0)
         for i, (body, local) in enumerate(zip(foot_bodies, local_points, strict=True)):
             marker = mbs.AddMarker(MarkerBodyPosition(bodyNumber=body, localPosition=[local[0], local[1], 0.0]))
             obj = mbs.AddObject(ObjectConnectorCartesianSpringDamper(
@@ -83,10 +136,9 @@ class GroundContact:
         """The symbolic spring-force user function of one point (equations in the module docstring)."""
         p = self.params
         c, s, e, anchor, mode = variables
-        flat = self.terrain.is_single_line and self.terrain.line(0) == (1.0, 0.0, 0.0)
+        flat = self._flat
 
         def law(mbs, t, itemNumber, u, v, k, d, offset):  # noqa: ARG001 - exudyn signature
-            zero, one = esym.Real(0.0), esym.Real(1.0)
             # u = marker1 - marker0 - offset = p (ground marker at the origin, offset 0; exudyn 1.13)
             if flat:  # t = x, n = y, e = 0: the same law with fewer operations
                 pen, v_n, v_t, p_t = -u[1], v[1], v[0], u[0]
@@ -95,18 +147,11 @@ class GroundContact:
                 v_n = -s * v[0] + c * v[1]
                 v_t = c * v[0] + s * v[1]
                 p_t = c * u[0] + s * u[1]
-            f_n = esym.IfThenElse(pen > 0.0, esym.max(p.normal_stiffness * pen
-                                                      * (1.0 - v_n / p.normal_relaxation_speed), zero), zero)
-            dist = p_t - anchor
-            bracket = esym.max(1.0 + esym.sign(dist) * v_t / p.tangential_relaxation_speed, zero)
-            limit = p.mu_stick * f_n
-            f_stick = esym.min(esym.max(-p.tangential_stiffness * dist * bracket, -limit), limit)
-            f_slide = -p.mu_slide * f_n * esym.min(esym.max(v_t / p.slide_regularization_speed, -one), one)
-            f_t = mode * f_slide + (1.0 - mode) * f_stick
+            f_t, f_n = contact_force(esym, p, pen, v_n, v_t, p_t, anchor, mode)
             # exudyn applies minus the returned force to marker 1 (the foot)
             if flat:
-                return [-f_t, -f_n, zero]
-            return [-(c * f_t - s * f_n), -(s * f_t + c * f_n), zero]
+                return [-f_t, -f_n, esym.Real(0.0)]
+            return [-(c * f_t - s * f_n), -(s * f_t + c * f_n), esym.Real(0.0)]
 
         return law
 
@@ -120,22 +165,27 @@ class GroundContact:
         vs.SetValue(s)
         ve.SetValue(e)
         ax, ay = self.anchor[i]
-        va.SetValue(c * ax + s * ay)
+        self._anchor_t[i] = c * ax + s * ay
+        va.SetValue(self._anchor_t[i])
 
-    def update(self, mbs: exu.MainSystem, positions: list, velocities: list) -> tuple[list, bool]:
-        """Read the contact forces and do the per-step mode switches and terrain-line updates.
+    def update(self, mbs: exu.MainSystem, positions: list, velocities: list,
+               marker_velocities: list) -> tuple[list, bool]:
+        """Compute the contact forces and do the per-step mode switches and terrain-line updates.
 
-        positions, velocities: per point (x, y) at the end of a step. Returns the force of the ground
-        on each point as [(Fx, Fy), ...] (read from exudyn only for points below their ground line)
-        and whether any discrete state changed (the solver's Jacobian is then refreshed). Switching a
-        connector on or off is no such change (its force and Jacobian are zero either way).
+        positions, velocities: per point (x, y) at the end of a step; marker_velocities: the same velocities as
+        exudyn's marker computes them (they differ in the last bit; the law needs exudyn's). Returns the force of
+        the ground on each point as [(Fx, Fy), ...] (contact_force on floats, for points below their ground line;
+        the same bits as the connector's force output) and whether any discrete state changed (the solver's
+        Jacobian is then refreshed). Switching a connector on or off is no such change (its force and Jacobian
+        are zero either way).
         """
         p = self.params
-        single = self.terrain.is_single_line
+        single, flat = self.terrain.is_single_line, self._flat
         modes, lines, active = self.mode, self.lines, self.active
+        clearance, lookahead = ACTIVATION_CLEARANCE_M, ACTIVATION_LOOKAHEAD_S
         forces = []
         changed = False
-        for i, obj in enumerate(self.objects):
+        for i in range(len(positions)):
             px, py = positions[i]
             if not single:
                 segment = self.terrain.segment_index(px)
@@ -145,12 +195,12 @@ class GroundContact:
             c, s, e = lines[i]
             height = c * py - s * px - e  # above the ground line along its normal (= -penetration)
             vx, vy = velocities[i]
-            near = height < ACTIVATION_CLEARANCE_M + ACTIVATION_LOOKAHEAD_S * max(s * vx - c * vy, 0.0)
+            near = height < clearance + lookahead * max(s * vx - c * vy, 0.0)
             if near != active[i]:
                 if height < 0.0:
                     raise MechanicsError(f"contact point {i} is {-height * 1e3:.2f} mm in the ground while its "
                                          "connector was off: activation margin too small")
-                self.mbs.SetObjectParameter(obj, "activeConnector", near)
+                mbs.SetObjectParameter(self.objects[i], "activeConnector", near)
                 active[i] = near
             if height >= 0.0:  # off the ground: no force; reset to sliding
                 forces.append(_ZERO)
@@ -158,13 +208,20 @@ class GroundContact:
                     self._set_mode(i, SLIDE)
                     changed = True
                 continue
-            fx, fy, _fz = mbs.GetObjectOutput(obj, _FORCE).tolist()
-            fx, fy = -fx, -fy  # the connector reports minus the force on the foot
+            # the connector's force, evaluated as in its user function (_law), with the current line, anchor, mode
+            ux, uy = marker_velocities[i]
+            if flat:
+                fx, fy = contact_force(FloatOps, p, -py, uy, ux, px, self._anchor_t[i], modes[i])
+            else:
+                f_t, f_n = contact_force(FloatOps, p, e - (-s * px + c * py), -s * ux + c * uy, c * ux + s * uy,
+                                         c * px + s * py, self._anchor_t[i], modes[i])
+                fx, fy = c * f_t - s * f_n, s * f_t + c * f_n
             forces.append((fx, fy))
             if modes[i] == SLIDE:
                 if abs(c * vx + s * vy) < p.stick_speed:
                     self.anchor[i] = (px, py)
-                    self._vars[i][3].SetValue(c * px + s * py)
+                    self._anchor_t[i] = c * px + s * py
+                    self._vars[i][3].SetValue(self._anchor_t[i])
                     self._set_mode(i, STICK)
                     changed = True
             elif abs(c * fx + s * fy) >= p.mu_stick * (c * fy - s * fx) * (1.0 - 1e-9):

@@ -21,6 +21,8 @@ ACTIVATION_LOOKAHEAD_S times its current rate away from the limit.
 
 from __future__ import annotations
 
+import math
+
 import exudyn as exu
 from exudyn.utilities import CreateSymbolicUserFunction, MarkerNodeCoordinate, ObjectConnectorCoordinateSpringDamper
 
@@ -45,7 +47,8 @@ class Ligaments:
         self.objects: list[int] = []
         self.joint_of_object: list[int] = []
         self.active: list[bool] = []  # activeConnector of each object, as last set
-        self._watch: list[tuple] = []  # per object: (proximal, distal coordinate index, constant, sign, lower, upper)
+        # per object: (proximal, distal coordinate index, constant, sign, lower, upper); no limit is -inf / +inf
+        self._watch: list[tuple] = []
         self._user_functions = []  # must stay referenced as long as the model lives
         for j, (prox, dist, constant, sign, kind) in enumerate(JOINTS):
             lower, upper = params.limits(kind)
@@ -60,7 +63,8 @@ class Ligaments:
             self.objects.append(obj)
             self.joint_of_object.append(j)
             self.active.append(True)
-            self._watch.append((3 * prox + 2, 3 * dist + 2, constant, sign, lower, upper))
+            self._watch.append((3 * prox + 2, 3 * dist + 2, constant, sign,
+                                -math.inf if lower is None else lower, math.inf if upper is None else upper))
             self._user_functions.append(uf)
 
     def update(self, q: list[float], q_t: list[float]) -> None:
@@ -69,17 +73,17 @@ class Ligaments:
 
         Raises MechanicsError if a joint is past a limit while its connector was off (the margins were too
         small: the step just taken lacked the ligament torque)."""
-        mbs, active = self.mbs, self.active
+        active = self.active
+        margin0, lookahead = ACTIVATION_MARGIN_RAD, ACTIVATION_LOOKAHEAD_S
         for k, (i_prox, i_dist, constant, sign, lower, upper) in enumerate(self._watch):
             phi = constant + sign * (q[i_dist] - q[i_prox])
-            margin = ACTIVATION_MARGIN_RAD + ACTIVATION_LOOKAHEAD_S * abs(q_t[i_dist] - q_t[i_prox])
-            past = (upper is not None and phi > upper) or (lower is not None and phi < lower)
-            if past and not active[k]:
+            margin = margin0 + lookahead * abs(q_t[i_dist] - q_t[i_prox])
+            if not active[k] and (phi > upper or phi < lower):  # a missing limit is -inf / +inf here
                 raise MechanicsError(f"ligament of joint {self.joint_of_object[k]} past its limit (angle "
                                      f"{phi:.4f} rad) while its connector was off: activation margin too small")
-            near = (upper is not None and phi > upper - margin) or (lower is not None and phi < lower + margin)
+            near = phi > upper - margin or phi < lower + margin
             if near != active[k]:
-                mbs.SetObjectParameter(self.objects[k], "activeConnector", near)
+                self.mbs.SetObjectParameter(self.objects[k], "activeConnector", near)
                 active[k] = near
 
 

@@ -148,7 +148,7 @@ class Terrain:
         """Ground height at a scalar x (the per-step fast path of height)."""
         if not -X_EXTENT < x < X_EXTENT:
             return float(self.height(x))
-        i = self.segment_index(x)
+        i = 0 if self.is_single_line else self.segment_index(x)
         x0, h0 = self._x_list[i], self._h_list[i]
         return h0 + (x - x0) * self._slope_list[i]
 

@@ -146,62 +146,82 @@ def simulate(
     started = clock()
     u = fmu.inputs
     y = fmu.outputs
-    n = 0
+    mark = started  # clock at the end of the last exchange: the body steps from there to the next one
+
+    def observe(n: int, values: list[float]) -> bool:
+        """Signals, trace row and fall check at t_n = n h; False (with the stop reason set) if the run ends."""
+        nonlocal stop_reason, fall_reason
+        t = n * h
+        _store_signals(signals, n, t, values, float(y[i_energy]))
+        if recorder is not None and n % recorder.every == 0:
+            fmu.read_integers()
+            row_buffer[:n_in] = u
+            row_buffer[n_in:n_fmu] = y
+            row_buffer[n_fmu:n_fmu + 2] = limb_states
+            _mechanics_row(row_buffer[n_fmu + 2:], mech.sensors(), mech)
+            recorder.time[recorder.rows] = t
+            recorder.values[recorder.rows] = row_buffer[picks]
+            recorder.rows += 1
+        fall_reason = mech.fall_reason()
+        if fall_reason is not None:
+            stop_reason = f"fell at t = {t:.3f} s: {fall_reason}"
+            return False
+        return True
+
+    def exchange() -> np.ndarray | None:
+        """One exchange step, called by Mechanics.run before every body step: record, FMU step from t_n to
+        t_n + h; returns the torques to hold during the body step, or None to end the run."""
+        nonlocal stop_reason, fmu_time, mech_time, mark
+        values = mech.controller_values()
+        c1 = clock()
+        mech_time += c1 - mark  # the body step since the last exchange, and reading its sensors
+        n = mech.step_index
+        if not observe(n, values):
+            return None
+        t = n * h
+        u[:N_BODY_INPUTS] = values[:N_BODY_INPUTS]
+        if schedule is not None:
+            u[ch.I_SUPRASPINAL] = schedule[n]
+        c2 = clock()
+        status = fmu.step(t, h)
+        mark = clock()
+        fmu_time += mark - c2
+        if status == FMI2_DISCARD:
+            stop_reason = f"controller FMU discarded the step at t = {t:.3f} s"
+            return None
+        torques = y[:6]
+        if not all(map(math.isfinite, torques.tolist())):
+            stop_reason = f"controller FMU returned non-finite torques at t = {t:.3f} s"
+            return None
+        if bar is not None and n % 1000 == 999:
+            bar.update(1)
+        return torques
+
     try:
-        s = mech.sensors()
-        _fill_inputs(u, s)
+        u[:N_BODY_INPUTS] = mech.controller_values()[:N_BODY_INPUTS]
         if schedule is not None:
             u[ch.I_SUPRASPINAL] = schedule[0]
         fmu.initialize(params, u.copy(), stop_time=n_steps * h)
-        while True:
-            t = n * h
-            signals.store(n, t, s, y[i_energy])
-            if recorder is not None and n % recorder.every == 0:
-                fmu.read_integers()
-                row_buffer[:n_in] = u
-                row_buffer[n_in:n_fmu] = y
-                row_buffer[n_fmu:n_fmu + 2] = limb_states
-                _mechanics_row(row_buffer[n_fmu + 2:], s, mech)
-                recorder.time[recorder.rows] = t
-                recorder.values[recorder.rows] = row_buffer[picks]
-                recorder.rows += 1
-            fall_reason = mech.fall_reason()
-            if fall_reason is not None:
-                stop_reason = f"fell at t = {t:.3f} s: {fall_reason}"
-                break
-            if n == n_steps:
-                break
-            _fill_inputs(u, s)
-            if schedule is not None:
-                u[ch.I_SUPRASPINAL] = schedule[n]
-            c0 = clock()
-            status = fmu.step(t, h)
-            c1 = clock()
-            fmu_time += c1 - c0
-            if status == FMI2_DISCARD:
-                stop_reason = f"controller FMU discarded the step at t = {t:.3f} s"
-                break
-            if not np.all(np.isfinite(y[:6])):
-                stop_reason = f"controller FMU returned non-finite torques at t = {t:.3f} s"
-                break
-            mech.step(y[:6])
-            s = mech.sensors()
-            mech_time += clock() - c1
-            n += 1
-            if bar is not None and n % 1000 == 0:
-                bar.update(1)
+        mark = clock()
+        # the body advances inside one solver call and asks exchange() for the torques before every step
+        mech.run(exchange, n_steps)
+        if stop_reason is None:  # all n_steps done: the final state
+            values = mech.controller_values()
+            mech_time += clock() - mark
+            observe(mech.step_index, values)
     except MechanicsError as exc:
-        stop_reason = f"mechanics solver failed at t = {n * h:.3f} s: {exc}"
+        stop_reason = f"mechanics solver failed at t = {mech.time:.3f} s: {exc}"
     except ControllerError as exc:
-        stop_reason = f"controller FMU error at t = {n * h:.3f} s: {exc}"
+        stop_reason = f"controller FMU error at t = {mech.time:.3f} s: {exc}"
     except KeyboardInterrupt:
-        stop_reason = f"interrupted by the user at t = {n * h:.3f} s"
+        stop_reason = f"interrupted by the user at t = {mech.time:.3f} s"
     finally:
         if bar is not None:
             bar.close()
         messages = list(fmu.messages)
         fmu.close()
     wall = wallclock.perf_counter() - started
+    n = mech.step_index
 
     summary = summarise(signals.upto(n), stop_reason=stop_reason, fall_reason=fall_reason)
     summary["wall_time_s"] = wall
@@ -218,13 +238,20 @@ def simulate(
                      provenance=provenance, timing=timing)
 
 
-def _fill_inputs(u: np.ndarray, s: Any) -> None:
-    u[ch.I_ANGLES] = s.joint_angle
-    u[ch.I_VELOCITIES] = s.joint_velocity
-    u[ch.I_PITCH] = s.trunk_pitch
-    u[ch.I_PITCH_RATE] = s.trunk_pitch_rate
-    u[ch.I_GRF_LEFT] = s.grf[0, 1]
-    u[ch.I_GRF_RIGHT] = s.grf[1, 1]
+N_BODY_INPUTS = 16
+"""The FMU inputs that come from the body: the first 16 of Mechanics.controller_values(), in the order of
+ch.FMU_INPUTS (joint angles, joint velocities, trunk pitch and rate, left and right vertical ground force)."""
+
+
+def _store_signals(signals: AnalysisSignals, n: int, t: float, values: list[float], energy: float) -> None:
+    """AnalysisSignals.store from Mechanics.controller_values() (the same numbers as from its Sensors)."""
+    signals.time[n] = t
+    signals.com_x[n] = values[16]
+    signals.grf_left[n] = values[14]
+    signals.grf_right[n] = values[15]
+    signals.knee_left[n] = values[1]
+    signals.knee_right[n] = values[4]
+    signals.energy[n] = energy
 
 
 def _mechanics_row(row: np.ndarray, s: Any, mech: Mechanics) -> None:

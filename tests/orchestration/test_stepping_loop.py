@@ -1,0 +1,61 @@
+"""The master's stepping loop (Mechanics.run with the exchange in its callback) reads the body through
+Mechanics.controller_values(): the same numbers as through Sensors, in the layout of the FMU inputs."""
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+
+from reflexwalk import channels as ch
+from reflexwalk.gait_metrics import AnalysisSignals
+from reflexwalk.mechanics import Mechanics, MechanicsConfig, Push
+from reflexwalk.scenario import load_scenario
+from reflexwalk.simulation import N_BODY_INPUTS, _store_signals, simulate
+
+FLAT = Path(__file__).resolve().parents[2] / "scenarios" / "walk_flat.toml"
+
+
+def body_inputs_from_sensors(mech: Mechanics) -> np.ndarray:
+    """The FMU inputs filled field by field from a Sensors record, by channel index."""
+    s = mech.sensors()
+    u = np.zeros(len(ch.FMU_INPUTS))
+    u[ch.I_ANGLES] = s.joint_angle
+    u[ch.I_VELOCITIES] = s.joint_velocity
+    u[ch.I_PITCH] = s.trunk_pitch
+    u[ch.I_PITCH_RATE] = s.trunk_pitch_rate
+    u[ch.I_GRF_LEFT] = s.grf[0, 1]
+    u[ch.I_GRF_RIGHT] = s.grf[1, 1]
+    return u
+
+
+def test_controller_values_fill_the_fmu_inputs_and_signals_like_sensors() -> None:
+    assert N_BODY_INPUTS == len(ch.FMU_INPUTS)
+    mech = Mechanics(MechanicsConfig(pushes=[Push(40.0, 0.0, 0.05)]))
+    a, b = AnalysisSignals.allocate(60), AnalysisSignals.allocate(60)
+    rng = np.random.default_rng(1)
+    for n in range(60):
+        values = mech.controller_values()
+        u = np.zeros(len(ch.FMU_INPUTS))
+        u[:N_BODY_INPUTS] = values[:N_BODY_INPUTS]
+        assert u.tobytes() == body_inputs_from_sensors(mech).tobytes()
+        a.store(n, n * 1e-3, mech.sensors(), 1.5 * n)
+        _store_signals(b, n, n * 1e-3, values, 1.5 * n)
+        mech.step(rng.normal(0.0, 10.0, 6))
+    for field in dataclasses.fields(AnalysisSignals):
+        assert getattr(a, field.name).tobytes() == getattr(b, field.name).tobytes(), field.name
+
+
+def test_recorded_and_unrecorded_runs_agree_to_the_bit() -> None:
+    # record=True also reads the full Sensors every step; the summary (centre of mass, forces, knees) is the same
+    scenario = dataclasses.replace(load_scenario(FLAT), duration_s=1.5)
+    recorded, plain = simulate(scenario, record=True), simulate(scenario, record=False)
+    assert plain.trace is None and recorded.trace is not None
+    for result in (recorded, plain):
+        result.summary.pop("wall_time_s")
+        result.summary.pop("realtime_factor")
+    assert json.dumps(recorded.summary, sort_keys=True) == json.dumps(plain.summary, sort_keys=True)
+    assert recorded.stop_reason is None and plain.timing.n_steps == 1500
+    split = plain.timing.per_step_us()
+    assert min(split.values()) > 0.0
+    assert abs(split["fmu"] + split["mechanics"] + split["master"] - split["total"]) < 1e-6 * split["total"]
