@@ -3,7 +3,8 @@ overhead, and the real-time factor of 10 s of walking (issue 4 target: at least 
 
     .venv/bin/python benchmarks/bench_walk.py [--repeats 5] [--duration 10] [--record] [--fmu PATH]
 
-Prints the median over the repeats (and the min/max spread) of every figure.
+Prints the median over the repeats (and the min/max spread) of every figure. The machine is shared, so compare
+two versions with benchmarks/bench_walk_compare.py (interleaved runs, bitwise trace check, instruction counts).
 """
 
 from __future__ import annotations
