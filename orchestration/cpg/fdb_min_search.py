@@ -13,8 +13,9 @@ and the shares that suited the authors' gait need not suit ours. So the procedur
    down in steps of 0.1 (on the Dask pool, a batch of one walk per worker at a time); the first beta whose walk
    neither falls nor slows below `min_speed_m_s` within `duration_s` is kept: that is the lowest possible alpha.
    If none walks, a distal pathway tries the osc predictor the same way (deviation, `FALLBACK`), else it stays
-   pure feedback. Then the pathways are gone through again (at most
-   `MAX_PASSES` passes, until one changes nothing), each trying only shares above its current one;
+   pure feedback. Then the pathways are gone through again (at most `MAX_PASSES` passes, until one changes
+   nothing), each trying only shares above its current one; then fine passes add `FINE_STEP` (0.05) of share
+   to each pathway that still walks with it, until a pass changes nothing;
 3. the result is written as a parameter file (the base file + the chosen types and alphas), with every trial in
    `trials.csv`; a final walk of `check_duration_s` checks it.
 
@@ -49,12 +50,14 @@ ORDER: tuple[tuple[str, str], ...] = (
     ("HF_from_trunk_lean", "cst"),
 )
 BETAS = tuple(round(1.0 - 0.1 * i, 1) for i in range(10))  # 1.0, 0.9, ..., 0.1
-SEARCH_DURATION_S = 30.0
+SEARCH_DURATION_S = 60.0  # 30 s trials were too short: that search's model fell in the 60 s check (docs/cpg.md)
 CHECK_DURATION_S = 60.0
 #: Deviation from the paper: a distal pathway that no cst share can replace tries an osc predictor (which follows
 #: the feedback far more closely, studies/cpg_alpha), so GAS does not have to stay pure feedback.
 FALLBACK = {"cst": ("osc",)}
-MAX_PASSES = 3  # passes over all pathways; the search stops early once a pass changes nothing
+MAX_PASSES = 3
+FINE_STEP = 0.05
+MAX_FINE_PASSES = 10  # passes over all pathways; the search stops early once a pass changes nothing
 MIN_SPEED_M_S = 0.5  # a "walk" that creeps slower than this is not walking (no fall criterion sees it)
 TRIAL_COLUMNS = ("pass", "step", "pathway", "kind", "beta", "alpha", "walks", "fell", "fall_time_s", "steady_speed_m_s",
                  "stride_length_m", "cot_j_per_kg_m", "error", "reproduce")
@@ -117,32 +120,53 @@ def greedy_search(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int
 
     Later passes go through the pathways again and try the shares above each one's current share: a pathway
     that could not be replaced early may become replaceable once the pathways after it act (the gait changed).
-    A pathway that no share of its cst predictor can replace tries the osc predictor (`FALLBACK`)."""
+    A pathway that no share of its cst predictor can replace tries the osc predictor (`FALLBACK`). Then fine
+    passes try `FINE_STEP` more share on every pathway, until one changes nothing (the 0.1 grid may stop short
+    of what walks)."""
     settings: dict[str, CpgSetting] = {}
     trials: list[dict[str, Any]] = []
-    for pass_index in range(passes):
-        changed = False
-        for step, (name, preferred) in enumerate(ORDER):
-            current = settings.get(name)
-            kinds = [current.kind] if current else [preferred, *FALLBACK.get(preferred, ())]
-            betas = [b for b in BETAS if b > (current.beta if current else 0.0) + 1e-9]
-            chosen = None
-            for kind in kinds:
-                chosen = _first_walking(walk, batch, min_speed_m_s, settings, name, kind, betas,
-                                        {"pass": pass_index + 1, "step": step}, trials)
-                if chosen is not None:
-                    settings[name] = CpgSetting(kind, float(chosen["beta"]))
-                    changed = True
-                    break
-            if progress and betas:
-                got = (f"{chosen['kind']} beta {chosen['beta']:.1f} (alpha {chosen['alpha']:.1f}), "
-                       f"{float(chosen['steady_speed_m_s']):.3f} m/s" if chosen else
-                       f"keeps {current.kind + ' beta ' + format(current.beta, '.1f') if current else 'feedback'}"
-                       " (no larger share walks)")
-                print(f"pass {pass_index + 1}, [{step + 1}/{len(ORDER)}] {name}: {got}", flush=True)
-        if not changed:
+
+    def coarse(beta: float) -> list[float]:
+        return [b for b in BETAS if b > beta + 1e-9]
+
+    def fine(beta: float) -> list[float]:
+        return [round(beta + FINE_STEP, 2)] if beta + FINE_STEP <= 1.0 + 1e-9 else []
+
+    done = 0
+    for pass_index in range(1, passes + 1):
+        done = pass_index
+        if not _one_pass(walk, batch, min_speed_m_s, settings, trials, pass_index, coarse, progress):
+            break
+    for pass_index in range(done + 1, done + 1 + MAX_FINE_PASSES):
+        if not _one_pass(walk, batch, min_speed_m_s, settings, trials, pass_index, fine, progress):
             break
     return SearchResult(settings, trials, feedback_activity(settings))
+
+
+def _one_pass(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, min_speed_m_s: float,
+              settings: dict[str, CpgSetting], trials: list[dict[str, Any]], pass_index: int,
+              shares_above: Callable[[float], list[float]], progress: bool) -> bool:
+    """One pass over `ORDER`; each pathway tries `shares_above(its share)` in order. True if anything changed."""
+    changed = False
+    for step, (name, preferred) in enumerate(ORDER):
+        current = settings.get(name)
+        kinds = [current.kind] if current else [preferred, *FALLBACK.get(preferred, ())]
+        betas = shares_above(current.beta if current else 0.0)
+        chosen = None
+        for kind in kinds:
+            chosen = _first_walking(walk, batch, min_speed_m_s, settings, name, kind, betas,
+                                    {"pass": pass_index, "step": step}, trials)
+            if chosen is not None:
+                settings[name] = CpgSetting(kind, float(chosen["beta"]))
+                changed = True
+                break
+        if progress and betas:
+            got = (f"{chosen['kind']} beta {chosen['beta']:.2f} (alpha {chosen['alpha']:.2f}), "
+                   f"{float(chosen['steady_speed_m_s']):.3f} m/s" if chosen else
+                   f"keeps {current.kind + ' beta ' + format(current.beta, '.2f') if current else 'feedback'}"
+                   " (no larger share walks)")
+            print(f"pass {pass_index}, [{step + 1}/{len(ORDER)}] {name}: {got}", flush=True)
+    return changed
 
 
 def _first_walking(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, min_speed_m_s: float,
@@ -150,7 +174,7 @@ def _first_walking(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: in
                    label: Mapping[str, Any], trials: list[dict[str, Any]]) -> dict[str, Any] | None:
     """Walk `name` with `kind` at the shares `betas` (descending), a batch at a time; the first row that walks."""
     for start in range(0, len(betas), batch):
-        cells = [Cell({**label, "pathway": name, "kind": kind, "beta": beta, "alpha": round(1.0 - beta, 1)},
+        cells = [Cell({**label, "pathway": name, "kind": kind, "beta": beta, "alpha": round(1.0 - beta, 2)},
                       cpg_parameters({**settings, name: CpgSetting(kind, beta)}))
                  for beta in betas[start:start + batch]]
         rows = walk(cells)
@@ -165,7 +189,7 @@ def _first_walking(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: in
 
 def write_result(path: Path, base_params: Path, result: SearchResult, command: str, check: Mapping[str, Any]) -> None:
     values: dict[str, ParamValue] = {**load_params(base_params), **cpg_parameters(result.settings)}
-    lines = [f"{name}: {s.kind} 1 - alpha = {s.beta:.1f}" for name, s in result.settings.items()]
+    lines = [f"{name}: {s.kind} 1 - alpha = {s.beta:.2f}" for name, s in result.settings.items()]
     header = (
         f"3FBL_fdb_min: the paper's minimal-feedback procedure (section 2.6) rerun on {base_params.name}\n"
         f"Generated by: {command}\n"
@@ -174,7 +198,7 @@ def write_result(path: Path, base_params: Path, result: SearchResult, command: s
         f"Feedback activity sum(alpha)/N: {100 * result.activity['muscle']:.1f} % of the 9 muscle-sensor pathways, "
         f"{100 * result.activity['all']:.1f} % of all 15 feedbacks.\n"
         f"Check walk ({check.get('duration_s', 0):g} s, walk_flat): fell {check.get('fell')}, "
-        f"steady speed {check.get('steady_speed_m_s')} m/s."
+        f"steady speed {check.get('steady_speed_m_s', float('nan')):.3f} m/s."
     )
     write_params(path, values, header=header)
 
@@ -188,7 +212,7 @@ def configure_parser(sub: Any) -> None:
     q.add_argument("--out", default=str(REPO_ROOT / "params" / "3fbl_fdb_min.toml"), metavar="FILE")
     q.add_argument("--trials", default=str(REPO_ROOT / "studies" / "cpg_fdb_min"), metavar="DIR",
                    help="folder for trials.csv and provenance.json")
-    q.add_argument("--duration", type=float, default=SEARCH_DURATION_S, metavar="S", help="per trial walk (30 s)")
+    q.add_argument("--duration", type=float, default=SEARCH_DURATION_S, metavar="S", help="per trial walk (60 s)")
     q.add_argument("--check-duration", type=float, default=CHECK_DURATION_S, metavar="S",
                    help="final check walk (60 s)")
     q.add_argument("--min-speed", type=float, default=MIN_SPEED_M_S, metavar="M_S")

@@ -53,11 +53,12 @@ def test_greedy_takes_the_lowest_alpha_that_walks_whatever_the_batch(batch: int)
 def test_trials_are_walked_from_full_share_down_and_stop_at_the_first_walk() -> None:
     result = greedy_search(fake_walk([]), 1)
     sol = [(r["pass"], r["beta"]) for r in result.trials if r["pathway"] == "SOL_from_SOL_force"]
-    # pass 1 stops at the first walking share; pass 2 tries only the shares above it (none walks: budget)
-    assert sol == [(1, b) for b in BETAS[:7]] + [(2, b) for b in BETAS[:6]]
+    # pass 1 stops at the first walking share; pass 2 tries only the shares above it (none walks: budget);
+    # the fine pass 3 tries 0.05 more, fails, and (nothing else changing) ends the search
+    assert sol == [(1, b) for b in BETAS[:7]] + [(2, b) for b in BETAS[:6]] + [(3, 0.45)]
     hf = [r["beta"] for r in result.trials if r["pathway"] == "HF_from_HF_length" and r["pass"] == 1]
     assert hf == list(BETAS)  # none walks: all ten tried
-    assert max(r["pass"] for r in result.trials) == 2  # pass 2 changed nothing: the search ends
+    assert max(r["pass"] for r in result.trials) == 3  # pass 2 changed nothing: one fine pass follows
 
 
 def test_a_trial_walks_only_without_fall_error_and_at_walking_speed() -> None:
@@ -87,7 +88,7 @@ def test_a_later_pass_replaces_what_became_replaceable() -> None:
     result = greedy_search(walk, 2)
     assert result.settings["GAS_from_GAS_force"].beta == 1.0
     assert {r["pass"] for r in result.trials if r["pathway"] == "GAS_from_GAS_force" and r["walks"]} == {2}
-    # pass 2 replaces GAS; then every share is 1.0 and pass 3 has nothing left to try
+    # pass 2 replaces GAS; then every share is 1.0 and neither pass 3 nor a fine pass has anything to try
     assert max(r["pass"] for r in result.trials) == 2
     assert all(s.beta == 1.0 for s in result.settings.values()) and len(result.settings) == len(ORDER)
 
@@ -120,3 +121,19 @@ def test_trials_written_and_read_back_keep_their_types(tmp_path) -> None:  # noq
     assert got["reflexwalk run a"]["fell"] is True and got["reflexwalk run a"]["steady_speed_m_s"] is None
     assert got["reflexwalk run b"]["fell"] is False and got["reflexwalk run b"]["steady_speed_m_s"] == 0.91
     assert walks(got["reflexwalk run b"], 0.5) and not walks(got["reflexwalk run a"], 0.5)
+
+
+def test_fine_passes_add_small_shares_while_they_walk() -> None:
+    """SOL walks up to a share of 0.55: the 0.1 grid stops at 0.5, fine passes reach 0.55 and stop."""
+
+    def walk(cells: list[Any]) -> list[dict[str, Any]]:
+        rows = []
+        for c in cells:
+            ok = _share(c.overrides, "SOL_from_SOL_force") <= 0.55 + 1e-9 and all(
+                _share(c.overrides, p.name) == 0.0 for p in PATHWAYS if p.name != "SOL_from_SOL_force")
+            rows.append({**c.label, "fell": not ok, "error": "", "steady_speed_m_s": 1.0})
+        return rows
+
+    result = greedy_search(walk, 2)
+    assert result.settings == {"SOL_from_SOL_force": CpgSetting("cst", 0.55)}
+    assert [r["beta"] for r in result.trials if r["pathway"] == "SOL_from_SOL_force" and r["pass"] >= 3] == [0.55, 0.6]
