@@ -6,7 +6,7 @@ muscles use CPG-CST models and pathways acting on proximal muscles use CPG-OSC m
 alpha (in the [0, 1] range)". Table 3 as printed cannot go below 48.7 % of all feedbacks with our N = 15 (docs/cpg.md),
 and the shares that suited the authors' gait need not suit ours. So the procedure itself is rerun here:
 
-1. the pathways in `ORDER` (ankle, then knee, then hip; within a joint as in Table 1), each with its CPG kind:
+1. the pathways in `ORDER` (ankle, then knee, then hip; within the ankle see `ORDERS`), each with its CPG kind:
    cst on ankle and knee muscles, osc on hip muscles, cst for the trunk-lean pathway (it samples one value per
    step, paper's table note);
 2. for each pathway in turn, with the pathways before it fixed, the CPG share beta = 1 - alpha is tried from 1.0
@@ -35,20 +35,25 @@ from ..params import ParamValue, load_params, write_params
 from .models import CpgSetting, cpg_parameters, feedback_activity
 from .studies import Cell
 
-#: Distal to proximal (paper 2.6), each with the CPG kind the procedure gives it.
-ORDER: tuple[tuple[str, str], ...] = (
-    ("SOL_from_SOL_force", "cst"),
-    ("TA_from_SOL_force", "cst"),
-    ("TA_from_TA_length", "cst"),
-    ("GAS_from_GAS_force", "cst"),
-    ("VAS_from_VAS_force", "cst"),
-    ("VAS_from_contralateral_load", "cst"),
-    ("HAM_from_HAM_force", "osc"),
-    ("GLU_from_GLU_force", "osc"),
-    ("HF_from_HF_length", "osc"),
-    ("HF_from_HAM_length", "osc"),
-    ("HF_from_trunk_lean", "cst"),
-)
+_KIND = {"SOL_from_SOL_force": "cst", "TA_from_SOL_force": "cst", "TA_from_TA_length": "cst",
+         "GAS_from_GAS_force": "cst", "VAS_from_VAS_force": "cst", "VAS_from_contralateral_load": "cst",
+         "HAM_from_HAM_force": "osc", "GLU_from_GLU_force": "osc", "HF_from_HF_length": "osc",
+         "HF_from_HAM_length": "osc", "HF_from_trunk_lean": "cst"}
+_KNEE_AND_HIP = ("VAS_from_VAS_force", "VAS_from_contralateral_load", "HAM_from_HAM_force", "GLU_from_GLU_force",
+                 "HF_from_HF_length", "HF_from_HAM_length", "HF_from_trunk_lean")
+#: Distal to proximal (paper 2.6), each pathway with the CPG kind the procedure gives it. The paper orders the
+#: joints but not the pathways of one joint; the greedy result depends on that order a lot (docs/cpg.md):
+#: - "ta_first" (default): TA <- SOL, TA <- TA, GAS, then SOL: 8.9 % / 32.7 % feedback activity on this gait;
+#: - "sol_first": SOL first: 35.6 % / 48.0 %, the slowed gait leaves less room for the later pathways.
+#: The procedure aims at the least feedback, so the default is the order that gave less.
+ORDERS: dict[str, tuple[tuple[str, str], ...]] = {
+    name: tuple((p, _KIND[p]) for p in (*ankle, *_KNEE_AND_HIP))
+    for name, ankle in (("ta_first", ("TA_from_SOL_force", "TA_from_TA_length", "GAS_from_GAS_force",
+                                      "SOL_from_SOL_force")),
+                        ("sol_first", ("SOL_from_SOL_force", "TA_from_SOL_force", "TA_from_TA_length",
+                                       "GAS_from_GAS_force")))
+}
+ORDER = ORDERS["ta_first"]
 BETAS = tuple(round(1.0 - 0.1 * i, 1) for i in range(10))  # 1.0, 0.9, ..., 0.1
 SEARCH_DURATION_S = 60.0  # 30 s trials were too short: that search's model fell in the 60 s check (docs/cpg.md)
 CHECK_DURATION_S = 60.0
@@ -78,7 +83,8 @@ def walks(row: Mapping[str, Any], min_speed_m_s: float) -> bool:
 
 def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_speed_m_s: float = MIN_SPEED_M_S,
            scheduler: str | None = None, workers: int | None = None, progress: bool = True,
-           reuse: Mapping[str, dict[str, Any]] | None = None) -> SearchResult:
+           reuse: Mapping[str, dict[str, Any]] | None = None,
+           order: tuple[tuple[str, str], ...] = ORDER) -> SearchResult:
     """Run the procedure of the module docstring on the Dask pool. `reuse`: rows of an earlier search keyed by
     their `reproduce` command; a trial with the same command is not walked again (walks are deterministic)."""
     from reflexwalk.optimize.dask_pool import dask_client
@@ -96,7 +102,7 @@ def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_spee
     with dask_client(scheduler, workers) as client:
         infos = client.scheduler_info(n_workers=-1)["workers"].values()
         batch = max(1, sum(int(w.get("nthreads", 1)) for w in infos))
-        return greedy_search(lambda cells: walk(cells, client), batch, min_speed_m_s, progress)
+        return greedy_search(lambda cells: walk(cells, client), batch, min_speed_m_s, progress, order=order)
 
 
 def read_trials(path: Path) -> dict[str, dict[str, Any]]:
@@ -115,7 +121,8 @@ def read_trials(path: Path) -> dict[str, dict[str, Any]]:
 
 
 def greedy_search(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, min_speed_m_s: float = MIN_SPEED_M_S,
-                  progress: bool = False, passes: int = MAX_PASSES) -> SearchResult:
+                  progress: bool = False, passes: int = MAX_PASSES,
+                  order: tuple[tuple[str, str], ...] = ORDER) -> SearchResult:
     """Steps 1 and 2 of the module docstring; `walk` runs cells and returns their rows in cell order.
 
     Later passes go through the pathways again and try the shares above each one's current share: a pathway
@@ -135,20 +142,21 @@ def greedy_search(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int
     done = 0
     for pass_index in range(1, passes + 1):
         done = pass_index
-        if not _one_pass(walk, batch, min_speed_m_s, settings, trials, pass_index, coarse, progress):
+        if not _one_pass(walk, batch, min_speed_m_s, settings, trials, pass_index, coarse, progress, order):
             break
     for pass_index in range(done + 1, done + 1 + MAX_FINE_PASSES):
-        if not _one_pass(walk, batch, min_speed_m_s, settings, trials, pass_index, fine, progress):
+        if not _one_pass(walk, batch, min_speed_m_s, settings, trials, pass_index, fine, progress, order):
             break
     return SearchResult(settings, trials, feedback_activity(settings))
 
 
 def _one_pass(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, min_speed_m_s: float,
               settings: dict[str, CpgSetting], trials: list[dict[str, Any]], pass_index: int,
-              shares_above: Callable[[float], list[float]], progress: bool) -> bool:
-    """One pass over `ORDER`; each pathway tries `shares_above(its share)` in order. True if anything changed."""
+              shares_above: Callable[[float], list[float]], progress: bool,
+              order: tuple[tuple[str, str], ...]) -> bool:
+    """One pass over `order`; each pathway tries `shares_above(its share)` in order. True if anything changed."""
     changed = False
-    for step, (name, preferred) in enumerate(ORDER):
+    for step, (name, preferred) in enumerate(order):
         current = settings.get(name)
         kinds = [current.kind] if current else [preferred, *FALLBACK.get(preferred, ())]
         betas = shares_above(current.beta if current else 0.0)
@@ -165,7 +173,7 @@ def _one_pass(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, mi
                    f"{float(chosen['steady_speed_m_s']):.3f} m/s" if chosen else
                    f"keeps {current.kind + ' beta ' + format(current.beta, '.2f') if current else 'feedback'}"
                    " (no larger share walks)")
-            print(f"pass {pass_index}, [{step + 1}/{len(ORDER)}] {name}: {got}", flush=True)
+            print(f"pass {pass_index}, [{step + 1}/{len(order)}] {name}: {got}", flush=True)
     return changed
 
 
@@ -216,6 +224,7 @@ def configure_parser(sub: Any) -> None:
     q.add_argument("--check-duration", type=float, default=CHECK_DURATION_S, metavar="S",
                    help="final check walk (60 s)")
     q.add_argument("--min-speed", type=float, default=MIN_SPEED_M_S, metavar="M_S")
+    q.add_argument("--order", choices=tuple(ORDERS), default="ta_first", help="order of the ankle pathways (ORDERS)")
     q.add_argument("--reuse", metavar="CSV", help="trials.csv of an earlier search: identical trials are not walked "
                    "again (the walks are deterministic)")
     q.add_argument("--scheduler", metavar="ADDRESS")
@@ -235,7 +244,7 @@ def run(args: argparse.Namespace) -> int:
     write_provenance(trials_dir, args)
     reuse = read_trials(Path(args.reuse)) if args.reuse else None
     result = search(base, duration_s=args.duration, min_speed_m_s=args.min_speed, scheduler=args.scheduler,
-                    workers=args.workers, reuse=reuse)
+                    workers=args.workers, reuse=reuse, order=ORDERS[args.order])
     write_csv(trials_dir / "trials.csv", result.trials, TRIAL_COLUMNS)
     overrides = cpg_parameters(result.settings)
     check = run_walk(scenario_with(params_file=base, duration_s=args.check_duration), overrides, record=False)

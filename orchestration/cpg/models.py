@@ -46,8 +46,9 @@ EXTRA_MODELS: dict[str, dict[str, CpgSetting]] = {
     "hipB_SOLcst": {**TABLE3["hipB"], "SOL_from_SOL_force": CpgSetting("cst", 0.5)},
 }
 ALL_SETTINGS = {**TABLE3, **EXTRA_MODELS}
-#: The models with a parameter file params/3fbl_<model>.toml (fdb_min: the procedure's result, fdb_min_search.py).
-MODELS = (*TABLE3, *EXTRA_MODELS, "fdb_min_table3")
+#: The models with a parameter file params/3fbl_<model>.toml (fdb_min and fdb_min_sol_first: the procedure's
+#: results with the two orders of fdb_min_search.ORDERS).
+MODELS = (*TABLE3, *EXTRA_MODELS, "fdb_min_table3", "fdb_min_sol_first")
 #: Feedback pathways of the FBL (the 15 interneurons of Table 1), for the "all feedbacks" activity.
 N_FEEDBACKS = 15
 

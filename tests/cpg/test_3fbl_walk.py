@@ -64,10 +64,11 @@ def test_bad_schedules_are_refused(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("model", ["ankle", "biArt", "hipA", "hipB", "fdb_min", "fdb_min_table3"])
+@pytest.mark.parametrize("model", ["ankle", "biArt", "hipA", "hipB", "fdb_min", "fdb_min_sol_first",
+                                   "fdb_min_table3", "hipB_SOLcst"])
 def test_every_table3_model_walks_60_s_at_nominal_omega_and_mu(model: str) -> None:
     """Issue 7 target (about 12 s of CPU per model). fdb_min walks slower than the FBL (docs/cpg.md): it is held
     to the walking speed of its own search (fdb_min_search.MIN_SPEED_M_S)."""
     result = run(scenario_with(params_file=ROOT / "params" / f"3fbl_{model}.toml", duration_s=60.0), record=False)
     assert not result.fell, result.stop_reason
-    assert result.summary["steady_speed_m_s"] > (MIN_SPEED_M_S if model == "fdb_min" else 0.9)
+    assert result.summary["steady_speed_m_s"] > (MIN_SPEED_M_S if model.startswith("fdb_min") else 0.9)

@@ -6,7 +6,7 @@ from typing import Any
 
 import pytest
 
-from reflexwalk.cpg.fdb_min_search import BETAS, ORDER, greedy_search, walks
+from reflexwalk.cpg.fdb_min_search import BETAS, ORDER, ORDERS, greedy_search, walks
 from reflexwalk.cpg.models import N_FEEDBACKS, CpgSetting
 from reflexwalk.cpg.pathways import PATHWAYS, TYPE_CODE
 
@@ -69,9 +69,11 @@ def test_a_trial_walks_only_without_fall_error_and_at_walking_speed() -> None:
     assert not walks({"fell": False, "error": "", "steady_speed_m_s": None}, 0.5)
 
 
-def test_every_pathway_is_in_the_order_once_with_a_known_kind() -> None:
-    assert sorted(n for n, _ in ORDER) == sorted(p.name for p in PATHWAYS)
-    assert {k for _, k in ORDER} <= set(TYPE_CODE)
+def test_every_pathway_is_in_each_order_once_with_a_known_kind() -> None:
+    for order in ORDERS.values():
+        assert sorted(n for n, _ in order) == sorted(p.name for p in PATHWAYS)
+        assert {k for _, k in order} <= set(TYPE_CODE)
+        assert dict(order) == dict(ORDER)  # the orders differ in sequence only, not in kinds
 
 
 def test_a_later_pass_replaces_what_became_replaceable() -> None:
