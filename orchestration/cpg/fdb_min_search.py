@@ -57,12 +57,12 @@ ORDER = ORDERS["ta_first"]
 BETAS = tuple(round(1.0 - 0.1 * i, 1) for i in range(10))  # 1.0, 0.9, ..., 0.1
 SEARCH_DURATION_S = 60.0  # 30 s trials were too short: that search's model fell in the 60 s check (docs/cpg.md)
 CHECK_DURATION_S = 60.0
-#: Deviation from the paper: a distal pathway that no cst share can replace tries an osc predictor (which follows
-#: the feedback far more closely, studies/cpg_alpha), so GAS does not have to stay pure feedback.
+#: Deviation from the paper: a distal pathway that no cst share can replace tries an osc predictor, which follows
+#: the feedback far more closely (studies/cpg_alpha); in the sol_first order GAS would else stay pure feedback.
 FALLBACK = {"cst": ("osc",)}
-MAX_PASSES = 3
+MAX_PASSES = 3  # coarse passes over all pathways; coarse and fine passes stop once a pass changes nothing
 FINE_STEP = 0.05
-MAX_FINE_PASSES = 10  # passes over all pathways; the search stops early once a pass changes nothing
+MAX_FINE_PASSES = 10
 MIN_SPEED_M_S = 0.5  # a "walk" that creeps slower than this is not walking (no fall criterion sees it)
 TRIAL_COLUMNS = ("pass", "step", "pathway", "kind", "beta", "alpha", "walks", "fell", "fall_time_s", "steady_speed_m_s",
                  "stride_length_m", "cot_j_per_kg_m", "error", "reproduce")
