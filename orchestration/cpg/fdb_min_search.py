@@ -94,10 +94,11 @@ def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_spee
     known = dict(reuse or {})
 
     def walk(cells: list[Cell], client: Any) -> list[dict[str, Any]]:
-        todo = [c for c in cells if reproduce_command(base_params, duration_s, c.overrides) not in known]
+        keys = [reproduce_command(base_params, duration_s, c.overrides) for c in cells]
+        todo = [c for c, key in zip(cells, keys, strict=True) if key not in known]
         for row in run_cells(todo, base_params, duration_s, client=client) if todo else []:
             known[row["reproduce"]] = row
-        return [{**known[reproduce_command(base_params, duration_s, c.overrides)], **c.label} for c in cells]
+        return [{**known[key], **c.label} for c, key in zip(cells, keys, strict=True)]
 
     with dask_client(scheduler, workers) as client:
         infos = client.scheduler_info(n_workers=-1)["workers"].values()

@@ -24,9 +24,11 @@ from typing import Any
 import numpy as np
 
 from .config import OptimizeConfig, OptimizeConfigError, load_config
+from .evaluation import EvaluationRequest
 from .fitness import Fitness, stage_fitness, worst
 from .run import candidate_overrides, load_start
 from .run_folder import RunFolder
+from .simulation_evaluator import evaluate
 from .validate import VALIDATION_SEEDS
 
 SELECTION_SEEDS = (101, 102, 103)
@@ -61,15 +63,6 @@ def top_candidates(history: list[dict[str, Any]], top: int) -> list[Candidate]:
     return out
 
 
-def _walk(job: tuple[dict[str, Any], str, int, float, str]) -> dict[str, Any]:
-    overrides, scenario_file, seed, duration, fmu = job
-    from reflexwalk.scenario import load_scenario
-    from reflexwalk.simulation import simulate
-
-    scenario = dataclasses.replace(load_scenario(Path(scenario_file)), seed=seed, duration_s=duration)
-    return dict(simulate(scenario, overrides=overrides, fmu_path=Path(fmu), record=False).summary)
-
-
 def reselect(config: OptimizeConfig, run_dir: Path, *, top: int = TOP, duration_s: float = DURATION_S,
              workers: int = 2) -> tuple[Candidate, list[dict[str, Any]]]:
     """Re-walk the top candidates; returns the chosen one and one row per candidate (its walks and worst fitness)."""
@@ -84,11 +77,13 @@ def reselect(config: OptimizeConfig, run_dir: Path, *, top: int = TOP, duration_
                                   f"or the validation terrains")
     candidates = top_candidates(history, top)
     base, _ = load_start(config)
-    fmu = str(default_fmu_path())
-    jobs = [(candidate_overrides(config, base, np.array(c.unit_point)), str(config.scenario), seed, duration_s, fmu)
-            for c in candidates for seed in SELECTION_SEEDS]
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        summaries = list(pool.map(_walk, jobs))
+    fmu = default_fmu_path()
+    requests = [EvaluationRequest(overrides=candidate_overrides(config, base, np.array(c.unit_point)),
+                                  unit_point=c.unit_point, terrain_seed=seed, duration_s=duration_s,
+                                  scenario=config.scenario, fmu_path=fmu)
+                for c in candidates for seed in SELECTION_SEEDS]
+    with ProcessPoolExecutor(max_workers=workers) as pool:  # the optimizer's own evaluator, on 60 s walks
+        summaries = [dict(s) for s in pool.map(evaluate, requests)]
     rows = []
     for i, c in enumerate(candidates):
         walks = summaries[i * len(SELECTION_SEEDS):(i + 1) * len(SELECTION_SEEDS)]
