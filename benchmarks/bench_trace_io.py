@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from reflexwalk.trace_io import format_trace, read_trace, write_trace
+from reflexwalk.runs.trace_io import format_trace, read_trace, write_trace
 
 
 def main() -> None:

@@ -89,7 +89,7 @@ def cmd_build(args: argparse.Namespace) -> int:
 def _run_and_write(scenario_path: Path, out_dir: Path, args: argparse.Namespace) -> int:
     import dataclasses
 
-    from .run_output import write_run
+    from .runs.output import write_run
     from .scenario import EXCHANGE_STEP_S, load_scenario
     from .simulation import simulate
 
@@ -127,7 +127,7 @@ def cmd_walk(args: argparse.Namespace) -> int:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-    from .run_output import regenerate_report
+    from .runs.output import regenerate_report
 
     run_dir = Path(args.run_dir)
     if not (run_dir / "trace.csv").exists():

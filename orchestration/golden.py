@@ -19,9 +19,9 @@ from pathlib import Path
 
 from .compare import compare_traces, make_golden
 from .compare.command import summary_lines
+from .runs.trace_io import Trace, read_trace, write_trace_object
 from .scenario import load_scenario
 from .simulation import simulate
-from .trace_io import Trace, read_trace, write_trace_object
 
 REPO = Path(__file__).resolve().parents[1]
 GOLDEN_DIR = REPO / "tests" / "golden"

@@ -14,10 +14,10 @@ from typing import Any
 
 import tomli_w
 
-from .atomic import write_text_atomic
 from .config_tables import read_toml
 from .errors import ParamsError
 from .fmu_interface import FmuInterface
+from .runs.atomic import write_text_atomic
 
 ParamValue = float | int | bool
 

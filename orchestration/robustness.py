@@ -22,7 +22,7 @@ from typing import Any
 
 from reflexwalk.mechanics import Push
 
-from .atomic import write_bytes_atomic
+from .runs.atomic import write_bytes_atomic
 from .scenario import load_scenario
 from .simulation import default_fmu_path, simulate
 

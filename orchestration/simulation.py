@@ -21,13 +21,13 @@ import numpy as np
 
 from reflexwalk.mechanics import Mechanics, MechanicsConfig, MechanicsError
 
-from . import channels as ch
 from .controller import FMI2_DISCARD, ControllerError, ControllerFmu
 from .fmu_interface import read_interface
-from .gait_metrics import AnalysisSignals, summarise
+from .gait.metrics import AnalysisSignals, summarise
 from .params import check_params
+from .runs import channels as ch
+from .runs.trace_io import Trace
 from .scenario import EXCHANGE_STEP_S, Scenario, supraspinal_series
-from .trace_io import Trace
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 

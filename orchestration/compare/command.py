@@ -11,11 +11,11 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from reflexwalk.atomic import json_safe, write_text_atomic
 from reflexwalk.compare.gait import CycleTolerances, GaitComparison, compare_walks, is_walk
 from reflexwalk.compare.golden import select_columns
 from reflexwalk.compare.tube import DEFAULT_TOLERANCE, TubeResult, compare_signal
-from reflexwalk.trace_io import Trace, TraceError, read_trace
+from reflexwalk.runs.atomic import json_safe, write_text_atomic
+from reflexwalk.runs.trace_io import Trace, TraceError, read_trace
 
 TRACE_FILE_IN_RUN_DIR = "trace.csv"
 EXIT_PASSED, EXIT_DIFFERENT, EXIT_UNUSABLE = 0, 1, 2

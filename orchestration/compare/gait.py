@@ -1,7 +1,7 @@
 """Gait-cycle comparison of two walking traces.
 
 A walk is a limit cycle: tiny numeric changes shift its phase, so comparing walks sample by sample
-fails even when the gait is the same. Here both traces are cut at touchdowns (reflexwalk.gait_events),
+fails even when the gait is the same. Here both traces are cut at touchdowns (reflexwalk.gait.events),
 every cycle is normalised to 0..100 %, and the comparison is between cycle-averaged curves and scalar
 gait measures (fmi_quality.md 4.3; Baker et al. 2009 for RMS differences of normalised cycles).
 
@@ -19,9 +19,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from reflexwalk.gait_events import GaitEvents, cycles, detect_events, normalise_cycles
-from reflexwalk.gait_metrics import BODY_MASS_KG  # CoT = E / (m d), [SEED] 3.1.1
-from reflexwalk.trace_io import Trace
+from reflexwalk.gait.events import GaitEvents, cycles, detect_events, normalise_cycles
+from reflexwalk.gait.metrics import BODY_MASS_KG  # CoT = E / (m d), [SEED] 3.1.1
+from reflexwalk.runs.trace_io import Trace
 
 SIDES = ("left", "right")
 FORCE_COLUMN = "{side}.ground_force"  # vertical ground force per foot, N (docs/conventions.md)

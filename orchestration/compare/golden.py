@@ -18,7 +18,7 @@ from fnmatch import fnmatchcase
 
 import numpy as np
 
-from reflexwalk.trace_io import Trace
+from reflexwalk.runs.trace_io import Trace
 
 
 def select_columns(names: Sequence[str], patterns: Sequence[str] | None) -> list[str]:

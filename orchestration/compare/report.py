@@ -12,9 +12,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
 import numpy as np  # noqa: E402
 
-from reflexwalk.atomic import write_text_atomic  # noqa: E402
 from reflexwalk.compare.command import Comparison  # noqa: E402
 from reflexwalk.compare.tube import tube_bounds  # noqa: E402
+from reflexwalk.runs.atomic import write_text_atomic  # noqa: E402
 
 PLOT_SIZE_IN = (9.0, 3.2)
 PLOT_DPI = 80

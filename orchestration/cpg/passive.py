@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..trace_io import Trace
+from ..runs.trace_io import Trace
 from .pathways import LEGS, PATHWAYS
 
 THRESHOLD = 0.98

@@ -18,7 +18,7 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
-from reflexwalk.atomic import json_safe, write_text_atomic
+from reflexwalk.runs.atomic import json_safe, write_text_atomic
 
 from .config import OptimizeConfigError
 

@@ -18,7 +18,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from reflexwalk.gait_cycles import joint_angle_correlation
+from reflexwalk.gait.cycles import joint_angle_correlation
 from reflexwalk.params import load_params
 from reflexwalk.scenario import load_scenario
 from reflexwalk.simulation import default_fmu_path, simulate

@@ -11,7 +11,7 @@ from walk_factory import walk
 
 from reflexwalk.compare import main, make_golden
 from reflexwalk.compare.gait import compare_walks
-from reflexwalk.trace_io import Trace, read_trace, write_trace, write_trace_object
+from reflexwalk.runs.trace_io import Trace, read_trace, write_trace, write_trace_object
 
 
 def _save(path: Path, trace: Trace) -> Path:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from walk_factory import crossing_delay, stance_force, walk
 
-from reflexwalk.gait_events import GaitEvents, cycles, detect_events, normalise_cycles
+from reflexwalk.gait.events import GaitEvents, cycles, detect_events, normalise_cycles
 
 DT = 0.001
 

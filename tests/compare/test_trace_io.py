@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reflexwalk.trace_io import TraceError, read_trace, write_trace
+from reflexwalk.runs.trace_io import TraceError, read_trace, write_trace
 
 
 def _trace(n: int = 50, m: int = 3) -> tuple[np.ndarray, list[str], np.ndarray]:

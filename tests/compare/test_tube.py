@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from reflexwalk.compare.tube import compare_signal, tube_bounds, tube_size
-from reflexwalk.trace_io import read_trace, write_trace
+from reflexwalk.runs.trace_io import read_trace, write_trace
 
 T = np.arange(0.0, 3.0 + 1e-9, 0.001)  # 3 s at 1 ms: delta_x = 0.002 * 3 s = 6 ms
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from reflexwalk.trace_io import Trace
+from reflexwalk.runs.trace_io import Trace
 
 BODY_WEIGHT_N = 784.8
 

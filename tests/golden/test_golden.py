@@ -9,7 +9,7 @@ import pytest
 from reflexwalk.compare import compare_traces
 from reflexwalk.compare.command import summary_lines
 from reflexwalk.golden import CASES, fresh_trace
-from reflexwalk.trace_io import read_trace
+from reflexwalk.runs.trace_io import read_trace
 
 
 @pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from reflexwalk.atomic import write_bytes_atomic, write_json_atomic, write_text_atomic
+from reflexwalk.runs.atomic import write_bytes_atomic, write_json_atomic, write_text_atomic
 
 
 def test_written_file_has_umask_permissions_and_no_temporary(tmp_path: Path) -> None:

@@ -8,8 +8,8 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-from reflexwalk import channels as ch
 from reflexwalk.controller import ControllerError, ControllerFmu
+from reflexwalk.runs import channels as ch
 from reflexwalk.simulation import default_fmu_path
 
 

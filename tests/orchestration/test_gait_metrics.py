@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from reflexwalk.gait_metrics import AnalysisSignals, steady_window, summarise
+from reflexwalk.gait.metrics import AnalysisSignals, steady_window, summarise
 
 H = 1e-3
 SPEED = 1.25  # m/s

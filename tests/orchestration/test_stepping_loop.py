@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from reflexwalk import channels as ch
-from reflexwalk.gait_metrics import AnalysisSignals
+from reflexwalk.gait.metrics import AnalysisSignals
 from reflexwalk.mechanics import Mechanics, MechanicsConfig, Push
+from reflexwalk.runs import channels as ch
 from reflexwalk.scenario import load_scenario
 from reflexwalk.simulation import N_BODY_INPUTS, _store_signals, simulate
 

@@ -12,11 +12,11 @@ import numpy as np
 
 from reflexwalk.mechanics import Terrain, TerrainConfig
 
-from . import __version__
+from .. import __version__
 from .atomic import write_json_atomic
-from .gait_cycles import joint_angle_correlation
-from .report import write_report
-from .simulation import RunResult
+from ..gait.cycles import joint_angle_correlation
+from ..report import write_report
+from ..simulation import RunResult
 from .trace_io import Trace, read_trace, write_trace
 
 TRACE_CSV = "trace.csv"

@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from reflexwalk.atomic import write_text_atomic
+from reflexwalk.runs.atomic import write_text_atomic
 
 TIME_COLUMN = "time"
 VALUE_FORMAT = "%.10g"  # see the module docstring for why ten significant digits

@@ -2,7 +2,7 @@
 
 Everything is computed from a few signals kept at every 1 ms step (`AnalysisSignals`), so a run without a
 trace (the optimizer's) gets the same summary as a recorded one. Gait events come from the vertical ground
-force of each foot (`reflexwalk.gait_events`).
+force of each foot (`reflexwalk.gait.events`).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 
 from reflexwalk.mechanics import GRAVITY, BodyParameters
 
-from .gait_events import GaitEvents, detect_events
+from .events import GaitEvents, detect_events
 
 BODY_MASS_KG = BodyParameters().total_mass  # 80 kg GH2010 body (model_facts 1.1); CoT = E / (m d), paper 3.1.1
 BODY_WEIGHT_N = BODY_MASS_KG * GRAVITY  # 784.8 N

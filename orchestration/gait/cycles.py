@@ -7,10 +7,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .gait_events import GaitEvents, detect_events, normalise_cycles
-from .gait_metrics import steady_window
-from .human_norms import correlation, geyer_to_clinical_deg, joint_angle_band
-from .trace_io import Trace
+from ..runs.trace_io import Trace
+from .events import GaitEvents, detect_events, normalise_cycles
+from .metrics import steady_window
+from .norms import correlation, geyer_to_clinical_deg, joint_angle_band
 
 
 @dataclass

@@ -1,0 +1,1 @@
+"""Gait analysis: touchdown/takeoff events, cycle normalisation, summary metrics and human norms."""
