@@ -19,7 +19,7 @@ set(CMAKE_C_STANDARD_REQUIRED ON)
 
 set(RW_CORE_SOURCES
   src/muscle.c src/geometry.c src/delay.c src/statemachine.c src/energy.c src/reflex.c src/cpg.c)
-set(RW_FMU_SOURCES ${RW_CORE_SOURCES} src/model.c src/fmi2_glue.c ${RW_GENERATED_DIR}/rw_variables.c)
+set(RW_FMU_SOURCES ${RW_CORE_SOURCES} src/model.c src/validate.c src/fmi2_glue.c ${RW_GENERATED_DIR}/rw_variables.c)
 
 function(rw_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)
@@ -54,3 +54,9 @@ add_executable(rw_bench bench/bench_fmu.c)
 target_include_directories(rw_bench PRIVATE ${RW_GENERATED_DIR} src ${RW_FMI2_HEADERS_DIR})
 target_link_libraries(rw_bench PRIVATE ${CMAKE_DL_LIBS} m)
 rw_warnings(rw_bench)
+
+# Fuzz test of FMU state validation (tests/fmu/test_state_fuzz.py): the FMU sources linked statically.
+add_executable(rw_state_fuzz tests/fuzz_states.c ${RW_FMU_SOURCES})
+target_include_directories(rw_state_fuzz PRIVATE src ${RW_GENERATED_DIR} ${RW_FMI2_HEADERS_DIR})
+target_link_libraries(rw_state_fuzz PRIVATE m)
+rw_warnings(rw_state_fuzz)

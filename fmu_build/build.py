@@ -28,7 +28,7 @@ SOURCE_DIR = CONTROLLER_DIR / "src"
 FMU_NAME = f"{MODEL_IDENTIFIER}.fmu"
 #: C files compiled into the FMU, in the order listed in <SourceFiles>.
 FMU_C_SOURCES = ("muscle.c", "geometry.c", "delay.c", "statemachine.c", "energy.c", "reflex.c", "cpg.c", "model.c",
-                 "rw_variables.c", "fmi2_glue.c")
+                 "validate.c", "rw_variables.c", "fmi2_glue.c")
 
 
 class FmuBuildError(RuntimeError):

@@ -3,6 +3,7 @@
  * Only this file knows FMI; the model lives in model.c. */
 #include <math.h>
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -10,6 +11,7 @@
 #include "fmi2Functions.h"
 #include "model.h"
 #include "rw_variables.h"
+#include "validate.h"
 
 RW_HIDDEN_BEGIN
 
@@ -25,10 +27,9 @@ enum {
 #define RW_MASK_SET (RW_INSTANTIATED | RW_INITIALIZATION | RW_STEP)
 
 #define RW_STATE_MAGIC 0x52574354u /* "RWCT" */
-#define RW_STATE_VERSION 1u
+#define RW_STATE_VERSION 2u
+#define RW_GUID_SIZE 40
 #define RW_MESSAGE_SIZE 512
-/* Communication points within this distance count as equal [s] (relative part for long runs). */
-#define RW_TIME_TOLERANCE 1e-9
 
 typedef struct {
     char *name;
@@ -44,11 +45,14 @@ typedef struct {
     RwModel model;
 } RwInstance;
 
-/* What an FMU state holds: everything except the name, logger and environment. */
+/* What an FMU state holds: everything except the name, logger and environment, behind a header that
+ * names the build (GUID) and a checksum over every byte after it (the same bytes as serialized). */
 typedef struct {
     unsigned magic;
     unsigned version;
     unsigned long long size;
+    char guid[RW_GUID_SIZE];
+    unsigned long long checksum;
     int state;
     int outputs_stale;
     double start_time;
@@ -74,7 +78,8 @@ static const char *rw_state_name(int state)
 }
 
 /* Formats the message and hands it to the logger as its (format) string, with every '%'
- * doubled so that a printf-style logger prints it unchanged. */
+ * doubled so that a printf-style logger prints it unchanged. Without a logger (functions->logger NULL
+ * at instantiation) the message goes to stderr, so that no refusal is silent. */
 static void rw_emit(fmi2CallbackLogger logger, fmi2ComponentEnvironment environment, const char *name,
                     fmi2Status status, const char *category, const char *fmt, va_list args)
 {
@@ -83,6 +88,11 @@ static void rw_emit(fmi2CallbackLogger logger, fmi2ComponentEnvironment environm
     size_t i;
     size_t j = 0;
     vsnprintf(message, sizeof message, fmt, args);
+    if (logger == NULL) {
+        (void)status;
+        fprintf(stderr, "[%s] %s: %s\n", name, category, message);
+        return;
+    }
     for (i = 0; message[i] != '\0' && j + 2 < sizeof escaped; i++) {
         if (message[i] == '%') {
             escaped[j++] = '%';
@@ -200,16 +210,14 @@ static int rw_settable(const RwInstance *c, const RwVariable *v)
 
 static fmi2Status rw_check_set(RwInstance *c, const char *function, const RwVariable *v, double value)
 {
+    char message[RW_MESSAGE_SIZE];
     if (!rw_settable(c, v)) {
         return RW_ERROR(c, "%s: variable %s (%s) cannot be set in %s", function, v->name,
                         v->causality == RW_CAUSALITY_OUTPUT ? "an output" : "a fixed parameter",
                         rw_state_name(c->state));
     }
-    if (!isfinite(value)) {
-        return RW_ERROR(c, "%s: %s = %g is not a finite number", function, v->name, value);
-    }
-    if (value < v->min || value > v->max) {
-        return RW_ERROR(c, "%s: %s = %.12g is outside its range [%g, %g]", function, v->name, value, v->min, v->max);
+    if (rw_check_variable_value(v, 0, value, message, sizeof message) != 0) {
+        return RW_ERROR(c, "%s: %s", function, message);
     }
     return fmi2OK;
 }
@@ -279,7 +287,9 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     RwInstance *c;
     (void)fmuResourceLocation;
     (void)visible;
-    if (functions == NULL || functions->logger == NULL) {
+    if (functions == NULL) {
+        fprintf(stderr, "[%s] logStatusError: fmi2Instantiate: functions is NULL (the callback structure is "
+                "required)\n", instanceName == NULL ? "?" : instanceName);
         return NULL;
     }
     if (instanceName == NULL || instanceName[0] == '\0') {
@@ -509,6 +519,13 @@ fmi2Status fmi2SetString(fmi2Component component, const fmi2ValueReference vr[],
 
 /* ---------------------------------------------------------------- FMU state */
 
+static const size_t rw_checked_offset = offsetof(RwSnapshot, state);
+
+static unsigned long long rw_snapshot_checksum(const RwSnapshot *s)
+{
+    return rw_checksum((const char *)s + rw_checked_offset, sizeof *s - rw_checked_offset);
+}
+
 fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *FMUstate)
 {
     RwSnapshot *s;
@@ -518,7 +535,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *FMUstate)
     }
     s = (RwSnapshot *)*FMUstate;
     if (s == NULL) {
-        s = (RwSnapshot *)malloc(sizeof *s);
+        s = (RwSnapshot *)calloc(1, sizeof *s);
         if (s == NULL) {
             return RW_ERROR(c, "fmi2GetFMUstate: out of memory (%lu bytes)", (unsigned long)sizeof *s);
         }
@@ -526,22 +543,69 @@ fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *FMUstate)
     s->magic = RW_STATE_MAGIC;
     s->version = RW_STATE_VERSION;
     s->size = (unsigned long long)sizeof *s;
+    memset(s->guid, 0, sizeof s->guid);
+    strncpy(s->guid, RW_GUID, sizeof s->guid - 1);
     s->state = c->state;
     s->outputs_stale = c->outputs_stale;
     s->start_time = c->start_time;
     s->stop_time_defined = c->stop_time_defined;
     s->stop_time = c->stop_time;
     s->model = c->model;
+    s->checksum = rw_snapshot_checksum(s);
     *FMUstate = s;
     return fmi2OK;
 }
 
-static fmi2Status rw_restore(RwInstance *c, const char *function, const RwSnapshot *s)
+/* Every check a state must pass before it may replace the instance's data (docs/controller.md
+ * "FMU states"); returns 0, or -1 with the reason in msg. */
+static int rw_snapshot_check(const RwSnapshot *s, char *msg, size_t msg_size)
 {
     if (s->magic != RW_STATE_MAGIC || s->version != RW_STATE_VERSION || s->size != (unsigned long long)sizeof *s) {
-        return RW_ERROR(c, "%s: not a state of this FMU build (magic %x, version %u, size %llu; expected %x, %u, %lu)",
-                        function, s->magic, s->version, s->size, RW_STATE_MAGIC, RW_STATE_VERSION,
-                        (unsigned long)sizeof *s);
+        snprintf(msg, msg_size, "not a state of this FMU build (magic %x, version %u, size %llu; expected %x, %u, %lu)",
+                 s->magic, s->version, s->size, RW_STATE_MAGIC, RW_STATE_VERSION, (unsigned long)sizeof *s);
+        return -1;
+    }
+    if (memchr(s->guid, '\0', sizeof s->guid) == NULL || strcmp(s->guid, RW_GUID) != 0) {
+        snprintf(msg, msg_size, "state of another FMU build (GUID %.40s, expected %s)", s->guid, RW_GUID);
+        return -1;
+    }
+    if (s->checksum != rw_snapshot_checksum(s)) {
+        snprintf(msg, msg_size, "state checksum %016llx does not match its contents (%016llx): corrupted", s->checksum,
+                 rw_snapshot_checksum(s));
+        return -1;
+    }
+    if (s->state != RW_INSTANTIATED && s->state != RW_INITIALIZATION && s->state != RW_STEP
+        && s->state != RW_TERMINATED) {
+        snprintf(msg, msg_size, "state field state = %d is not a call state", s->state);
+        return -1;
+    }
+    if ((s->outputs_stale != 0 && s->outputs_stale != 1) || (s->stop_time_defined != 0 && s->stop_time_defined != 1)) {
+        snprintf(msg, msg_size, "state flags outputs_stale = %d, stop_time_defined = %d are not 0 or 1", s->outputs_stale,
+                 s->stop_time_defined);
+        return -1;
+    }
+    if (!isfinite(s->start_time) || (s->stop_time_defined && !(isfinite(s->stop_time) && s->stop_time >= s->start_time))) {
+        snprintf(msg, msg_size, "state times start %g, stop %g (defined %d) are not finite or out of order", s->start_time,
+                 s->stop_time, s->stop_time_defined);
+        return -1;
+    }
+    if ((s->state == RW_STEP || s->state == RW_TERMINATED) && s->model.start_time != s->start_time) {
+        snprintf(msg, msg_size, "state start times %g and %g differ", s->model.start_time, s->start_time);
+        return -1;
+    }
+    return rw_model_validate(&s->model, s->state == RW_STEP || s->state == RW_TERMINATED, msg, msg_size);
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component component, fmi2FMUstate FMUstate)
+{
+    char message[RW_MESSAGE_SIZE];
+    const RwSnapshot *s = (const RwSnapshot *)FMUstate;
+    RW_BEGIN("fmi2SetFMUstate", RW_ANY_STATE)
+    if (s == NULL) {
+        return RW_ERROR(c, "fmi2SetFMUstate: FMUstate is NULL");
+    }
+    if (rw_snapshot_check(s, message, sizeof message) != 0) {
+        return RW_ERROR(c, "fmi2SetFMUstate: %s; the instance is unchanged", message);
     }
     c->state = s->state;
     c->outputs_stale = s->outputs_stale;
@@ -550,15 +614,6 @@ static fmi2Status rw_restore(RwInstance *c, const char *function, const RwSnapsh
     c->stop_time = s->stop_time;
     c->model = s->model;
     return fmi2OK;
-}
-
-fmi2Status fmi2SetFMUstate(fmi2Component component, fmi2FMUstate FMUstate)
-{
-    RW_BEGIN("fmi2SetFMUstate", RW_ANY_STATE)
-    if (FMUstate == NULL) {
-        return RW_ERROR(c, "fmi2SetFMUstate: FMUstate is NULL");
-    }
-    return rw_restore(c, "fmi2SetFMUstate", (const RwSnapshot *)FMUstate);
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component component, fmi2FMUstate *FMUstate)
@@ -597,33 +652,36 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate FMUstate,
     return fmi2OK;
 }
 
+/* The bytes are checked as fmi2SetFMUstate checks a state, so a refused byte string never becomes an
+ * FMUstate; *FMUstate is left as it was on refusal. */
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component component, const fmi2Byte serializedState[], size_t size,
                                    fmi2FMUstate *FMUstate)
 {
-    RwSnapshot probe;
-    RwSnapshot *s;
+    char message[RW_MESSAGE_SIZE];
+    RwSnapshot *probe;
     RW_BEGIN("fmi2DeSerializeFMUstate", RW_ANY_STATE)
     if (serializedState == NULL || FMUstate == NULL) {
         return RW_ERROR(c, "fmi2DeSerializeFMUstate: serializedState or FMUstate is NULL");
     }
     if (size != sizeof(RwSnapshot)) {
-        return RW_ERROR(c, "fmi2DeSerializeFMUstate: size = %lu, expected %lu bytes", (unsigned long)size,
-                        (unsigned long)sizeof(RwSnapshot));
+        return RW_ERROR(c, "fmi2DeSerializeFMUstate: size = %lu, expected %lu bytes (a state of this FMU build)",
+                        (unsigned long)size, (unsigned long)sizeof(RwSnapshot));
     }
-    memcpy(&probe, serializedState, offsetof(RwSnapshot, state));
-    if (probe.magic != RW_STATE_MAGIC || probe.version != RW_STATE_VERSION) {
-        return RW_ERROR(c, "fmi2DeSerializeFMUstate: not a serialized state of this FMU (magic %x, version %u)",
-                        probe.magic, probe.version);
+    probe = (RwSnapshot *)malloc(sizeof *probe);
+    if (probe == NULL) {
+        return RW_ERROR(c, "fmi2DeSerializeFMUstate: out of memory");
     }
-    s = (RwSnapshot *)*FMUstate;
-    if (s == NULL) {
-        s = (RwSnapshot *)malloc(sizeof *s);
-        if (s == NULL) {
-            return RW_ERROR(c, "fmi2DeSerializeFMUstate: out of memory");
-        }
+    memcpy(probe, serializedState, sizeof *probe);
+    if (rw_snapshot_check(probe, message, sizeof message) != 0) {
+        free(probe);
+        return RW_ERROR(c, "fmi2DeSerializeFMUstate: %s", message);
     }
-    memcpy(s, serializedState, sizeof *s);
-    *FMUstate = s;
+    if (*FMUstate != NULL) {
+        memcpy(*FMUstate, probe, sizeof *probe);
+        free(probe);
+    } else {
+        *FMUstate = probe;
+    }
     return fmi2OK;
 }
 
@@ -668,33 +726,18 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component component, const fmi2Value
 fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
-    double now;
-    long long n;
+    char message[RW_MESSAGE_SIZE];
     int before[RW_N_LEGS];
     int leg;
     RW_BEGIN("fmi2DoStep", RW_STEP)
     (void)noSetFMUStatePriorToCurrentPoint;
-    now = rw_model_time(&c->model);
-    if (!(fabs(currentCommunicationPoint - now) <= RW_TIME_TOLERANCE * (1.0 + fabs(now)))) {
-        return RW_ERROR(c, "fmi2DoStep: currentCommunicationPoint = %.12g, expected %.12g", currentCommunicationPoint,
-                        now);
-    }
-    if (!(communicationStepSize > 0.0) || !isfinite(communicationStepSize)) {
-        return RW_ERROR(c, "fmi2DoStep: communicationStepSize = %g must be positive", communicationStepSize);
-    }
-    n = rw_model_steps_in(&c->model, communicationStepSize);
-    if (n < 0) {
-        return RW_ERROR(c, "fmi2DoStep: communicationStepSize = %.12g is not a whole number of internal steps "
-                           "(delay.neural_step = %g s)", communicationStepSize, c->model.par.neural_step);
-    }
-    if (c->stop_time_defined && now + communicationStepSize > c->stop_time + RW_TIME_TOLERANCE * (1.0 + fabs(now))) {
-        return RW_ERROR(c, "fmi2DoStep: step to %.12g passes stopTime = %.12g", now + communicationStepSize,
-                        c->stop_time);
-    }
     for (leg = 0; leg < RW_N_LEGS; leg++) {
         before[leg] = c->model.st.limbs.state[leg];
     }
-    rw_model_step(&c->model, n);
+    if (rw_model_do_step(&c->model, currentCommunicationPoint, communicationStepSize, c->stop_time_defined,
+                         c->stop_time, message, sizeof message) != 0) {
+        return RW_ERROR(c, "fmi2DoStep: %s", message);
+    }
     if (c->log_events) {
         for (leg = 0; leg < RW_N_LEGS; leg++) {
             if (c->model.st.limbs.state[leg] != before[leg]) {
@@ -713,45 +756,75 @@ fmi2Status fmi2CancelStep(fmi2Component component)
     return RW_ERROR(c, "fmi2CancelStep: fmi2DoStep always completes synchronously, there is nothing to cancel");
 }
 
+/* Status information (FMI 2.0, "Retrieving Status Information from the Slave"). Steps are synchronous
+ * and never return fmi2Pending or fmi2Discard, so: fmi2DoStepStatus and fmi2PendingStatus have nothing to
+ * report (fmi2Discard); fmi2LastSuccessfulTime is the end of the last completed step; fmi2Terminated is
+ * false (the FMU never asks to end). A kind that the standard defines for another type is not available
+ * (fmi2Discard); a value that is no fmi2StatusKind, or a NULL value pointer, is fmi2Error. */
+#define RW_MASK_STATUS (RW_STEP | RW_TERMINATED)
+
+static fmi2Status rw_check_status_kind(RwInstance *c, const char *function, fmi2StatusKind s, const void *value)
+{
+    if ((int)s < (int)fmi2DoStepStatus || (int)s > (int)fmi2Terminated) {
+        return RW_ERROR(c, "%s: status kind %d is not an fmi2StatusKind (0 to 3)", function, (int)s);
+    }
+    if (value == NULL) {
+        return RW_ERROR(c, "%s: value is NULL", function);
+    }
+    return fmi2OK;
+}
+
 fmi2Status fmi2GetStatus(fmi2Component component, const fmi2StatusKind s, fmi2Status *value)
 {
-    RW_BEGIN("fmi2GetStatus", RW_ANY_STATE)
-    (void)value;
-    return RW_ERROR(c, "fmi2GetStatus: status kind %d is not available (steps are synchronous)", (int)s);
+    RW_BEGIN("fmi2GetStatus", RW_MASK_STATUS)
+    if (rw_check_status_kind(c, "fmi2GetStatus", s, value) != fmi2OK) {
+        return fmi2Error;
+    }
+    return fmi2Discard; /* fmi2DoStepStatus: no asynchronous step (fmi2DoStep never returns fmi2Pending) */
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component component, const fmi2StatusKind s, fmi2Real *value)
 {
-    RW_BEGIN("fmi2GetRealStatus", RW_ANY_STATE)
-    if (s == fmi2LastSuccessfulTime && value != NULL) {
-        *value = rw_model_time(&c->model);
+    RW_BEGIN("fmi2GetRealStatus", RW_MASK_STATUS)
+    if (rw_check_status_kind(c, "fmi2GetRealStatus", s, value) != fmi2OK) {
+        return fmi2Error;
+    }
+    if (s == fmi2LastSuccessfulTime) {
+        *value = c->model.st.comm_time;
         return fmi2OK;
     }
-    return RW_ERROR(c, "fmi2GetRealStatus: status kind %d is not available", (int)s);
+    return fmi2Discard;
 }
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component component, const fmi2StatusKind s, fmi2Integer *value)
 {
-    RW_BEGIN("fmi2GetIntegerStatus", RW_ANY_STATE)
-    (void)value;
-    return RW_ERROR(c, "fmi2GetIntegerStatus: status kind %d is not available", (int)s);
+    RW_BEGIN("fmi2GetIntegerStatus", RW_MASK_STATUS)
+    if (rw_check_status_kind(c, "fmi2GetIntegerStatus", s, value) != fmi2OK) {
+        return fmi2Error;
+    }
+    return fmi2Discard; /* FMI 2.0 defines no Integer status */
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component component, const fmi2StatusKind s, fmi2Boolean *value)
 {
-    RW_BEGIN("fmi2GetBooleanStatus", RW_ANY_STATE)
-    if (s == fmi2Terminated && value != NULL) {
+    RW_BEGIN("fmi2GetBooleanStatus", RW_MASK_STATUS)
+    if (rw_check_status_kind(c, "fmi2GetBooleanStatus", s, value) != fmi2OK) {
+        return fmi2Error;
+    }
+    if (s == fmi2Terminated) {
         *value = fmi2False; /* the FMU never asks to end the simulation */
         return fmi2OK;
     }
-    return RW_ERROR(c, "fmi2GetBooleanStatus: status kind %d is not available", (int)s);
+    return fmi2Discard;
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component component, const fmi2StatusKind s, fmi2String *value)
 {
-    RW_BEGIN("fmi2GetStringStatus", RW_ANY_STATE)
-    (void)value;
-    return RW_ERROR(c, "fmi2GetStringStatus: status kind %d is not available", (int)s);
+    RW_BEGIN("fmi2GetStringStatus", RW_MASK_STATUS)
+    if (rw_check_status_kind(c, "fmi2GetStringStatus", s, value) != fmi2OK) {
+        return fmi2Error;
+    }
+    return fmi2Discard; /* fmi2PendingStatus: no step is pending */
 }
 
 /* ---------------------------------------------------------------- model exchange (not provided) */

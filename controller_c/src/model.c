@@ -21,10 +21,6 @@ static long long rw_whole(double x)
     return (long long)n;
 }
 
-long long rw_model_steps_in(const RwModel *m, double h)
-{
-    return rw_whole(h / m->par.neural_step);
-}
 
 int rw_model_check(const RwModel *m, char *msg, size_t msg_size)
 {
@@ -58,6 +54,68 @@ int rw_model_check(const RwModel *m, char *msg, size_t msg_size)
 double rw_model_time(const RwModel *m)
 {
     return m->start_time + (double)m->st.k * m->par.neural_step;
+}
+
+int rw_model_check_time(const RwModel *m, double t, const char *what, char *msg, size_t msg_size)
+{
+    if (!isfinite(t) || !(fabs(t) / m->par.neural_step <= RW_MAX_GRID_INDEX)) {
+        snprintf(msg, msg_size, "%s = %.17g s is outside the supported time range [-%g, %g] s (2^40 neural steps "
+                 "of %g s)", what, t, RW_MAX_GRID_INDEX * m->par.neural_step, RW_MAX_GRID_INDEX * m->par.neural_step,
+                 m->par.neural_step);
+        return -1;
+    }
+    return 0;
+}
+
+long long rw_model_grid_index(const RwModel *m, double t)
+{
+    const double x = (t - m->start_time) / m->par.neural_step;
+    double tolerance = RW_GRID_TOLERANCE * (x > 1.0 ? x : 1.0);
+    if (tolerance > RW_GRID_TOLERANCE_MAX) {
+        tolerance = RW_GRID_TOLERANCE_MAX;
+    }
+    return (long long)floor(x + tolerance);
+}
+
+int rw_model_do_step(RwModel *m, double point, double h, int stop_defined, double stop_time, char *msg,
+                     size_t msg_size)
+{
+    const double expected = m->st.comm_time;
+    double tolerance = RW_POINT_TOLERANCE * (1.0 + fabs(expected));
+    double end;
+    long long target;
+    if (tolerance > RW_POINT_TOLERANCE_MAX * m->par.neural_step) {
+        tolerance = RW_POINT_TOLERANCE_MAX * m->par.neural_step;
+    }
+    if (!(fabs(point - expected) <= tolerance)) {
+        snprintf(msg, msg_size, "currentCommunicationPoint = %.17g, expected %.17g (the end of the previous step, "
+                 "tolerance %g s)", point, expected, tolerance);
+        return -1;
+    }
+    if (!(h > 0.0) || !isfinite(h)) {
+        snprintf(msg, msg_size, "communicationStepSize = %g must be positive and finite", h);
+        return -1;
+    }
+    end = point + h;
+    if (rw_model_check_time(m, end, "currentCommunicationPoint + communicationStepSize", msg, msg_size) != 0) {
+        return -1;
+    }
+    if (stop_defined && end > stop_time + tolerance) {
+        snprintf(msg, msg_size, "step to %.17g passes stopTime = %.17g", end, stop_time);
+        return -1;
+    }
+    target = rw_model_grid_index(m, end);
+    if (target - m->st.k > RW_MAX_STEPS_PER_CALL) {
+        snprintf(msg, msg_size, "communicationStepSize = %g s spans %lld neural steps of %g s; at most %lld per "
+                 "step are allowed (split the step)", h, target - m->st.k, m->par.neural_step,
+                 RW_MAX_STEPS_PER_CALL);
+        return -1;
+    }
+    if (target > m->st.k) {
+        rw_model_step(m, target - m->st.k);
+    }
+    m->st.comm_time = end;
+    return 0;
 }
 
 static void rw_leg_mtu_lengths(const RwModel *m, int leg, double l_mtu[RW_N_MUSCLES])
@@ -256,15 +314,9 @@ static void rw_update_outputs(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES],
     m->out.metabolic_energy = total_energy;
 }
 
-int rw_model_initialize(RwModel *m, double start_time, char *msg, size_t msg_size)
+void rw_model_derive(RwModel *m)
 {
-    double l_mtu[RW_N_LEGS][RW_N_MUSCLES];
-    int leg;
     int i;
-    if (rw_model_check(m, msg, msg_size) != 0) {
-        return -1;
-    }
-    m->start_time = start_time;
     rw_muscle_shape_prepare(&m->par.shape);
     for (i = 0; i < RW_N_MUSCLES; i++) {
         rw_muscle_prepare(&m->par.muscle[i]);
@@ -292,7 +344,23 @@ int rw_model_initialize(RwModel *m, double start_time, char *msg, size_t msg_siz
         rw_cpg_spline_prepare(m->par.cpg.pathway[i].shape, &m->cpg_spline[i]);
     }
     m->cpg_decay = exp(-m->par.cpg.gamma * m->par.neural_step);
+}
+
+int rw_model_initialize(RwModel *m, double start_time, char *msg, size_t msg_size)
+{
+    double l_mtu[RW_N_LEGS][RW_N_MUSCLES];
+    int leg;
+    int i;
+    if (rw_model_check(m, msg, msg_size) != 0) {
+        return -1;
+    }
+    if (rw_model_check_time(m, start_time, "startTime", msg, msg_size) != 0) {
+        return -1;
+    }
+    m->start_time = start_time;
+    rw_model_derive(m);
     m->st.k = 0;
+    m->st.comm_time = start_time;
     for (leg = 0; leg < RW_N_LEGS; leg++) {
         rw_leg_mtu_lengths(m, leg, l_mtu[leg]);
         for (i = 0; i < RW_N_MUSCLES; i++) {

@@ -99,7 +99,7 @@ def test_serialize_deserialize_resumes_bitwise_in_a_new_instance(fmu_path: Path)
     bad[0] ^= 0xFF
     with pytest.raises(FMICallException):
         fresh.fmu.deSerializeFMUstate(bytes(bad))
-    assert any("not a serialized state" in m for m in fresh.messages)
+    assert any("not a state of this FMU build" in m for m in fresh.messages)
     c.close()
     fresh.close()
 
@@ -141,7 +141,8 @@ def test_illegal_calls_and_bad_values_are_refused(fmu_path: Path) -> None:
     _refused(c, lambda: c.fmu.setReal([nan_vr], [float("nan")]), "fmi2SetReal", "left.knee.angle", "nan")
     _refused(c, lambda: c.fmu.setReal([c.vr["left.ankle.angular_velocity"]], [float("inf")]), "inf")
     _refused(c, lambda: c.fmu.doStep(0.005, H), "fmi2DoStep", "currentCommunicationPoint", "0.005")
-    _refused(c, lambda: c.fmu.doStep(0.0, 0.0007), "fmi2DoStep", "0.0007", "whole number")
+    _refused(c, lambda: c.fmu.doStep(0.0, 1e14), "fmi2DoStep", "outside the supported time range")
+    _refused(c, lambda: c.fmu.doStep(0.0, 2000.0), "fmi2DoStep", "neural steps", "split the step")
     _refused(c, lambda: c.fmu.doStep(0.0, -H), "fmi2DoStep", "positive")
     _refused(c, lambda: c.fmu.setReal([c.vr["muscle.SOL.l_opt"]], [0.05]), "fixed parameter", "muscle.SOL.l_opt")
     _refused(c, lambda: c.fmu.setDebugLogging(True, ["noSuchCategory"]), "noSuchCategory")
@@ -192,4 +193,45 @@ def test_metabolic_energy_is_the_integral_of_power(fmu_path: Path) -> None:
     assert np.all(power > 0.0)
     # power is the mean over each step, so energy increments equal power * h up to round-off
     np.testing.assert_allclose(np.diff(energy), power[1:] * H, rtol=1e-9)
+    c.close()
+
+
+def test_status_functions_follow_the_standard(fmu_path: Path) -> None:
+    """FMI 2.0 "Retrieving Status Information from the Slave": fmi2Discard where the information is not
+    available (synchronous steps: no pending or asynchronous status), fmi2Error for a kind that is none."""
+    import ctypes
+
+    u = scripted_inputs(3)
+    c = Controller(fmu_path)
+    dll, comp = c.fmu.dll, c.fmu.component
+    fns = {}
+    for name, ctype in (("fmi2GetStatus", ctypes.c_int), ("fmi2GetRealStatus", ctypes.c_double),
+                        ("fmi2GetIntegerStatus", ctypes.c_int), ("fmi2GetBooleanStatus", ctypes.c_int),
+                        ("fmi2GetStringStatus", ctypes.c_char_p)):
+        f = getattr(dll, name)
+        f.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctype)]
+        f.restype = ctypes.c_int
+        fns[name] = (f, ctype)
+
+    def call(name: str, kind: int):  # noqa: ANN202
+        f, ctype = fns[name]
+        value = ctype()
+        return f(comp, kind, ctypes.byref(value)), value.value
+
+    ok, discard, error = 0, 2, 3
+    assert call("fmi2GetRealStatus", 2)[0] == error  # before initialisation: illegal call sequence
+    c.start(u[0])
+    c.step(u[1])
+    c.step(u[2])
+    assert call("fmi2GetStatus", 0) == (discard, 0)  # fmi2DoStepStatus: no asynchronous step
+    assert call("fmi2GetStatus", 1)[0] == discard  # fmi2PendingStatus asked for the wrong type
+    assert call("fmi2GetStringStatus", 1)[0] == discard  # fmi2PendingStatus: nothing pending
+    assert call("fmi2GetRealStatus", 2) == (ok, 2 * H)  # fmi2LastSuccessfulTime
+    assert call("fmi2GetRealStatus", 3)[0] == discard
+    assert call("fmi2GetBooleanStatus", 3) == (ok, 0)  # fmi2Terminated: the FMU never asks to stop
+    for kind in range(4):
+        assert call("fmi2GetIntegerStatus", kind)[0] == discard  # FMI 2.0 defines no Integer status
+    before = len(c.messages)
+    assert call("fmi2GetStatus", 4)[0] == error
+    assert "not an fmi2StatusKind" in " ".join(c.messages[before:])
     c.close()

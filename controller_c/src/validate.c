@@ -1,0 +1,236 @@
+#include "validate.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *const rw_leg_label[RW_N_LEGS] = {"left", "right"};
+
+int rw_check_variable_value(const RwVariable *v, int type_is_boolean, double value, char *msg, size_t msg_size)
+{
+    if (!isfinite(value)) {
+        snprintf(msg, msg_size, "%s = %g is not a finite number", v->name, value);
+        return -1;
+    }
+    if (type_is_boolean ? (value != 0.0 && value != 1.0) : (value < v->min || value > v->max)) {
+        if (type_is_boolean) {
+            snprintf(msg, msg_size, "%s = %.12g is not a Boolean (0 or 1)", v->name, value);
+        } else {
+            snprintf(msg, msg_size, "%s = %.12g is outside its range [%g, %g]", v->name, value, v->min, v->max);
+        }
+        return -1;
+    }
+    return 0;
+}
+
+static const void *rw_field(const RwModel *m, const RwVariable *v)
+{
+    return (const char *)m + v->offset;
+}
+
+static int rw_check_table(const RwModel *m, const RwVariable *table, int n, int kind, char *msg, size_t msg_size)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        const RwVariable *v = &table[i];
+        double value;
+        if (v->causality == RW_CAUSALITY_OUTPUT) {
+            continue;
+        }
+        if (kind == 0) {
+            memcpy(&value, rw_field(m, v), sizeof value);
+        } else {
+            int x;
+            memcpy(&x, rw_field(m, v), sizeof x);
+            value = (double)x;
+        }
+        if (rw_check_variable_value(v, kind == 2, value, msg, msg_size) != 0) {
+            return -1;
+        }
+    }
+    return 0;
+}
+
+int rw_check_parameters_and_inputs(const RwModel *m, char *msg, size_t msg_size)
+{
+    if (rw_check_table(m, rw_real_variables, RW_N_REAL, 0, msg, msg_size) != 0
+        || rw_check_table(m, rw_integer_variables, RW_N_INTEGER, 1, msg, msg_size) != 0
+        || rw_check_table(m, rw_boolean_variables, RW_N_BOOLEAN, 2, msg, msg_size) != 0) {
+        return -1;
+    }
+    return rw_model_check(m, msg, msg_size);
+}
+
+/* Range checks with the field named in the message; each returns nonzero on a violation. */
+static int rw_bad_real(double x, double lo, double hi, const char *field, int leg, int i, char *msg, size_t msg_size)
+{
+    if (isfinite(x) && x >= lo && x <= hi) {
+        return 0;
+    }
+    snprintf(msg, msg_size, "state field %s[%s][%d] = %g is outside [%g, %g]", field, rw_leg_label[leg], i, x, lo, hi);
+    return 1;
+}
+
+static int rw_bad_finite(double x, const char *field, int leg, int i, char *msg, size_t msg_size)
+{
+    return rw_bad_real(x, -HUGE_VAL, HUGE_VAL, field, leg, i, msg, msg_size);
+}
+
+static int rw_bad_line(const RwDelayLine *line, int steps, const char *field, int leg, int i, char *msg,
+                       size_t msg_size)
+{
+    int j;
+    if (line->steps != steps) {
+        snprintf(msg, msg_size, "state field %s[%s][%d].steps = %d, the parameters give %d", field, rw_leg_label[leg],
+                 i, line->steps, steps);
+        return 1;
+    }
+    for (j = 0; j < RW_DELAY_CAPACITY; j++) {
+        if (rw_bad_finite(line->buffer[j], field, leg, i, msg, msg_size)) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* Derived fields equal to their recomputation (bitwise: the same code on the same parameters). */
+static int rw_check_derived(const RwModel *m, char *msg, size_t msg_size)
+{
+    RwModel *copy = (RwModel *)malloc(sizeof *copy);
+    const char *field = NULL;
+    if (copy == NULL) {
+        snprintf(msg, msg_size, "out of memory (%lu bytes) while checking the state", (unsigned long)sizeof *copy);
+        return -1;
+    }
+    memcpy(copy, m, sizeof *copy);
+    rw_model_derive(copy);
+    if (memcmp(&copy->par, &m->par, sizeof m->par) != 0) {
+        field = "prepared parameters";
+    } else if (copy->substeps_per_neural_step != m->substeps_per_neural_step) {
+        field = "substeps_per_neural_step";
+    } else if (memcmp(&copy->muscle_dt, &m->muscle_dt, sizeof m->muscle_dt) != 0) {
+        field = "muscle_dt";
+    } else if (memcmp(copy->delay_steps, m->delay_steps, sizeof m->delay_steps) != 0) {
+        field = "delay_steps";
+    } else if (memcmp(copy->mass, m->mass, sizeof m->mass) != 0) {
+        field = "mass";
+    } else if (memcmp(copy->cpg_spline, m->cpg_spline, sizeof m->cpg_spline) != 0) {
+        field = "cpg_spline";
+    } else if (memcmp(&copy->cpg_decay, &m->cpg_decay, sizeof m->cpg_decay) != 0) {
+        field = "cpg_decay";
+    }
+    free(copy);
+    if (field != NULL) {
+        snprintf(msg, msg_size, "state field %s does not match its value derived from the parameters", field);
+        return -1;
+    }
+    return 0;
+}
+
+static int rw_check_leg(const RwModel *m, int leg, char *msg, size_t msg_size)
+{
+    const RwState *st = &m->st;
+    const RwCpgLegState *cs = &st->cpg[leg];
+    const RwLegDelays *dl = &st->delays[leg];
+    int i;
+    for (i = 0; i < RW_N_MUSCLES; i++) {
+        /* l_CE and the activation are only finite: extreme (legal) parameters may integrate them past
+         * their physiological range, and no array is indexed by them */
+        if (rw_bad_finite(st->muscle[leg][i].l_ce, "muscle.l_ce", leg, i, msg, msg_size)
+            || rw_bad_finite(st->muscle[leg][i].activation, "muscle.activation", leg, i, msg, msg_size)
+            || rw_bad_real(st->stimulation[leg][i], 0.0, 1.0, "stimulation", leg, i, msg, msg_size)
+            || rw_bad_finite(st->energy[leg][i], "energy", leg, i, msg, msg_size)
+            || rw_bad_finite(st->drive[leg][i].activation_rate, "drive.activation_rate", leg, i, msg, msg_size)
+            || rw_bad_finite(st->drive[leg][i].maintenance_rate, "drive.maintenance_rate", leg, i, msg, msg_size)
+            || rw_bad_line(&dl->basal[i], m->delay_steps[rw_muscle_delay_class[i]], "delays.basal", leg, i, msg,
+                           msg_size)) {
+            return -1;
+        }
+    }
+    for (i = 0; i < RW_N_INTERNEURONS; i++) {
+        if (rw_bad_finite(st->activity[leg][i], "activity", leg, i, msg, msg_size)
+            || rw_bad_real(st->alpha[leg][i], 0.0, 1.0, "alpha", leg, i, msg, msg_size)
+            || rw_bad_finite(st->x_cpg[leg][i], "x_cpg", leg, i, msg, msg_size)
+            || rw_bad_line(&dl->pathway[i], m->delay_steps[rw_pathways[i].delay_class], "delays.pathway", leg, i,
+                           msg, msg_size)) {
+            return -1;
+        }
+    }
+    for (i = 0; i < RW_N_SENSORS; i++) {
+        if (rw_bad_line(&dl->sensor[i], m->delay_steps[rw_sensor_delay_class[i]], "delays.sensor", leg, i, msg,
+                        msg_size)) {
+            return -1;
+        }
+    }
+    for (i = 0; i < RW_N_OSC; i++) {
+        if (rw_bad_real(cs->phase[i], 0.0, 1.0, "cpg.phase", leg, i, msg, msg_size)
+            || rw_bad_real(cs->mixed_phase[i], 0.0, 1.0, "cpg.mixed_phase", leg, i, msg, msg_size)
+            || rw_bad_real(cs->theta_g[i], 0.0, 1.0, "cpg.theta_g", leg, i, msg, msg_size)
+            || rw_bad_real((double)cs->synced[i], 0.0, 1.0, "cpg.synced", leg, i, msg, msg_size)) {
+            return -1;
+        }
+    }
+    for (i = 0; i < RW_N_CPG; i++) {
+        if (rw_bad_finite(cs->x[i], "cpg.x", leg, i, msg, msg_size)
+            || rw_bad_finite(cs->g[i], "cpg.g", leg, i, msg, msg_size)) {
+            return -1;
+        }
+    }
+    if (rw_bad_finite(st->theta_to[leg], "theta_to", leg, 0, msg, msg_size)
+        || rw_bad_real((double)st->limbs.state[leg], RW_SW, RW_STEND, "limbs.state", leg, 0, msg, msg_size)
+        || rw_bad_real((double)m->out.limb_state[leg], RW_SW, RW_STEND, "out.limb_state", leg, 0, msg, msg_size)
+        || rw_bad_real((double)st->limbs.touchdown_step[leg], 0.0, (double)st->k, "limbs.touchdown_step", leg, 0,
+                       msg, msg_size)) {
+        return -1;
+    }
+    return 0;
+}
+
+int rw_model_validate(const RwModel *m, int initialized, char *msg, size_t msg_size)
+{
+    int leg;
+    if (rw_check_parameters_and_inputs(m, msg, msg_size) != 0) {
+        return -1;
+    }
+    if (!initialized) {
+        return 0;
+    }
+    if (rw_check_derived(m, msg, msg_size) != 0
+        || rw_model_check_time(m, m->start_time, "state field start_time", msg, msg_size) != 0
+        || rw_model_check_time(m, m->st.comm_time, "state field comm_time", msg, msg_size) != 0) {
+        return -1;
+    }
+    if (!(m->st.k >= 0 && (double)m->st.k <= 2.0 * RW_MAX_GRID_INDEX)) {
+        snprintf(msg, msg_size, "state field k = %lld (internal steps) is outside [0, 2^41]", m->st.k);
+        return -1;
+    }
+    if (!(fabs(m->st.comm_time - rw_model_time(m)) <= 2.0 * m->par.neural_step)) {
+        snprintf(msg, msg_size, "state field comm_time = %.17g s is not within two neural steps of the grid time "
+                 "%.17g s", m->st.comm_time, rw_model_time(m));
+        return -1;
+    }
+    for (leg = 0; leg < RW_N_LEGS; leg++) {
+        if (rw_check_leg(m, leg, msg, msg_size) != 0) {
+            return -1;
+        }
+    }
+    return 0;
+}
+
+unsigned long long rw_checksum(const void *data, size_t n)
+{
+    const unsigned char *p = (const unsigned char *)data;
+    unsigned long long h = 0xcbf29ce484222325ULL;
+    const unsigned long long prime = 0x100000001b3ULL;
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        unsigned long long w;
+        memcpy(&w, p + i, sizeof w);
+        h = (h ^ w) * prime;
+    }
+    for (; i < n; i++) {
+        h = (h ^ p[i]) * prime;
+    }
+    return h ^ (h >> 29);
+}
