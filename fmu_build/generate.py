@@ -4,11 +4,21 @@ from __future__ import annotations
 
 import hashlib
 import html
+import math
+import os
+import time
+from importlib import metadata
+from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 from .variables import (
+    AUTHOR,
+    COPYRIGHT,
     DEFAULT_STEP,
+    DEFAULT_STOP_TIME,
+    ENUMERATIONS,
     INTERNEURONS,
+    LICENSE,
     MODEL_DESCRIPTION,
     MODEL_IDENTIFIER,
     MODEL_NAME,
@@ -19,6 +29,35 @@ from .variables import (
 )
 
 GENERATION_TOOL = "reflexwalk.fmu_build"
+#: Display units: unit -> (display unit, factor); value in the display unit = factor x value.
+DISPLAY_UNITS = {"rad": ("deg", 180.0 / math.pi), "rad/s": ("deg/s", 180.0 / math.pi)}
+
+#: What one communication step means (the same text in index.html and docs/fmu_variables.md).
+STEP_SEMANTICS = (
+    "Any positive communication step works. The FMU keeps a fixed internal grid (delay.neural_step, default "
+    "0.5 ms, with muscle.substeps Euler sub-steps per 1 ms): fmi2DoStep(t, h) advances through every grid point "
+    "inside (t, t + h], a grid point within 1e-9 of its index (at most 1e-3 neural steps) of t + h counting as "
+    "inside, and holds the outputs in between. So 1 ms steps cross 2 grid points, a 0.3 ms step 0 or 1, and a "
+    "2e-13 s step (as OMSimulator takes to land on stopTime) none: a legal no-op. The communication point must be "
+    "the end of the previous step; one step may cross at most 2^21 grid points; times must stay within 2^40 "
+    "neural steps of 0. Every delay must be a whole number of neural steps; muscle.substeps must give whole "
+    "sub-steps per neural step.")
+
+
+def package_version() -> str:
+    """The reflexwalk package version (pyproject.toml), as installed or read from the source tree."""
+    try:
+        return metadata.version("reflexwalk")
+    except metadata.PackageNotFoundError:
+        text = (Path(__file__).resolve().parents[1] / "pyproject.toml").read_text()
+        return next(line.split('"')[1] for line in text.splitlines() if line.startswith("version"))
+
+
+def generation_time() -> str:
+    """UTC time of generation; SOURCE_DATE_EPOCH (reproducible builds) overrides the clock."""
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")
+    seconds = int(epoch) if epoch is not None and epoch.isdigit() else int(time.time())
+    return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(seconds))
 LOG_CATEGORIES = (
     ("logEvents", "limb-state transitions and initialisation results"),
     ("logStatusError", "every call that returns fmi2Error, with the function, variable and value"),
@@ -41,7 +80,7 @@ def interface_text(vs: list[Variable] | None = None) -> str:
     lines = [MODEL_IDENTIFIER, _number(DEFAULT_STEP)]
     for v in vs:
         lines.append("|".join(str(x) for x in (
-            v.name, v.type, v.causality, v.variability, refs[v.name], v.unit, v.start, v.min, v.max)))
+            v.name, v.type, v.causality, v.variability, refs[v.name], v.unit, v.start, v.min, v.max, v.enumeration)))
     return "\n".join(lines)
 
 
@@ -58,7 +97,9 @@ def model_description(source_files: list[str], vs: list[Variable] | None = None)
     out = ['<?xml version="1.0" encoding="UTF-8"?>']
     out.append(
         f'<fmiModelDescription fmiVersion="2.0" modelName={quoteattr(MODEL_NAME)} guid="{guid(vs)}" '
-        f'description={quoteattr(MODEL_DESCRIPTION)} generationTool="{GENERATION_TOOL}" '
+        f'description={quoteattr(MODEL_DESCRIPTION)} author={quoteattr(AUTHOR)} '
+        f'version={quoteattr(package_version())} copyright={quoteattr(COPYRIGHT)} license={quoteattr(LICENSE)} '
+        f'generationTool="{GENERATION_TOOL}" generationDateAndTime="{generation_time()}" '
         f'variableNamingConvention="structured" numberOfEventIndicators="0">')
     out.append(
         f'  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" '
@@ -72,13 +113,31 @@ def model_description(source_files: list[str], vs: list[Variable] | None = None)
     for unit in sorted({v.unit for v in vs if v.unit is not None}):
         exps = UNITS[unit]
         base = " ".join(f'{k}="{e}"' for k, e in exps.items())
-        out.append(f'    <Unit name="{unit}"><BaseUnit {base}/></Unit>' if base else f'    <Unit name="{unit}"/>')
+        display = ""
+        if unit in DISPLAY_UNITS:
+            name, factor = DISPLAY_UNITS[unit]
+            display = f'<DisplayUnit name="{name}" factor="{_number(factor)}"/>'
+        if base:
+            out.append(f'    <Unit name="{unit}"><BaseUnit {base}/>{display}</Unit>')
+        else:
+            out.append(f'    <Unit name="{unit}"/>')
     out.append("  </UnitDefinitions>")
+    out.append("  <TypeDefinitions>")
+    for type_name in sorted({v.enumeration for v in vs if v.enumeration is not None}):
+        text, items = ENUMERATIONS[type_name]
+        out.append(f'    <SimpleType name="{type_name}" description={quoteattr(text)}>')
+        out.append("      <Enumeration>")
+        for item, value, item_text in items:
+            out.append(f'        <Item name="{item}" value="{value}" description={quoteattr(item_text)}/>')
+        out.append("      </Enumeration>")
+        out.append("    </SimpleType>")
+    out.append("  </TypeDefinitions>")
     out.append("  <LogCategories>")
     for name, text in LOG_CATEGORIES:
         out.append(f'    <Category name="{name}" description={quoteattr(text)}/>')
     out.append("  </LogCategories>")
-    out.append(f'  <DefaultExperiment startTime="0" stepSize="{_number(DEFAULT_STEP)}"/>')
+    out.append(f'  <DefaultExperiment startTime="0" stopTime="{_number(DEFAULT_STOP_TIME)}" '
+               f'stepSize="{_number(DEFAULT_STEP)}"/>')
     out.append("  <ModelVariables>")
     for i, v in enumerate(vs, start=1):
         attrs = (f'name={quoteattr(v.name)} valueReference="{refs[v.name]}" description={quoteattr(v.description)} '
@@ -86,8 +145,12 @@ def model_description(source_files: list[str], vs: list[Variable] | None = None)
         if v.causality == "output":
             attrs += ' initial="calculated"'
         type_attrs = []
+        if v.enumeration is not None:
+            type_attrs.append(f'declaredType="{v.enumeration}"')
         if v.unit is not None:
             type_attrs.append(f'unit="{v.unit}"')
+            if v.unit in DISPLAY_UNITS:
+                type_attrs.append(f'displayUnit="{DISPLAY_UNITS[v.unit][0]}"')
         if v.start is not None:
             type_attrs.append(f'start="{_number(v.start)}"')
         if v.min is not None:
@@ -96,7 +159,7 @@ def model_description(source_files: list[str], vs: list[Variable] | None = None)
             type_attrs.append(f'max="{_number(v.max)}"')
         out.append(f"    <!-- {i} -->")
         out.append(f"    <ScalarVariable {attrs}>")
-        out.append(f"      <{v.type} {' '.join(type_attrs)}/>" if type_attrs else f"      <{v.type}/>")
+        out.append(f"      <{v.fmi_type} {' '.join(type_attrs)}/>" if type_attrs else f"      <{v.fmi_type}/>")
         out.append("    </ScalarVariable>")
     out.append("  </ModelVariables>")
     out.append("  <ModelStructure>")
@@ -174,26 +237,45 @@ def c_table(vs: list[Variable] | None = None) -> str:
     return "\n".join(out)
 
 
+def _type_cell(v: Variable) -> str:
+    return f"Enumeration {v.enumeration}" if v.enumeration is not None else v.type
+
+
+def _unit_cell(v: Variable) -> str:
+    if v.unit is None:
+        return ""
+    return f"{v.unit} (display {DISPLAY_UNITS[v.unit][0]})" if v.unit in DISPLAY_UNITS else v.unit
+
+
+def _enumeration_rows() -> list[tuple[str, str, str]]:
+    """(type, "item = value", description) for every Enumeration type."""
+    return [(name, f"{item} = {value}", text) for name, (_, items) in ENUMERATIONS.items()
+            for item, value, text in items]
+
+
 def documentation_html(vs: list[Variable] | None = None) -> str:
     """documentation/index.html: conventions and the complete variable table."""
     vs = variables() if vs is None else vs
     refs = value_references(vs)
     rows = []
     for v in vs:
-        cells = (v.name, v.type, str(refs[v.name]), v.causality, v.variability, v.unit or "",
+        cells = (v.name, _type_cell(v), str(refs[v.name]), v.causality, v.variability, _unit_cell(v),
                  "" if v.start is None else _number(v.start), "" if v.min is None else _number(v.min),
                  "" if v.max is None else _number(v.max), v.description)
         rows.append("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>")
     pathway_rows = "".join(
         f"<tr><td>{html.escape(name)}</td><td>{html.escape(effect)}</td><td>{html.escape(law)}</td></tr>"
         for _, name, effect, law in INTERNEURONS)
+    enum_rows = "".join(f"<tr><td>{html.escape(a)}</td><td>{html.escape(b)}</td><td>{html.escape(c)}</td></tr>"
+                        for a, b, c in _enumeration_rows())
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{MODEL_IDENTIFIER} variables</title>
 <style>body{{font-family:sans-serif;max-width:80em;margin:auto}}table{{border-collapse:collapse}}
 td,th{{border:1px solid #bbb;padding:2px 6px;font-size:90%}}th{{background:#eee}}</style></head><body>
 <h1>{MODEL_IDENTIFIER}</h1>
 <p>{html.escape(MODEL_DESCRIPTION)}</p>
-<p>GUID <code>{guid(vs)}</code>, generated by {GENERATION_TOOL}. FMI 2.0 Co-Simulation.</p>
+<p>GUID <code>{guid(vs)}</code>, version {html.escape(package_version())}, generated by {GENERATION_TOOL}.
+FMI 2.0 Co-Simulation. {html.escape(COPYRIGHT)}; license: {html.escape(LICENSE)}.</p>
 <h2>Conventions</h2>
 <ul>
 <li>SI units. Joint angles in the Geyer convention: hip and knee 180 deg (pi) when straight, smaller = flexion;
@@ -204,12 +286,15 @@ Torque of muscle m on joint j: tau = -s_j r_j(phi) F_SE (s = -1 for extensors an
 in contact when its force exceeds reflex.stance_threshold (raw, no filter). Limb states: 0 SW, 1 ST, 2 STend.</li>
 <li>Inputs are held over a communication step. Outputs change only inside fmi2DoStep (no direct
 feedthrough): on top of the neural delays the master adds one communication step of transport delay.</li>
-<li>The communication step must be a whole multiple of delay.neural_step (default 0.5 ms); every delay must be
-a whole number of neural steps; muscle.substeps are per 1 ms and must give whole sub-steps per neural step.</li>
+<li>{html.escape(STEP_SEMANTICS)}</li>
+<li>Enumerations (limb states, CPG types, moment-arm models) are Integers on the FMI API: set and get them with
+fmi2SetInteger / fmi2GetInteger and the item values below. Angles are in rad with the display unit deg.</li>
 <li>Interneuron outputs are X_in before gating; the effect column gives sign, target, gate and delay class.</li>
 </ul>
 <h2>Interneurons</h2>
 <table><tr><th>name (left./right.interneuron.*)</th><th>effect</th><th>activity</th></tr>{pathway_rows}</table>
+<h2>Enumerations</h2>
+<table><tr><th>type</th><th>item = value</th><th>meaning</th></tr>{enum_rows}</table>
 <h2>Variables</h2>
 <table><tr><th>name</th><th>type</th><th>vr</th><th>causality</th><th>variability</th><th>unit</th><th>start</th>
 <th>min</th><th>max</th><th>description</th></tr>
@@ -233,7 +318,13 @@ def documentation_markdown(vs: list[Variable] | None = None) -> str:
         f"# {MODEL_IDENTIFIER}: FMU variables",
         "",
         "Generated from `fmu_build/variables.py` by `python -m reflexwalk.fmu_build --docs`; do not edit by hand.",
-        f"GUID `{guid(vs)}`. Conventions: docs/conventions.md; the model: docs/controller.md and docs/cpg.md.",
+        f"GUID `{guid(vs)}`, version {package_version()}. Conventions: docs/conventions.md; the model: "
+        "docs/controller.md and docs/cpg.md.",
+        "",
+        f"Communication steps: {STEP_SEMANTICS}",
+        "",
+        "Enumerations are Integers on the FMI API (fmi2SetInteger / fmi2GetInteger with the item values); angles "
+        "are in rad with the display unit deg.",
         "",
         "## Interneurons",
         "",
@@ -241,11 +332,13 @@ def documentation_markdown(vs: list[Variable] | None = None) -> str:
         "|---|---|---|",
     ]
     out += [f"| `{name}` | {_md_cell(effect)} | {_md_cell(law)} |" for _, name, effect, law in INTERNEURONS]
+    out += ["", "## Enumerations", "", "| type | item = value | meaning |", "|---|---|---|"]
+    out += [f"| {a} | `{b}` | {_md_cell(c)} |" for a, b, c in _enumeration_rows()]
     out += ["", "## Variables", "",
             "| name | type | vr | causality | variability | unit | start | min | max | description |",
             "|---|---|---|---|---|---|---|---|---|---|"]
     for v in vs:
-        cells = (f"`{v.name}`", v.type, str(refs[v.name]), v.causality, v.variability, v.unit or "",
+        cells = (f"`{v.name}`", _type_cell(v), str(refs[v.name]), v.causality, v.variability, _unit_cell(v),
                  "" if v.start is None else _number(v.start), "" if v.min is None else _number(v.min),
                  "" if v.max is None else _number(v.max), _md_cell(v.description))
         out.append("| " + " | ".join(cells) + " |")

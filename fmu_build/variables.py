@@ -21,13 +21,34 @@ Causality = Literal["parameter", "input", "output"]
 Variability = Literal["fixed", "tunable", "continuous", "discrete"]
 
 MODEL_IDENTIFIER = "NeuromuscularController"
-MODEL_NAME = "reflexwalk NeuromuscularController"
+MODEL_NAME = "reflexwalk.NeuromuscularController"  # no spaces: some tools use it as a file or class name
 MODEL_DESCRIPTION = (
     "Geyer & Herr 2010 reflex controller (FBL) with 2 x 7 Hill muscles; inputs: Geyer joint angles, "
     "trunk pitch and vertical ground forces; outputs: muscle joint torques (no direct feedthrough)."
 )
-#: Communication step the FMU is designed for [s] (DefaultExperiment stepSize).
+#: Communication step the FMU is designed for [s] (DefaultExperiment stepSize); any positive step works.
 DEFAULT_STEP = 0.001
+#: DefaultExperiment stopTime [s]: the length of the reference walk (scenarios/walk_flat.toml).
+DEFAULT_STOP_TIME = 20.0
+AUTHOR = "reflexwalk contributors"
+LICENSE = "MIT (see the reflexwalk repository); the model: Geyer & Herr 2010, Dzeladini et al. 2014"
+COPYRIGHT = "Copyright (c) 2026 reflexwalk contributors"
+
+#: Enumeration types (FMI 2.0 TypeDefinitions). An Enumeration variable is an Integer on the FMI API
+#: (fmi2GetInteger / fmi2SetInteger, the Integer value references); name -> (description, items).
+ENUMERATIONS: dict[str, tuple[str, tuple[tuple[str, int, str], ...]]] = {
+    "LimbState": ("state of a leg in the limb state machine", (
+        ("SW", 0, "swing: no load"),
+        ("ST", 1, "stance"),
+        ("STend", 2, "stance end: the trailing leg in double support"))),
+    "CpgType": ("CPG model of a pathway (Dzeladini et al. 2014, section 2.5)", (
+        ("none", 0, "no CPG: pure feedback"),
+        ("osc", 1, "morphed oscillator"),
+        ("cst", 2, "constant model"))),
+    "MomentArm": ("moment-arm model of a muscle at a joint", (
+        ("cosine", 0, "r0 cos(phi - phi_max)"),
+        ("constant", 1, "constant r0"))),
+}
 
 LEGS = ("left", "right")
 JOINTS = ("hip", "knee", "ankle")
@@ -50,6 +71,13 @@ class Variable:
     start: float | int | bool | None = None
     min: float | int | None = None
     max: float | int | None = None
+    #: an Enumeration type of ENUMERATIONS (Integer variables only; FMI type Enumeration)
+    enumeration: str | None = None
+
+    @property
+    def fmi_type(self) -> str:
+        """The FMI 2.0 type element: Real, Integer, Boolean or Enumeration."""
+        return "Enumeration" if self.enumeration is not None else self.type
 
 
 #: Unit name -> SI base-unit exponents (FMI BaseUnit attributes).
@@ -209,7 +237,7 @@ def _cpg_parameters() -> list[Variable]:
         base = f"par.cpg.pathway[{c_enum}]"
         out.append(Variable(f"cpg.{name}.type", "Integer", "parameter", "fixed", f"{base}.type",
                             f"CPG of interneuron {name}: 0 none, 1 morphed oscillator (osc), 2 constant (cst)",
-                            start=0, min=0, max=2))
+                            start=0, min=0, max=2, enumeration="CpgType"))
         out.append(_param(f"cpg.{name}.alpha", f"{base}.alpha", 1.0, "1", 0.0, 1.0,
                           f"eq. 9 share of the feedback on {name} (1 - alpha goes to the CPG)", "tunable"))
         out.append(_param(f"cpg.{name}.mean", f"{base}.mean", 0.0, "1", -100.0, 100.0,
@@ -236,6 +264,15 @@ def _param(name: str, c_field: str, start: float, unit: str, lo: float, hi: floa
     return Variable(name, "Real", "parameter", variability, c_field, description, unit, start, lo, hi)
 
 
+#: Declared ranges of the body inputs, checked at every fmi2SetReal (fmi2Error outside). Wide on purpose:
+#: any posture and motion of a walking or falling body fits, while a wrong unit (deg for rad) or garbage
+#: (1e155) does not. Angles: a full turn beyond the physical range either way [rad]; rates [rad/s]; forces [N].
+ANGLE_RANGE = (-math.pi, 3 * math.pi)
+PITCH_RANGE = (-2 * math.pi, 2 * math.pi)
+RATE_RANGE = (-1000.0, 1000.0)
+FORCE_RANGE = (-1.0e6, 1.0e6)
+
+
 def _inputs() -> list[Variable]:
     out: list[Variable] = []
     neutral = {"hip": math.pi, "knee": math.pi, "ankle": math.pi / 2}
@@ -245,19 +282,20 @@ def _inputs() -> list[Variable]:
                 f"{leg}.{joint}.angle", "Real", "input", "continuous",
                 f"in.angle[{C_LEG[leg]}][{C_JOINT[joint]}]",
                 f"{leg} {joint} angle, Geyer convention (hip/knee 180 deg straight, ankle 90 deg neutral)",
-                "rad", neutral[joint]))
+                "rad", neutral[joint], *ANGLE_RANGE))
         for joint in JOINTS:
             out.append(Variable(
                 f"{leg}.{joint}.angular_velocity", "Real", "input", "continuous",
                 f"in.angular_velocity[{C_LEG[leg]}][{C_JOINT[joint]}]",
-                f"time derivative of {leg}.{joint}.angle", "rad/s", 0.0))
+                f"time derivative of {leg}.{joint}.angle", "rad/s", 0.0, *RATE_RANGE))
     out.append(Variable("trunk.pitch", "Real", "input", "continuous", "in.pitch",
-                        "trunk (HAT) pitch from vertical, forward lean positive", "rad", 0.0))
+                        "trunk (HAT) pitch from vertical, forward lean positive", "rad", 0.0, *PITCH_RANGE))
     out.append(Variable("trunk.pitch_rate", "Real", "input", "continuous", "in.pitch_rate",
-                        "time derivative of trunk.pitch", "rad/s", 0.0))
+                        "time derivative of trunk.pitch", "rad/s", 0.0, *RATE_RANGE))
     for leg in LEGS:
         out.append(Variable(f"{leg}.ground_force", "Real", "input", "continuous", f"in.ground_force[{C_LEG[leg]}]",
-                            f"vertical ground reaction force on the {leg} foot (heel + ball), up positive", "N", 0.0))
+                            f"vertical ground reaction force on the {leg} foot (heel + ball), up positive", "N", 0.0,
+                            *FORCE_RANGE))
     return out + _cpg_inputs()
 
 
@@ -288,7 +326,8 @@ def _outputs() -> list[Variable]:
                 f"out.interneuron[{C_LEG[leg]}][{c_enum}]",
                 f"{leg} interneuron activity X_in = {law} (effect {effect} delay), before gating", "1"))
         out.append(Variable(f"{leg}.limb_state", "Integer", "output", "discrete", f"out.limb_state[{C_LEG[leg]}]",
-                            f"{leg} limb state: 0 SW (swing), 1 ST (stance), 2 STend (trailing leg in double support)"))
+                            f"{leg} limb state: 0 SW (swing), 1 ST (stance), 2 STend (trailing leg in double support)",
+                            min=0, max=2, enumeration="LimbState"))
         out.extend(_cpg_outputs(leg))
     out.append(Variable("metabolic.power", "Real", "output", "continuous", "out.metabolic_power_total",
                         "total metabolic power of the 14 muscles, mean over the last communication step", "W"))
@@ -341,7 +380,7 @@ def _parameters() -> list[Variable]:
         out.append(Variable(f"choice.moment_arm.{muscle}.{joint}", "Integer", "parameter", "fixed",
                             f"par.pair[{c_pair}].arm_model",
                             f"{muscle} moment arm at the {joint}: 0 = r0 cos(phi - phi_max), 1 = constant r0",
-                            start=arm, min=0, max=1))
+                            start=arm, min=0, max=1, enumeration="MomentArm"))
     shape = (
         ("w", 0.56, "1", 0.05, 2.0, "width of the force-length relation (l_opt)"),
         ("c", 0.05, "1", 1.0e-6, 0.99, "force-length factor remaining at +-w"),

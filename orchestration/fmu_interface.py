@@ -13,7 +13,7 @@ from fmpy import read_model_description
 class Variable:
     name: str
     value_reference: int
-    type: str  # "Real", "Integer" or "Boolean"
+    type: str  # "Real", "Integer" or "Boolean"; an FMI Enumeration is "Integer" (it is one on the FMI API)
     causality: str
     start: float | int | bool | None
     min: float | None
@@ -54,14 +54,20 @@ def read_interface(fmu_path: Path) -> FmuInterface:
     md = read_model_description(str(fmu_path))
     variables = {}
     for sv in md.modelVariables:
+        kind = "Integer" if sv.type == "Enumeration" else sv.type
+        low, high = sv.min, sv.max
+        if sv.type == "Enumeration" and sv.declaredType is not None and sv.declaredType.items:
+            values = [int(item.value) for item in sv.declaredType.items]
+            low = min(values) if low is None else low
+            high = max(values) if high is None else high
         variables[sv.name] = Variable(
             name=sv.name,
             value_reference=sv.valueReference,
-            type=sv.type,
+            type=kind,
             causality=sv.causality,
-            start=_number(sv.start, sv.type) if sv.start is not None else None,
-            min=float(sv.min) if sv.min is not None else None,
-            max=float(sv.max) if sv.max is not None else None,
+            start=_number(sv.start, kind) if sv.start is not None else None,
+            min=float(low) if low is not None else None,
+            max=float(high) if high is not None else None,
             unit=sv.unit or (sv.declaredType.unit if sv.declaredType is not None else None),
             description=sv.description or "",
         )

@@ -47,7 +47,9 @@ class Controller:
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.types = {v.name: v.type for v in self.md.modelVariables}
         self.outputs_real = [v.name for v in self.md.modelVariables if v.causality == "output" and v.type == "Real"]
-        self.outputs_int = [v.name for v in self.md.modelVariables if v.causality == "output" and v.type == "Integer"]
+        # Enumerations (limb states) are Integers on the FMI API
+        self.outputs_int = [v.name for v in self.md.modelVariables
+                            if v.causality == "output" and v.type in ("Integer", "Enumeration")]
         self.messages: list[str] = []
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
@@ -78,7 +80,7 @@ class Controller:
             kind = self.types[name]
             if kind == "Real":
                 self.fmu.setReal([self.vr[name]], [float(value)])
-            elif kind == "Integer":
+            elif kind in ("Integer", "Enumeration"):
                 self.fmu.setInteger([self.vr[name]], [int(value)])
             else:
                 self.fmu.setBoolean([self.vr[name]], [bool(value)])

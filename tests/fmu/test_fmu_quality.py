@@ -235,3 +235,84 @@ def test_status_functions_follow_the_standard(fmu_path: Path) -> None:
     assert call("fmi2GetStatus", 4)[0] == error
     assert "not an fmi2StatusKind" in " ".join(c.messages[before:])
     c.close()
+
+
+def test_inputs_outside_their_declared_range_are_refused(fmu_path: Path) -> None:
+    u = scripted_inputs(3)
+    c = Controller(fmu_path)
+    c.start(u[0])
+    for name, value in (("left.hip.angle", 1e155), ("right.knee.angular_velocity", -5e3),
+                        ("left.ground_force", 1e300), ("trunk.pitch", 100.0)):
+        _refused(c, lambda name=name, value=value: c.fmu.setReal([c.vr[name]], [value]), "fmi2SetReal", name,
+                 "outside its range")
+    ref = Controller(fmu_path, unzip_dir=c.unzip_dir, name="ref")
+    ref.start(u[0])
+    np.testing.assert_array_equal(c.step(u[1]), ref.step(u[1]))  # nothing was applied
+    c.close()
+    ref.close()
+
+
+def test_communication_point_a_step_off_is_refused_at_large_times(fmu_path: Path) -> None:
+    u = scripted_inputs(3)
+    c = Controller(fmu_path)
+    c.fmu.setupExperiment(startTime=1e6)
+    c.fmu.enterInitializationMode()
+    c.fmu.setReal(c.in_vrs, list(map(float, u[0])))
+    c.fmu.exitInitializationMode()
+    c.fmu.doStep(1e6, H)
+    _refused(c, lambda: c.fmu.doStep(1e6 + 2 * H, H), "fmi2DoStep", "currentCommunicationPoint")
+    _refused(c, lambda: c.fmu.doStep(1e6 + H - 0.0005, H), "fmi2DoStep", "currentCommunicationPoint")
+    c.fmu.doStep(1e6 + H, H)  # the right point is accepted
+    c.close()
+    late = Controller(fmu_path, unzip_dir=c.unzip_dir, name="late")
+    late.fmu.setupExperiment(startTime=1e12)  # beyond 2^40 neural steps
+    late.fmu.enterInitializationMode()
+    _refused(late, late.fmu.exitInitializationMode, "startTime", "outside the supported time range")
+    late.fmu.freeInstance()
+
+
+def test_instantiate_without_a_logger_reports_on_stderr(fmu_path: Path, capfd: pytest.CaptureFixture) -> None:
+    import ctypes
+
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions
+
+    md = read_model_description(str(fmu_path))
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu_path)),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="quiet")
+    callbacks = fmi2CallbackFunctions()  # every pointer NULL, the logger too
+    slave.instantiate(callbacks=callbacks)  # a usable instance, not NULL
+    assert slave.component
+    f = slave.dll.fmi2DoStep
+    f.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
+    assert f(slave.component, 0.0, H, 1) == 3  # illegal before initialisation: fmi2Error ...
+    assert "fmi2DoStep: illegal call sequence" in capfd.readouterr().err  # ... reported on stderr
+    slave.freeInstance()
+
+
+def test_metadata_an_integrator_looks_for(fmu_path: Path) -> None:
+    import math
+    from importlib import metadata
+
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu_path))
+    assert " " not in md.modelName and md.coSimulation.modelIdentifier == "NeuromuscularController"
+    assert md.version == metadata.version("reflexwalk")
+    assert md.author and md.license and md.copyright and md.generationDateAndTime.endswith("Z")
+    assert float(md.defaultExperiment.stopTime) == 20.0 and float(md.defaultExperiment.stepSize) == H
+    rad = next(u for u in md.unitDefinitions if u.name == "rad")
+    deg = next(d for d in rad.displayUnits if d.name == "deg")
+    assert float(deg.factor) == pytest.approx(180 / math.pi, rel=1e-15)
+    variables = {v.name: v for v in md.modelVariables}
+    angles = [v for v in md.modelVariables if v.unit == "rad"]
+    assert "left.knee.angle" in {v.name for v in angles} and all(v.displayUnit == "deg" for v in angles)
+    types = {"cpg.HF_from_HF_length.type": ["none", "osc", "cst"], "choice.moment_arm.VAS.knee": ["cosine", "constant"],
+             "right.limb_state": ["SW", "ST", "STend"]}
+    for name, items in types.items():
+        v = variables[name]
+        assert v.type == "Enumeration", name
+        assert [i.name for i in v.declaredType.items] == items
+        assert [int(i.value) for i in v.declaredType.items] == list(range(len(items)))
+    inputs = [v for v in md.modelVariables if v.causality == "input"]
+    assert all(v.min is not None and v.max is not None for v in inputs)  # every input has a declared range
