@@ -129,10 +129,16 @@ def _replay(fmu_path, inputs: np.ndarray, points: np.ndarray, name: str) -> Trac
                  values=np.array(rows), source=name)
 
 
-def test_1_ms_replay_reproduces_the_closed_loop_run_bitwise(fmu_path, walk) -> None:  # noqa: ANN001
+@pytest.fixture(scope="module")
+def replay_1ms(fmu_path, walk) -> Trace:  # noqa: ANN001
+    _, inputs = walk
+    return _replay(fmu_path, inputs, np.arange(len(inputs)) * H, "1 ms")
+
+
+def test_1_ms_replay_reproduces_the_closed_loop_run_bitwise(walk, replay_1ms: Trace) -> None:  # noqa: ANN001
     trace, inputs = walk
     n = len(inputs) - 1
-    replay = _replay(fmu_path, inputs, np.arange(n + 1) * H, "replay_1ms")
+    replay = replay_1ms
     for name in ("left.knee.torque", "right.ankle.torque", "left.SOL.activation"):
         np.testing.assert_array_equal(replay[name], trace[name][1:n + 1], err_msg=name)
 
@@ -147,10 +153,10 @@ def _points_to(total: float, pick) -> np.ndarray:  # noqa: ANN001
 
 
 @pytest.mark.parametrize("kind", ["0.3 ms", "random mix"])
-def test_other_step_sizes_give_the_same_gait_cycles(fmu_path, walk, kind: str) -> None:  # noqa: ANN001
+def test_other_step_sizes_give_the_same_gait_cycles(fmu_path, walk, replay_1ms: Trace, kind: str) -> None:  # noqa: ANN001
     _, inputs = walk
     total = (len(inputs) - 1) * H
-    base = _replay(fmu_path, inputs, np.arange(len(inputs)) * H, "1 ms")
+    base = replay_1ms
     rng = np.random.default_rng(5)
     if kind == "0.3 ms":
         points = _points_to(total, lambda: 3e-4)
