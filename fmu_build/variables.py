@@ -7,7 +7,7 @@ descriptions, start values, ranges and the C field (relative to the model struct
 HTML variable documentation, so no list is kept in sync by hand.
 
 Default values are the Geyer & Herr 2010 hand-tuned set as collected in
-``shared/reference/model_facts.md`` (section numbers cited per group).
+docs/model.md (section numbers cited per group).
 """
 
 from __future__ import annotations
@@ -73,7 +73,7 @@ UNITS: dict[str, dict[str, int]] = {
     "Pa": {"kg": 1, "m": -1, "s": -2},
 }
 
-# --- muscle constants, model_facts 3.2 ([G06-M]) ---------------------------------------------
+# --- muscle constants, model.md 3.2 ([G06-M]) ---------------------------------------------
 MUSCLE_CONSTANTS: dict[str, dict[str, float]] = {
     #        F_max [N]  v_max [l_opt/s]  l_opt [m]  l_slack [m]  slow-twitch fraction [HWN]
     "GLU": {"F_max": 1500.0, "v_max": 12.0, "l_opt": 0.11, "l_slack": 0.13, "slow_twitch_fraction": 0.50},
@@ -85,7 +85,7 @@ MUSCLE_CONSTANTS: dict[str, dict[str, float]] = {
     "TA": {"F_max": 800.0, "v_max": 12.0, "l_opt": 0.06, "l_slack": 0.24, "slow_twitch_fraction": 0.70},
 }
 
-# --- geometry, model_facts 3.4 (GH2010 Table / [SEED] Table 2) --------------------------------
+# --- geometry, model.md 3.4 (GH2010 Table / [SEED] Table 2) --------------------------------
 # (muscle, joint, C pair enum, r0 [m], phi_max [deg], phi_ref [deg], rho, arm model 0 cos / 1 const)
 # Hip arms are constant in GH2010; their phi_max (180 deg) is used only if the cosine model is chosen.
 PAIRS: tuple[tuple[str, str, str, float, float, float, float, int], ...] = (
@@ -100,7 +100,7 @@ PAIRS: tuple[tuple[str, str, str, float, float, float, float, int], ...] = (
     ("TA", "ankle", "RW_PAIR_TA_ANKLE", 0.04, 80.0, 110.0, 0.7, 0),
 )
 
-# --- reflex parameters, model_facts 4.4 / 4.6 "GH2010" column ----------------------------------
+# --- reflex parameters, model.md 4.4 / 4.6 "GH2010" column ----------------------------------
 # name: (default, unit, min, max, description)
 REFLEX: dict[str, tuple[float, str, float, float, str]] = {
     "G_SOL": (1.2, "1", 0.0, 10.0, "SOL force feedback gain on SOL in stance (F/F_max)"),
@@ -127,8 +127,8 @@ REFLEX: dict[str, tuple[float, str, float, float, str]] = {
     "body_weight": (784.8, "N", 1.0, 1.0e4, "m g used to normalise the ground load (80 kg x 9.81)"),
 }
 
-# Basal stimulation per phase, model_facts 4.6 (S0 rows; swing 0.01 = Geyer code, VAS gated to
-# stance as walking_notes.md found decisive).
+# Basal stimulation per phase, model.md 4.6 (S0 rows; swing 0.01 = Geyer code, VAS gated to
+# stance: with 0.09 in swing the GH2010 gains fall, docs/walking.md).
 BASAL_STANCE = {"GLU": 0.05, "HF": 0.05, "HAM": 0.05, "VAS": 0.09, "GAS": 0.01, "SOL": 0.01, "TA": 0.01}
 BASAL_SWING = {m: 0.01 for m in MUSCLES}
 
@@ -377,7 +377,7 @@ def _parameters() -> list[Variable]:
     )
     for name, start, unit, lo, text in energy:
         out.append(_param(f"metabolic.{name}", f"par.energy.{name}", start, unit, lo, 1.0e7,
-                          f"Bhargava et al. 2004 (model_facts 5): {text}"))
+                          f"Bhargava et al. 2004 (reflexwalk docs/model.md 5): {text}"))
     out.extend(_cpg_parameters())
     return out
 

@@ -1,6 +1,6 @@
 """The Mechanics object: builds the exudyn model of the 7-segment body and steps it by 1 ms.
 
-Formulation (exudyn_notes section 1): 7 ObjectRigidBody2D (node coordinates x, y and the segment
+Formulation (docs/mechanics.md): 7 ObjectRigidBody2D (node coordinates x, y and the segment
 angle, absolute: reference coordinates are zero) + 6 ObjectJointRevolute2D, i.e. 21 ODE2 + 12
 algebraic equations, integrated by implicit generalized-alpha with one step per 1 ms and modified
 Newton. Gravity, the 6 held joint torques and the pushes enter through a single ObjectGenericODE2
@@ -67,7 +67,7 @@ class _StopRun(Exception):
 
 
 def _simulation_settings(cfg: MechanicsConfig) -> exu.SimulationSettings:
-    """Headless, single-threaded, no files; GA with one step per 1 ms (exudyn_notes section 4)."""
+    """Headless, single-threaded, no files; GA with one step per 1 ms (docs/mechanics.md)."""
     ss = exu.SimulationSettings()
     ti = ss.timeIntegration
     ti.numberOfSteps = 1
@@ -130,7 +130,7 @@ class Mechanics:
 
     def static_penetration(self, second_point_above: float) -> float:
         """Depth of the lowest stance-foot point at which the vertical contact law at rest,
-        k_y * sum(max(depth_i, 0)) (facts section 2), carries the body weight; the other point of the
+        k_y * sum(max(depth_i, 0)) (docs/model.md 2), carries the body weight; the other point of the
         foot is ``second_point_above`` m higher."""
         weight_depth = self.total_mass * GRAVITY / self.config.contact.normal_stiffness  # on one point
         if weight_depth <= second_point_above:
@@ -197,7 +197,7 @@ class Mechanics:
         self._solver = exu.MainSolverImplicitSecondOrder()
         if not self._solver.InitializeSolver(mbs, self._settings):
             raise MechanicsError(f"exudyn solver initialisation failed: {self._solver.GetErrorString()}")
-        # SolveSteps requests a new Jacobian on every call (exudyn_notes pitfall 5); this replacement of the
+        # SolveSteps requests a new Jacobian on every call (docs/mechanics.md, Speed); this replacement of the
         # solver's InitializeStep keeps the previous one unless it is known to be stale (see step()).
         self._refresh_jacobian = True
         self._extra_iterations = 0  # Newton iterations beyond _MIN_ITERATIONS since the last Jacobian

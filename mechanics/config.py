@@ -44,7 +44,7 @@ class Push:
         return start, start + duration
 
 
-# GH2010 initial conditions ([G06-C], facts 1.4), order [left hip, knee, ankle, right hip, knee, ankle]
+# GH2010 initial conditions ([G06-C], model.md 1.4), order [left hip, knee, ankle, right hip, knee, ankle]
 _GH2010_JOINTS_DEG = (175.0, 175.0, 85.0, 140.0, 175.0, 90.0)
 
 
@@ -114,7 +114,7 @@ class MechanicsConfig:
     initial: InitialState = field(default_factory=InitialState)
     fall_hip_height_m: float = 0.6
     fall_trunk_pitch_rad: float = math.radians(60.0)
-    spectral_radius: float = 0.8  # generalized-alpha rho_inf; 0.8 walked in the prototype (walking_notes)
+    spectral_radius: float = 0.8  # generalized-alpha rho_inf; 0.8 walks the GH2010 gains (docs/walking.md)
     # measured: no change in accuracy against 1e-8, 30 % faster; 1e-5 loosens free-flight energy from
     # 2e-4 J to 1.8e-3 J over 0.5 s (docs/mechanics.md, "Speed")
     newton_relative_tolerance: float = 1e-6

@@ -3,10 +3,10 @@
 One ObjectConnectorCartesianSpringDamper per contact point (ground marker at the world origin,
 marker 1 on the foot) with a *symbolic* spring-force user function, so that exudyn evaluates the
 stiff law at every Newton iteration of its implicit step (a force held for 1 ms diverges,
-exudyn_notes section 5.7). The discrete parts -- the stick/slip mode, the stiction anchor, and the
+docs/mechanics.md). The discrete parts -- the stick/slip mode, the stiction anchor, and the
 local ground line -- are symbolic variables set once per 1 ms step by ``GroundContact.update``.
 
-Law per point (facts section 2, structure from [AS] contact.py), in the frame of the local ground
+Law per point (docs/model.md 2, structure from [AS] contact.py), in the frame of the local ground
 line (unit tangent t, unit normal n pointing out of the ground), p the point, v its velocity:
     penetration d = e - n.p            (e = n.g for any point g of the line)
     F_n = max(k_n d (1 - (n.v)/v_n,max), 0) if d > 0 else 0                       (GH2010 vertical law)

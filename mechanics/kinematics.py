@@ -63,7 +63,7 @@ class BodyLayout:
 
     @staticmethod
     def from_parameters(p: BodyParameters) -> BodyLayout:
-        """Build the layout of the facts-sheet geometry (section 1.1)."""
+        """Build the layout of the GH2010 geometry (docs/model.md 1.1)."""
         hat = ((0.0, p.hat_length - p.hat_com_above_hip), (0.0, -p.hat_com_above_hip))
         thigh = ((0.0, p.thigh_com_below_hip), (0.0, p.thigh_com_below_hip - p.thigh_length))
         shank = ((0.0, p.shank_com_below_knee), (0.0, p.shank_com_below_knee - p.shank_length))

@@ -1,6 +1,6 @@
 """Soft joint limits ("ligaments"), evaluated inside the exudyn solver.
 
-Law (facts section 1.3, the sign-consistent form of [LIBNMM] Joint::ComputeTorqueSoftLimit and
+Law (docs/model.md 1.3, the sign-consistent form of [LIBNMM] Joint::ComputeTorqueSoftLimit and
 [AS] joint.py; [SEED] eq. 5): with the violation D = phi - phi_max (upper limit) or phi_min - phi
 (lower limit), positive past the limit, and its rate D', the torque in the Geyer-angle sense is
     tau = -/+ k D max(1 + D'/omega_max, 0)   if D > 0, else 0

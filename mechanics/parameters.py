@@ -1,7 +1,7 @@
 """Physical parameter tables of the Geyer & Herr 2010 body, ground contact and ligaments.
 
 Every constant of the mechanics lives here, with its source. Tags refer to
-`shared/reference/model_facts.md` section 0: [G06-M] is H. Geyer's model parameter file
+docs/model.md section 0: [G06-M] is H. Geyer's model parameter file
 (NMS_Model_MechInit.m, 2006), [LIBNMM] the authors' C++ library, [SEED] Dzeladini et al. 2014.
 """
 
@@ -16,10 +16,10 @@ GRAVITY = 9.81
 
 @dataclass(frozen=True)
 class BodyParameters:
-    """Segment lengths, masses, inertias and centre-of-mass (COM) positions ([G06-M], facts 1.1).
+    """Segment lengths, masses, inertias and centre-of-mass (COM) positions ([G06-M], model.md 1.1).
 
     HAT, thigh and shank are lines from their distal joint upwards; the foot is a line from
-    heel to ball with the ankle, COM, heel and ball on it (no ankle height, facts 1.1).
+    heel to ball with the ankle, COM, heel and ball on it (no ankle height, model.md 1.1).
     Inertias are about the segment COM (planar, kg m^2).
     """
 
@@ -64,7 +64,7 @@ class BodyParameters:
 
 @dataclass(frozen=True)
 class ContactParameters:
-    """Geyer & Herr ground contact per contact point (heel and ball of each foot), facts section 2.
+    """Geyer & Herr ground contact per contact point (heel and ball of each foot), docs/model.md 2.
 
     Stiffnesses default to the 80 kg body: k_y = m g / 0.01 m, k_x = m g / 0.1 m ([G06-M]).
     """
@@ -94,7 +94,7 @@ class ContactParameters:
 
 @dataclass(frozen=True)
 class LigamentParameters:
-    """Soft joint limits ("ligaments") in Geyer angles, facts section 1.3 ([G06-M], [SEED] eq. 5).
+    """Soft joint limits ("ligaments") in Geyer angles, docs/model.md 1.3 ([G06-M], [SEED] eq. 5).
 
     A limit of None means no stop on that side.
     """

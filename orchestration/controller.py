@@ -1,8 +1,8 @@
 """The controller FMU as the master drives it: instantiate, parametrise, initialise, step, free.
 
 The hot path (`step`) makes exactly one `fmi2SetReal`, one `fmi2DoStep` and one `fmi2GetReal` call through
-preallocated ctypes arrays (fmi_quality.md 3.1: the cost is per call, not per value), and checks the status
-codes itself, because fmpy's checked wrappers raise on `fmi2Discard` too.
+preallocated ctypes arrays (an fmpy call costs per call, not per value: benchmarks/bench_fmu.py), and checks
+the status codes itself, because fmpy's checked wrappers raise on `fmi2Discard` too.
 """
 
 from __future__ import annotations

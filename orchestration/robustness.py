@@ -1,6 +1,6 @@
 """Robustness of a reference gait (issue 4): a push sweep on the trunk and an initial-speed sweep.
 
-The GH2010 hand-tuned gait has a small basin of attraction (walking_notes.md), so one run proves little;
+The GH2010 hand-tuned gait has a small basin of attraction (docs/walking.md, robustness), so one run proves little;
 this study runs the scenario under every perturbation and reports which ones it survives.
 
     reflexwalk robustness --out studies/robustness [--scenario scenarios/walk_flat.toml] [--workers 2]

@@ -30,7 +30,7 @@ from .config_tables import dataclass_from_table, read_toml
 from .errors import ScenarioError
 from .params import ParamValue, flatten, load_params
 
-EXCHANGE_STEP_S = 1e-3  # the co-simulation exchange step (ARCHITECTURE.md); fixed by design
+EXCHANGE_STEP_S = 1e-3  # the co-simulation exchange step (docs/architecture.md); fixed by design
 
 
 @dataclass(frozen=True)

@@ -135,7 +135,7 @@ static int bench_repeat(Bench *b, int steps, int r)
     b->fmi2Reset(b->c);
     b->fmi2SetupExperiment(b->c, fmi2False, 0.0, 0.0, fmi2False, 0.0);
     b->fmi2EnterInitializationMode(b->c);
-    /* stance-like posture (Geyer's initial conditions, model_facts 1.4) */
+    /* stance-like posture (Geyer's initial conditions, model.md 1.4) */
     in[0] = 175.0 * RW_DEG; in[1] = 175.0 * RW_DEG; in[2] = 85.0 * RW_DEG;
     in[3] = 0.0; in[4] = 0.0; in[5] = 0.0;
     in[6] = 140.0 * RW_DEG; in[7] = 175.0 * RW_DEG; in[8] = 90.0 * RW_DEG;

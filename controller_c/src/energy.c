@@ -18,7 +18,7 @@ void rw_energy_drive(const RwEnergyParams *ep, const RwMuscleParams *p, double m
     d->maintenance_rate = mass * (ep->maintenance_heat_slow * slow + ep->maintenance_heat_fast * fast);
 }
 
-/* Maintenance length dependence g(l): 0.5, l, -2l + 3, 0 (model_facts 5). */
+/* Maintenance length dependence g(l): 0.5, l, -2l + 3, 0 (model.md 5). */
 static double rw_maintenance_length_factor(double l)
 {
     if (l < 0.0) {

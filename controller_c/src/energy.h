@@ -1,4 +1,4 @@
-/* Metabolic power of one muscle: Bhargava et al. 2004 as used by the authors (model_facts 5). */
+/* Metabolic power of one muscle: Bhargava et al. 2004 as used by the authors (model.md 5). */
 #ifndef RW_ENERGY_H
 #define RW_ENERGY_H
 
@@ -16,7 +16,7 @@ typedef struct {
     double specific_tension;      /* [N/m2] 250000 */
 } RwEnergyParams;
 
-/* Muscle mass m = density l_opt F_max / (sigma rho) (libnmm convention, model_facts 5). */
+/* Muscle mass m = density l_opt F_max / (sigma rho) (libnmm convention, model.md 5). */
 double rw_muscle_mass(const RwEnergyParams *ep, const RwMuscleParams *p, double rho);
 
 /* Stimulation-dependent part of the heat rates, computed once per neural step:

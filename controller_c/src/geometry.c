@@ -2,7 +2,7 @@
 
 #include <math.h>
 
-/* Action of each pair (model_facts 3.4 "s" column). */
+/* Action of each pair (model.md 3.4 "s" column). */
 const RwPairAnatomy rw_pair_anatomy[RW_N_PAIRS] = {
     {RW_GLU, RW_HIP, -1.0},   /* hip extensor */
     {RW_HF, RW_HIP, +1.0},    /* hip flexor */

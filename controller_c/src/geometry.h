@@ -1,5 +1,5 @@
 /* Muscle-skeleton geometry: MTU lengths and moment arms from Geyer joint angles
- * (GH2010 / [SEED] Table 2, model_facts 3.4). */
+ * (GH2010 / [SEED] Table 2, model.md 3.4). */
 #ifndef RW_GEOMETRY_H
 #define RW_GEOMETRY_H
 

@@ -1,4 +1,4 @@
-/* Hill-type MTU (Geyer et al. 2003; GH2010). Equations as in model_facts 3.3, Geyer sign
+/* Hill-type MTU (Geyer et al. 2003; GH2010). Equations as in model.md 3.3, Geyer sign
  * convention (v_CE < 0 = shortening). */
 #include "muscle.h"
 

@@ -1,4 +1,4 @@
-/* Hill-type muscle-tendon unit after Geyer et al. 2003 / Geyer & Herr 2010 (model_facts 3.1-3.3). */
+/* Hill-type muscle-tendon unit after Geyer et al. 2003 / Geyer & Herr 2010 (model.md 3.1-3.3). */
 #ifndef RW_MUSCLE_H
 #define RW_MUSCLE_H
 
@@ -6,7 +6,7 @@
 
 RW_HIDDEN_BEGIN
 
-/* Shape constants shared by all muscles (model_facts 3.1). */
+/* Shape constants shared by all muscles (model.md 3.1). */
 typedef struct {
     double w;       /* force-length width [l_opt] */
     double c;       /* remaining force at +-w [1] */
@@ -26,7 +26,7 @@ typedef struct {
 /* Compute the derived members (call after changing any constant). */
 void rw_muscle_shape_prepare(RwMuscleShape *shape);
 
-/* Muscle-specific constants (model_facts 3.2). */
+/* Muscle-specific constants (model.md 3.2). */
 typedef struct {
     double F_max;   /* [N] */
     double v_max;   /* [l_opt/s] */

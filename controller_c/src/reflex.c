@@ -2,7 +2,7 @@
 
 #include <math.h>
 
-/* Pathways of Table 1 with the per-pathway one-way delays of model_facts 4.3. */
+/* Pathways of Table 1 with the per-pathway one-way delays of model.md 4.3. */
 const RwPathway rw_pathways[RW_N_INTERNEURONS] = {
     {RW_SOL, +1.0, RW_GATE_STANCE, RW_DELAY_LONG},       /* SOL <- SOL force */
     {RW_TA, -1.0, RW_GATE_STANCE, RW_DELAY_LONG},        /* TA <- SOL force */
@@ -71,7 +71,7 @@ void rw_sensors(const RwReflexParams *rp, const RwMuscleParams muscle[RW_N_MUSCL
     sensor[RW_SEN_KNEE_VELOCITY] = knee_velocity;
 }
 
-/* GH2010 laws (model_facts 4.4, numbers in brackets). */
+/* GH2010 laws (model.md 4.4, numbers in brackets). */
 void rw_interneurons(const RwReflexParams *rp, const double sensor[RW_N_SENSORS], double theta_to,
                      double activity[RW_N_INTERNEURONS])
 {

@@ -1,5 +1,5 @@
 /* Sensors, the 15 sensory interneurons of Table 1 and the motoneuron stage (paper eqs. 1-3, 8, 9;
- * GH2010 reflex laws as in model_facts 4.4). */
+ * GH2010 reflex laws as in model.md 4.4). */
 #ifndef RW_REFLEX_H
 #define RW_REFLEX_H
 

@@ -17,7 +17,7 @@ enum { RW_LEFT = 0, RW_RIGHT = 1, RW_N_LEGS = 2 };
 enum { RW_HIP = 0, RW_KNEE = 1, RW_ANKLE = 2, RW_N_JOINTS = 3 };
 enum { RW_GLU = 0, RW_HF = 1, RW_HAM = 2, RW_VAS = 3, RW_GAS = 4, RW_SOL = 5, RW_TA = 6, RW_N_MUSCLES = 7 };
 
-/* Muscle-joint pairs (model_facts 3.4); HAM and GAS are bi-articular. */
+/* Muscle-joint pairs (model.md 3.4); HAM and GAS are bi-articular. */
 enum {
     RW_PAIR_GLU_HIP = 0,
     RW_PAIR_HF_HIP,
@@ -37,7 +37,7 @@ enum { RW_ARM_COSINE = 0, RW_ARM_CONSTANT = 1 };
 /* Limb states (conventions.md). */
 enum { RW_SW = 0, RW_ST = 1, RW_STEND = 2 };
 
-/* One-way neural delay classes (model_facts 4.3). */
+/* One-way neural delay classes (model.md 4.3). */
 enum { RW_DELAY_SHORT = 0, RW_DELAY_MEDIUM = 1, RW_DELAY_LONG = 2, RW_N_DELAY_CLASSES = 3 };
 
 /* The 15 sensory interneurons of Table 1 of the paper, per leg. */
@@ -73,7 +73,7 @@ enum {
  * neural step of 0.05 ms needs 200. */
 #define RW_DELAY_CAPACITY 256
 
-/* Stimulation bounds (model_facts 3.1, [SEED] 2.1C). */
+/* Stimulation bounds (model.md 3.1, [SEED] 2.1C). */
 #define RW_STIM_MIN 0.01
 #define RW_STIM_MAX 1.0
 

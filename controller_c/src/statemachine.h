@@ -1,4 +1,4 @@
-/* Limb state machine SW / ST / STend from the raw vertical ground load (model_facts 4.2). */
+/* Limb state machine SW / ST / STend from the raw vertical ground load (model.md 4.2). */
 #ifndef RW_STATEMACHINE_H
 #define RW_STATEMACHINE_H
 

@@ -18,7 +18,7 @@ static void check(int ok, const char *name, double got, double expected)
     }
 }
 
-/* GH2010 shape and the SOL constants (model_facts 3.1, 3.2). */
+/* GH2010 shape and the SOL constants (model.md 3.1, 3.2). */
 static RwMuscleShape shape = {0.56, 0.05, 1.5, 5.0, 0.04, 0.0, 0.0, 0.0, 0.0, 0.0};
 static RwMuscleParams sol = {4000.0, 6.0, 0.04, 0.26, 0.81, 0.0, 0.0, 0.0};
 

@@ -3,7 +3,7 @@
 A walk is a limit cycle: tiny numeric changes shift its phase, so comparing walks sample by sample
 fails even when the gait is the same. Here both traces are cut at touchdowns (reflexwalk.gait.events),
 every cycle is normalised to 0..100 %, and the comparison is between cycle-averaged curves and scalar
-gait measures (fmi_quality.md 4.3; Baker et al. 2009 for RMS differences of normalised cycles).
+gait measures (docs/compare.md; Baker et al. 2009 for RMS differences of normalised cycles).
 
 API::
 

@@ -8,7 +8,7 @@ API::
 Down-sampling keeps every n-th sample from the first one (no filtering: the values stay the simulated
 ones, so a fresh run of the same binary reproduces them exactly at those instants). The tube test
 interpolates the golden trace, so keep it finer than the signals' features: csv-compare's advice is a
-reference at least as fine as the compared trace (fmi_quality.md 4.1).
+reference at least as fine as the compared trace (the csv-compare tube, docs/compare.md).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The csv-compare tube test (modelica-tools/csv-compare v2.1.1 defaults), in closed form.
 
-Facts used (docs: ../shared/reference/fmi_quality.md section 4.1; csv-compare ``TubeSize.cs``,
+Facts used (csv-compare ``TubeSize.cs``,
 ``Tube.cs``, ``Algorithms/Rectangle.cs``), re-derived and written here from scratch:
 
 - tube size, "legacy base and ratio" with nominal value 0.001 (CSV files carry no nominal):

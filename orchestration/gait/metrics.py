@@ -17,7 +17,7 @@ from reflexwalk.mechanics import GRAVITY, BodyParameters
 
 from .events import GaitEvents, detect_events
 
-BODY_MASS_KG = BodyParameters().total_mass  # 80 kg GH2010 body (model_facts 1.1); CoT = E / (m d), paper 3.1.1
+BODY_MASS_KG = BodyParameters().total_mass  # 80 kg GH2010 body (model.md 1.1); CoT = E / (m d), paper 3.1.1
 BODY_WEIGHT_N = BODY_MASS_KG * GRAVITY  # 784.8 N
 STEADY_START_S = 5.0  # steady-state window starts here (issue 4), or at half time for runs < 10 s
 GOLDEN_RATIO = (1.0 + math.sqrt(5.0)) / 2.0  # Iosa et al. 2013, paper section 3.1.2

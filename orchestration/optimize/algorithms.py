@@ -5,7 +5,7 @@ bit-identical candidates. That is what makes resuming by replay exact (see `run.
 
 PSO settings: nevergrad's `ConfPSO` is written with an inertia weight (omega) and acceleration factors
 (phip, phig). The authors' constriction form v <- chi (v + c1 r1 (p - x) + c2 r2 (g - x)) with c1 = c2 = 2.05,
-chi = 0.729 ([HWN] PSO settings, model_facts.md section 5; Clerc & Kennedy 2002) is the same update with
+chi = 0.729 ([HWN] PSO settings, model.md 5; Clerc & Kennedy 2002) is the same update with
 omega = chi, phip = chi c1, phig = chi c2. nevergrad has no velocity clamp, so the authors' maximum velocity
 0.3 is not reproduced; positions outside [0, 1] are clipped by the parameter bounds.
 """

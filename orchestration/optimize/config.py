@@ -26,7 +26,7 @@ PSO_TRANSFORMS = ("identity", "arctan")
 PSO_INITIALIZATIONS = ("uniform", "around_start")
 SIMULATION_EVALUATOR = "reflexwalk.optimize.simulation_evaluator:evaluate"
 DEFAULT_START = "params/gh2010.toml"
-# The one data file with the paper's 25 open parameters and the authors' ranges (model_facts.md 4.6).
+# The one data file with the paper's 25 open parameters and the authors' ranges (model.md 4.6).
 DEFAULT_PARAMETERS_FILE = "studies/optimize/paper_fbl.toml"
 
 

@@ -1,4 +1,4 @@
-"""Staged lexicographic fitness of the paper (Dzeladini et al. 2014, section 2.3; model_facts.md section 5).
+"""Staged lexicographic fitness of the paper (Dzeladini et al. 2014, section 2.3; model.md 5).
 
 An evaluation is the tuple (stage, value). A higher stage is always fitter; within a stage the stage's value
 decides (larger is fitter). The stages, with the constraint that moves a gait on to the next one:

@@ -9,7 +9,7 @@ import numpy as np
 from reflexwalk.mechanics import InitialState, Mechanics
 
 # joint PD gains that hold a standing body at a 1 ms torque hold; the ankle damping stays below the
-# zero-order-hold limit 2 I_foot / h = 10 N m s/rad (exudyn_notes pitfall 8)
+# zero-order-hold limit 2 I_foot / h = 10 N m s/rad (stability limit of a damper held over one step)
 KP = np.array([3000.0, 3000.0, 3000.0] * 2)
 KD = np.array([150.0, 150.0, 8.0] * 2)
 # the whole-body sway about the ankles is barely damped by KD; a plantarflexion torque proportional to

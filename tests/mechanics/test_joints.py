@@ -69,9 +69,9 @@ def test_ligaments_restore_towards_the_allowed_range(joint: int, start_deg: floa
     assert direction * moved > math.radians(0.05)  # 0.1 s at up to omega_max = 1 deg/s
 
 
-def test_ligament_torque_follows_the_law_of_the_facts_sheet() -> None:
+def test_ligament_torque_follows_the_law_of_model_md_1_3() -> None:
     # knee 5 deg past its stop, pushed further by 3 N m: compare the connector torque with
-    # tau = -k D max(1 + D'/omega_max, 0) (facts 1.3) evaluated from the sensors
+    # tau = -k D max(1 + D'/omega_max, 0) (model.md 1.3) evaluated from the sensors
     import exudyn as exu
 
     mech = flight((MID[0], math.radians(180.0), MID[2]) * 2)
