@@ -6,10 +6,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..resources import project_dir
 from .build import build_fmu
 from .generate import documentation_markdown
 
-DOCS_TABLE = Path(__file__).resolve().parents[1] / "docs" / "fmu_variables.md"
+DOCS_TABLE = project_dir() / "docs" / "fmu_variables.md"  # the checkout's docs
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -19,11 +19,11 @@ from pathlib import Path
 
 import fmpy
 
+from ..resources import controller_dir
 from . import generate
 from .variables import MODEL_IDENTIFIER
 
-ROOT = Path(__file__).resolve().parents[1]
-CONTROLLER_DIR = ROOT / "controller_c"
+CONTROLLER_DIR = controller_dir()  # controller_c/ of the checkout, or its copy in an installed wheel
 SOURCE_DIR = CONTROLLER_DIR / "src"
 FMU_NAME = f"{MODEL_IDENTIFIER}.fmu"
 #: C files compiled into the FMU, in the order listed in <SourceFiles>.
@@ -51,17 +51,18 @@ def cmake_executable() -> Path:
     return Path(found)
 
 
-def _input_files() -> list[Path]:
+def _input_files() -> list[tuple[str, Path]]:
+    """(name, path): names are `controller_c/...` and `fmu_build/...` in either layout, so the hash is too."""
     files = sorted(p for p in CONTROLLER_DIR.rglob("*") if p.is_file() and p.suffix in {".c", ".h", ".txt"})
-    files += sorted(Path(__file__).parent.glob("*.py"))
-    return files
+    named = [(f"controller_c/{p.relative_to(CONTROLLER_DIR).as_posix()}", p) for p in files]
+    return named + [(f"fmu_build/{p.name}", p) for p in sorted(Path(__file__).parent.glob("*.py"))]
 
 
 def inputs_hash() -> str:
     """SHA-256 over every file that goes into the FMU (sources, CMake file, generator code)."""
     h = hashlib.sha256()
-    for path in _input_files():
-        h.update(str(path.relative_to(ROOT)).encode())
+    for name, path in _input_files():
+        h.update(name.encode())
         h.update(b"\0")
         h.update(path.read_bytes())
         h.update(b"\0")

@@ -16,18 +16,19 @@ from typing import Any
 from . import __version__
 from .errors import UserError
 
-REPO_ROOT = Path(__file__).resolve().parents[1]
-WALK_SCENARIO = REPO_ROOT / "scenarios" / "walk_flat.toml"
+WALK_SCENARIO = "walk_flat"  # a shipped scenario (reflexwalk.resources)
 
 EXAMPLES = """\
 examples:
   reflexwalk walk                                   build if needed, walk 20 s on flat ground -> runs/walk/
   reflexwalk run scenarios/push.toml --out runs/push
+  reflexwalk run walk_slopes --params fbl_opt_seed1 shipped scenario and parameter set by name -> runs/walk_slopes/
+  reflexwalk init my_study                          copy the shipped scenarios/ and params/ into my_study/
   reflexwalk run scenarios/walk_slopes.toml --out runs/slopes --seed 3 --duration 30
   reflexwalk run scenarios/walk_flat.toml --out runs/k --set reflex.G_VAS=1.2 --set reflex.k_d=0.2
   reflexwalk report runs/push                       redraw report.png from trace.csv
   reflexwalk compare runs/a runs/b --json cmp.json  regression-compare two traces
-  reflexwalk build                                  (re)build build/NeuromuscularController.fmu
+  reflexwalk build                                  (re)build the controller FMU and print where it is
   reflexwalk optimize studies/optimize/quick_fbl.toml --out runs/opt
   reflexwalk cpg models                             regenerate params/3fbl_*.toml from the FBL walk
   reflexwalk cpg grid hipA                          the omega x mu grid of 3FBL_hipA (Figure 8)
@@ -82,18 +83,46 @@ def _print_summary(summary: dict[str, Any], out_dir: Path) -> None:
 def cmd_build(args: argparse.Namespace) -> int:
     from reflexwalk.fmu_build import build_fmu
 
-    print(build_fmu(REPO_ROOT / "build", force=args.force))
+    from .resources import checkout_root, default_fmu_path, fmu_build_dir, shipped_fmu
+
+    path = build_fmu(fmu_build_dir(), force=True) if args.force else default_fmu_path()
+    print(path)
+    if checkout_root() is None:
+        how = "shipped in the wheel" if path == shipped_fmu() else "compiled from the shipped C sources"
+        print(f"(the FMU every run uses: {how}; `reflexwalk build --force` compiles into {fmu_build_dir()})",
+              file=sys.stderr)
     return 0
 
 
-def _run_and_write(scenario_path: Path, out_dir: Path, args: argparse.Namespace) -> int:
+def cmd_init(args: argparse.Namespace) -> int:
+    import shutil
+
+    from .resources import params_dir, scenarios_dir
+
+    target = Path(args.dir)
+    pairs = [(src, target / folder.name / src.name) for folder in (scenarios_dir(), params_dir())
+             for src in sorted(folder.iterdir()) if src.is_file()]
+    existing = [str(dst) for _, dst in pairs if dst.exists()]
+    if existing:
+        raise UserError(f"{existing[0]}: already exists ({len(existing)} of the example files do); "
+                        "choose a new DIR, nothing was copied")
+    for src, dst in pairs:
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(src, dst)
+    print(f"copied {len(pairs)} files into {target}/scenarios and {target}/params; try:\n"
+          f"  reflexwalk run {target / 'scenarios' / 'walk_slopes.toml'} --duration 5")
+    return 0
+
+
+def _run_and_write(scenario_path: str, out_dir: Path, args: argparse.Namespace) -> int:
     import dataclasses
 
+    from .resources import resolve_params, resolve_scenario
     from .runs.output import write_run
     from .scenario import EXCHANGE_STEP_S, load_scenario
     from .simulation import simulate
 
-    scenario = load_scenario(scenario_path)
+    scenario = load_scenario(resolve_scenario(scenario_path))
     changes: dict[str, Any] = {}
     if getattr(args, "duration", None) is not None:
         d = args.duration
@@ -107,8 +136,9 @@ def _run_and_write(scenario_path: Path, out_dir: Path, args: argparse.Namespace)
     if getattr(args, "params", None) is not None:
         from .params import load_params
 
-        changes["params"] = load_params(Path(args.params))
-        changes["params_file"] = Path(args.params).resolve()
+        params_file = resolve_params(args.params)
+        changes["params"] = load_params(params_file)
+        changes["params_file"] = params_file.resolve()
     if changes:
         scenario = dataclasses.replace(scenario, **changes)
     overrides = _parse_set(getattr(args, "set", None) or [])
@@ -119,7 +149,8 @@ def _run_and_write(scenario_path: Path, out_dir: Path, args: argparse.Namespace)
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    return _run_and_write(Path(args.scenario), Path(args.out), args)
+    out = Path(args.out) if args.out else Path("runs") / Path(args.scenario).name.removesuffix(".toml")
+    return _run_and_write(args.scenario, out, args)
 
 
 def cmd_walk(args: argparse.Namespace) -> int:
@@ -147,12 +178,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"reflexwalk {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("build", help="build the controller FMU (build/NeuromuscularController.fmu)")
+    p = sub.add_parser("build", help="build the controller FMU if needed and print where it is")
     p.add_argument("--force", action="store_true", help="rebuild even if nothing changed")
     p.set_defaults(func=cmd_build)
 
     def run_options(p: argparse.ArgumentParser) -> None:
-        p.add_argument("--params", metavar="FILE", help="controller parameter file (replaces the scenario's)")
+        p.add_argument("--params", metavar="FILE", help="controller parameter file or shipped name, e.g. "
+                       "fbl_opt_seed1 (replaces the scenario's)")
         p.add_argument("--duration", type=float, metavar="S", help="simulated time in seconds")
         p.add_argument("--seed", type=int, metavar="N", help="seed (selects the random terrain)")
         p.add_argument("--set", action="append", metavar="NAME=VALUE",
@@ -160,8 +192,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="run a scenario file", epilog=EXAMPLES,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file (see scenarios/)")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder (created)")
+    p.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file, or the name of a shipped one "
+                   "(walk_flat, walk_slopes, push, speed_transition)")
+    p.add_argument("--out", metavar="DIR", help="output folder (created; default runs/<scenario name>)")
     run_options(p)
     p.set_defaults(func=cmd_run)
 
@@ -169,6 +202,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="runs/walk", metavar="DIR", help="output folder (default runs/walk)")
     run_options(p)
     p.set_defaults(func=cmd_walk)
+
+    p = sub.add_parser("init", help="copy the shipped scenarios and parameter files into DIR for editing")
+    p.add_argument("dir", metavar="DIR", help="folder to create (scenarios/ and params/ go inside)")
+    p.set_defaults(func=cmd_init)
 
     p = sub.add_parser("report", help="regenerate a run's report.png from its trace.csv")
     p.add_argument("run_dir", metavar="RUN_DIR")

@@ -19,11 +19,12 @@ from pathlib import Path
 
 from .compare import compare_traces, make_golden
 from .compare.command import summary_lines
+from .resources import project_dir, scenarios_dir
 from .runs.trace_io import Trace, read_trace, write_trace_object
 from .scenario import load_scenario
 from .simulation import simulate
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = project_dir()  # the goldens belong to the source checkout (tests/golden)
 GOLDEN_DIR = REPO / "tests" / "golden"
 CHANNELS = [
     "*.hip.angle", "*.knee.angle", "*.ankle.angle", "trunk.pitch", "*.ground_force", "*.ground_force_x",
@@ -45,8 +46,8 @@ class GoldenCase:
 
 
 CASES = (
-    GoldenCase("walk_flat", REPO / "scenarios" / "walk_flat.toml", 3.0),
-    GoldenCase("walk_slopes", REPO / "scenarios" / "walk_slopes.toml", 4.0),  # the slopes start at x = 3 m
+    GoldenCase("walk_flat", scenarios_dir() / "walk_flat.toml", 3.0),
+    GoldenCase("walk_slopes", scenarios_dir() / "walk_slopes.toml", 4.0),  # the slopes start at x = 3 m
     GoldenCase("push", GOLDEN_DIR / "push_short.toml", 3.0),  # push.toml's backward push, moved early
 )
 

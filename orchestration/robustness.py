@@ -22,11 +22,11 @@ from typing import Any
 
 from reflexwalk.mechanics import Push
 
+from .resources import resolve_scenario, scenarios_dir
 from .runs.atomic import write_bytes_atomic
 from .scenario import load_scenario
 from .simulation import default_fmu_path, simulate
 
-REPO = Path(__file__).resolve().parents[1]
 PUSH_FORCES_N = (-200.0, -150.0, -100.0, -75.0, -50.0, -25.0, 25.0, 50.0, 75.0, 100.0, 150.0, 200.0)
 PUSH_START_S = 8.0  # well inside the steady gait of the 20 s reference run
 PUSH_DURATION_S = 0.2
@@ -93,12 +93,14 @@ def to_markdown(rows: list[dict[str, Any]], scenario_path: Path, duration: float
 def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.description = __doc__
     parser.add_argument("--out", required=True, type=Path, help="output folder")
-    parser.add_argument("--scenario", type=Path, default=REPO / "scenarios" / "walk_flat.toml")
+    parser.add_argument("--scenario", type=Path, default=scenarios_dir() / "walk_flat.toml",
+                        help="scenario file or shipped name (default walk_flat)")
     parser.add_argument("--workers", type=int, default=2, help="parallel processes (default 2)")
     parser.add_argument("--duration", type=float, default=20.0, help="simulated seconds per run")
 
 
 def run(args: argparse.Namespace) -> int:
+    args.scenario = resolve_scenario(args.scenario)
     rows = run_study(args.scenario, args.workers, args.duration)
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=list(rows[0]), lineterminator="\n")

@@ -25,18 +25,10 @@ from .controller import FMI2_DISCARD, ControllerError, ControllerFmu
 from .fmu_interface import read_interface
 from .gait.metrics import AnalysisSignals, summarise
 from .params import check_params
+from .resources import default_fmu_path  # noqa: F401  (re-exported: where the FMU is lives in resources)
 from .runs import channels as ch
 from .runs.trace_io import Trace
 from .scenario import EXCHANGE_STEP_S, Scenario, supraspinal_series
-
-REPO_ROOT = Path(__file__).resolve().parents[1]
-
-
-def default_fmu_path() -> Path:
-    """Build the controller FMU if its sources changed (cheap no-op otherwise) and return its path."""
-    from reflexwalk.fmu_build import build_fmu
-
-    return build_fmu(REPO_ROOT / "build")
 
 
 @dataclass(frozen=True)

@@ -15,9 +15,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..simulation import REPO_ROOT
+from ..resources import params_dir, project_dir
 
-PARAMS_DIR = REPO_ROOT / "params"
+PARAMS_DIR = params_dir()  # the shipped parameter sets (read)
 
 
 def configure_parser(p: argparse.ArgumentParser) -> None:
@@ -25,7 +25,8 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
     sub = p.add_subparsers(dest="cpg_command", metavar="COMMAND", required=True)
 
     q = sub.add_parser("models", help="write params/3fbl_<model>.toml from the FBL reference walk")
-    q.add_argument("--out", default=str(PARAMS_DIR), metavar="DIR", help="output folder (default params/)")
+    q.add_argument("--out", default=str(project_dir() / "params"), metavar="DIR",
+                   help="output folder (default params/ of the checkout, else of the current folder)")
     q.add_argument("--duration", type=float, default=30.0, metavar="S", help="reference walk length (30 s)")
 
     q = sub.add_parser("passive", help="run the CPGs without acting and correlate them with the feedbacks")

@@ -213,13 +213,13 @@ def write_result(path: Path, base_params: Path, result: SearchResult, command: s
 
 
 def configure_parser(sub: Any) -> None:
-    from ..simulation import REPO_ROOT
+    from ..resources import params_dir, project_dir
 
     q = sub.add_parser("fdbmin", help="rerun the paper's fdb_min procedure -> params/3fbl_fdb_min.toml")
-    q.add_argument("--base", default=str(REPO_ROOT / "params" / "3fbl_passive.toml"), metavar="FILE",
+    q.add_argument("--base", default=str(params_dir() / "3fbl_passive.toml"), metavar="FILE",
                    help="FBL gains + CPG shapes to start from (default params/3fbl_passive.toml)")
-    q.add_argument("--out", default=str(REPO_ROOT / "params" / "3fbl_fdb_min.toml"), metavar="FILE")
-    q.add_argument("--trials", default=str(REPO_ROOT / "studies" / "cpg_fdb_min"), metavar="DIR",
+    q.add_argument("--out", default=str(project_dir() / "params" / "3fbl_fdb_min.toml"), metavar="FILE")
+    q.add_argument("--trials", default=str(project_dir() / "studies" / "cpg_fdb_min"), metavar="DIR",
                    help="folder for trials.csv and provenance.json")
     q.add_argument("--duration", type=float, default=SEARCH_DURATION_S, metavar="S", help="per trial walk (60 s)")
     q.add_argument("--check-duration", type=float, default=CHECK_DURATION_S, metavar="S",

@@ -7,10 +7,11 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from ..params import ParamValue, load_params
+from ..resources import scenarios_dir
 from ..scenario import Scenario, load_scenario
-from ..simulation import REPO_ROOT, RunResult, simulate
+from ..simulation import RunResult, simulate
 
-WALK_SCENARIO = REPO_ROOT / "scenarios" / "walk_flat.toml"
+WALK_SCENARIO = scenarios_dir() / "walk_flat.toml"
 
 
 def scenario_with(path: Path = WALK_SCENARIO, *, params_file: Path | None = None,

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from ..simulation import REPO_ROOT
+from ..resources import default_fmu_path, params_dir, project_dir, scenarios_dir
 from .models import MODELS
 from .pathways import PATHWAYS, TYPE_CODE
 
@@ -54,7 +54,7 @@ def evaluate(request: Any, params_file: str) -> dict[str, Any]:
 
 def _relative(path: Path) -> str:
     try:
-        return str(Path(path).resolve().relative_to(REPO_ROOT))
+        return str(Path(path).resolve().relative_to(project_dir()))
     except ValueError:
         return str(path)
 
@@ -70,16 +70,15 @@ def run_cells(cells: Sequence[Cell], params_file: Path, duration_s: float, *, sc
               workers: int | None = None, timeout_s: float = 600.0, client: Any = None) -> list[dict[str, Any]]:
     """Every cell on the Dask pool (`client`, or a new one from `scheduler` / `workers`); rows = label + summary +
     reproduce command, in cell order."""
-    from reflexwalk.fmu_build import build_fmu
     from reflexwalk.optimize.dask_pool import EvaluationPool, dask_client
     from reflexwalk.optimize.evaluation import EvaluationRequest
 
     if client is None:
         with dask_client(scheduler, workers) as own:
             return run_cells(cells, params_file, duration_s, timeout_s=timeout_s, client=own)
-    fmu = build_fmu(REPO_ROOT / "build")
+    fmu = default_fmu_path()
     requests = [EvaluationRequest(overrides=dict(c.overrides), unit_point=(), terrain_seed=0, duration_s=duration_s,
-                                  scenario=REPO_ROOT / WALK, fmu_path=fmu) for c in cells]
+                                  scenario=scenarios_dir() / Path(WALK).name, fmu_path=fmu) for c in cells]
     outcomes = EvaluationPool(client, timeout_s).map(EVALUATOR, {"params_file": str(params_file)}, requests)
     rows = []
     for cell, outcome in zip(cells, outcomes, strict=True):
@@ -219,13 +218,13 @@ def configure_study_parsers(sub: Any) -> None:
     q.add_argument("--replot", action="store_true", help="only redraw heat_maps.png from an existing grid.csv")
     common(q, "studies/cpg_grid_{model}")
     q = sub.add_parser("replacement", help="feedback replacement beta sweep (osc) -> sensitivity table")
-    q.add_argument("--params", default=str(REPO_ROOT / "params" / "3fbl_passive.toml"), metavar="FILE")
+    q.add_argument("--params", default=str(params_dir() / "3fbl_passive.toml"), metavar="FILE")
     common(q, "studies/cpg_replacement")
     q = sub.add_parser("alpha", help="alpha sweeps with cst and osc per pathway -> Figure 6 plots")
-    q.add_argument("--params", default=str(REPO_ROOT / "params" / "3fbl_passive.toml"), metavar="FILE")
+    q.add_argument("--params", default=str(params_dir() / "3fbl_passive.toml"), metavar="FILE")
     common(q, "studies/cpg_alpha")
     q = sub.add_parser("transition", help="speed-transition scenario -> speed over time")
-    q.add_argument("--scenario", default=str(REPO_ROOT / "scenarios" / "speed_transition.toml"), metavar="FILE")
+    q.add_argument("--scenario", default=str(scenarios_dir() / "speed_transition.toml"), metavar="FILE")
     q.add_argument("--out", default="studies/cpg_transition", metavar="DIR")
 
 
@@ -236,7 +235,7 @@ def write_provenance(out: Path, args: argparse.Namespace) -> None:
     import sys
 
     def git(*cmd: str) -> str:
-        done = subprocess.run(["git", *cmd], cwd=REPO_ROOT, capture_output=True, text=True)
+        done = subprocess.run(["git", *cmd], cwd=project_dir(), capture_output=True, text=True)
         return done.stdout.strip() if done.returncode == 0 else "unknown"
 
     out.mkdir(parents=True, exist_ok=True)
@@ -252,7 +251,7 @@ def write_provenance(out: Path, args: argparse.Namespace) -> None:
 def run_study(args: argparse.Namespace) -> int:
     if args.cpg_command == "grid":
         out = Path(args.out.format(model=args.model))
-        params = REPO_ROOT / "params" / f"3fbl_{args.model}.toml"
+        params = params_dir() / f"3fbl_{args.model}.toml"
         if args.replot:
             with open(out / "grid.csv", encoding="utf-8") as fh:
                 rows = list(csv.DictReader(fh))

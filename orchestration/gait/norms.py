@@ -10,11 +10,12 @@ import json
 import math
 from dataclasses import dataclass
 from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 
-NORMS_DIR = Path(__file__).resolve().parent / "norm_data"
+from ..resources import norms_dir
+
+NORMS_DIR = norms_dir()
 SPEED_CLASS = "Free"  # self-selected speed; the reference gait of the model walks near 1.1-1.3 m/s
 
 # Muscle -> EMG entry of normalActivation.json (on/off pairs in % of the gait cycle).

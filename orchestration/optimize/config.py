@@ -282,8 +282,10 @@ def project_root(config_path: Path) -> Path:
 
 def default_parameters_file(config_path: Path) -> Path:
     """The default open-parameter list: in the CONFIG's project, else in the project this package lives in."""
-    for folder in (project_root(config_path), Path(__file__).resolve().parents[2]):
-        if (folder / DEFAULT_PARAMETERS_FILE).is_file():
+    from ..resources import checkout_root
+
+    for folder in (project_root(config_path), checkout_root()):
+        if folder is not None and (folder / DEFAULT_PARAMETERS_FILE).is_file():
             return folder / DEFAULT_PARAMETERS_FILE
     raise OptimizeConfigError(
         f"{config_path}: no [parameters] table, and the default list {DEFAULT_PARAMETERS_FILE} was not found")

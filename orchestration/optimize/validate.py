@@ -20,10 +20,10 @@ from typing import Any
 
 from reflexwalk.gait.cycles import joint_angle_correlation
 from reflexwalk.params import load_params
+from reflexwalk.resources import scenarios_dir
 from reflexwalk.scenario import load_scenario
 from reflexwalk.simulation import default_fmu_path, simulate
 
-REPO = Path(__file__).resolve().parents[2]
 VALIDATION_SEEDS = (11, 12, 13)
 
 
@@ -44,8 +44,8 @@ def _one(job: tuple[str, str, int | None, float, str]) -> dict[str, Any]:
 
 def validate(files: list[Path], duration: float, workers: int) -> list[dict[str, Any]]:
     fmu = str(default_fmu_path())
-    flat = str(REPO / "scenarios" / "walk_flat.toml")
-    slopes = str(REPO / "scenarios" / "walk_slopes.toml")
+    flat = str(scenarios_dir() / "walk_flat.toml")
+    slopes = str(scenarios_dir() / "walk_slopes.toml")
     jobs = []
     for f in files:
         jobs.append((str(f), flat, None, duration, fmu))

@@ -1,0 +1,144 @@
+"""Where the toolkit's own files are: scenarios, parameter sets, the controller's C sources and its FMU.
+
+The one place that knows the two layouts (docs: README "pip install"):
+
+- **source checkout** (a clone, its editable install, an unpacked sdist): the package is the project's
+  `orchestration/` folder; scenarios, parameter sets and C sources are read from the project's `scenarios/`,
+  `params/` and `controller_c/`, and the FMU is built on demand into `<project>/build/` (as `make walk` does).
+- **installed wheel**: the package carries the same files in `reflexwalk/data/` (mapped from those folders
+  when the wheel is built, see pyproject.toml) and the FMU compiled when the wheel was built in
+  `reflexwalk/data/fmu/`. Nothing is ever written there: an FMU compiled on the user's machine
+  (`reflexwalk build --force`) goes to the user cache folder, `$XDG_CACHE_HOME/reflexwalk/<version>/`
+  (default `~/.cache/reflexwalk/<version>/`), and is used instead of the shipped one from then on.
+
+This module imports nothing beyond the standard library and `errors`, so the wheel build hook (setup.py) can
+use it from the source tree before any dependency is installed.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import os
+from pathlib import Path
+
+from .errors import UserError
+
+FMU_NAME = "NeuromuscularController.fmu"
+
+
+def _package_dir() -> Path:
+    # installed from a wheel or a checkout, the package is always a folder on disk (never a zip)
+    return Path(str(importlib.resources.files("reflexwalk")))
+
+
+def data_dir() -> Path | None:
+    """`reflexwalk/data/` of an installed wheel, or None in a source checkout."""
+    folder = _package_dir() / "data"
+    return folder if (folder / "scenarios").is_dir() else None
+
+
+def checkout_root() -> Path | None:
+    """The project folder of a source checkout (holds pyproject.toml and controller_c/), else None."""
+    if data_dir() is not None:
+        return None
+    root = _package_dir().parent
+    if (root / "pyproject.toml").is_file() and (root / "controller_c").is_dir() and (root / "scenarios").is_dir():
+        return root
+    return None
+
+
+def _base() -> Path:
+    folder = data_dir() or checkout_root()
+    if folder is None:
+        raise UserError(f"{_package_dir()}: reflexwalk is installed without its data (no data/ folder and not a "
+                        "source checkout); reinstall it from a wheel or a clone")
+    return folder
+
+
+def scenarios_dir() -> Path:
+    """The shipped scenario files (`scenarios/*.toml`)."""
+    return _base() / "scenarios"
+
+
+def params_dir() -> Path:
+    """The shipped controller parameter sets (`params/*.toml`)."""
+    return _base() / "params"
+
+
+def controller_dir() -> Path:
+    """The controller's C sources with their CMakeLists.txt (`controller_c/`)."""
+    return _base() / "controller_c"
+
+
+def norms_dir() -> Path:
+    """The human gait norms (`gait/norm_data/`, package data in both layouts)."""
+    return _package_dir() / "gait" / "norm_data"
+
+
+def user_cache_dir() -> Path:
+    """Where an installed reflexwalk compiles its FMU: `$XDG_CACHE_HOME/reflexwalk/<version>` (~/.cache)."""
+    from . import __version__
+
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "reflexwalk" / __version__
+
+
+def shipped_fmu() -> Path | None:
+    """The FMU compiled when the wheel was built, or None (source checkout, or a wheel without one)."""
+    data = data_dir()
+    if data is None or not (data / "fmu" / FMU_NAME).is_file():
+        return None
+    return data / "fmu" / FMU_NAME
+
+
+def fmu_build_dir() -> Path:
+    """Where `reflexwalk build` compiles: `<project>/build` in a checkout, else the user cache folder."""
+    root = checkout_root()
+    return root / "build" if root is not None else user_cache_dir()
+
+
+def default_fmu_path() -> Path:
+    """The controller FMU every run uses.
+
+    Checkout: build `<project>/build/NeuromuscularController.fmu` if its sources changed (a cheap no-op
+    otherwise). Installed: the one compiled into the user cache by `reflexwalk build --force` if there is
+    one (kept up to date), else the shipped one; a wheel without an FMU compiles into the cache.
+    """
+    from reflexwalk.fmu_build import build_fmu
+
+    build_dir = fmu_build_dir()
+    shipped = shipped_fmu()
+    if checkout_root() is None and shipped is not None and not (build_dir / FMU_NAME).exists():
+        return shipped
+    return build_fmu(build_dir)
+
+
+def shipped_names(folder: Path) -> list[str]:
+    return sorted(p.stem for p in folder.glob("*.toml"))
+
+
+def _resolve(text: str | Path, folder: Path, what: str, option: str) -> Path:
+    path = Path(text)
+    if path.is_file():
+        return path
+    name = path.name[:-5] if path.name.endswith(".toml") else path.name
+    if path.parent == Path(".") and (folder / f"{name}.toml").is_file():
+        return folder / f"{name}.toml"
+    raise UserError(f"{option} {str(text)!r}: no such file, and no shipped {what} of that name; shipped {what}s: "
+                    f"{', '.join(shipped_names(folder))} (`reflexwalk init DIR` copies them for editing)")
+
+
+def resolve_scenario(text: str | Path) -> Path:
+    """A scenario given on the command line: a path if that file exists, else a shipped name (`walk_slopes`)."""
+    return _resolve(text, scenarios_dir(), "scenario", "SCENARIO")
+
+
+def resolve_params(text: str | Path) -> Path:
+    """A `--params` value: a path if that file exists, else a shipped parameter set (`fbl_opt_seed1`)."""
+    return _resolve(text, params_dir(), "parameter set", "--params")
+
+
+def project_dir() -> Path:
+    """Where the developer tools (`cpg models`, `cpg fdbmin`, goldens) read and write the project's own files:
+    the checkout, else the current folder (never the installed package)."""
+    return checkout_root() or Path.cwd()

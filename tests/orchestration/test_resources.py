@@ -1,0 +1,73 @@
+"""reflexwalk.resources in a source checkout: shipped names, path-first resolution, the FMU's place."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from reflexwalk import resources
+from reflexwalk.cli import main
+from reflexwalk.errors import UserError
+from reflexwalk.scenario import load_scenario
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_checkout_layout() -> None:
+    assert resources.checkout_root() == REPO and resources.data_dir() is None
+    assert resources.scenarios_dir() == REPO / "scenarios" and resources.params_dir() == REPO / "params"
+    assert resources.controller_dir() == REPO / "controller_c"
+    assert resources.fmu_build_dir() == REPO / "build" and resources.shipped_fmu() is None
+
+
+def test_every_shipped_scenario_finds_its_params() -> None:
+    for path in sorted(resources.scenarios_dir().glob("*.toml")):
+        scenario = load_scenario(path)
+        assert scenario.params_file.is_relative_to(resources.params_dir()), (path, scenario.params_file)
+
+
+def test_name_then_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert resources.resolve_scenario("walk_slopes") == REPO / "scenarios" / "walk_slopes.toml"
+    assert resources.resolve_scenario("walk_slopes.toml") == REPO / "scenarios" / "walk_slopes.toml"
+    assert resources.resolve_params("fbl_opt_seed1") == REPO / "params" / "fbl_opt_seed1.toml"
+    # a file of that name in the current folder wins over the shipped one
+    (tmp_path / "walk_slopes.toml").write_text("")
+    assert resources.resolve_scenario("walk_slopes.toml") == Path("walk_slopes.toml")
+    # a path that does not exist is not looked up by its last component
+    with pytest.raises(UserError, match="no such file"):
+        resources.resolve_params("elsewhere/gh2010")
+
+
+def test_unknown_name_lists_the_shipped_ones(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["run", "no_such_scenario", "--out", "unused"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert "'no_such_scenario'" in err and "walk_flat, walk_slopes" in err
+
+
+def test_init_copies_the_examples_and_they_run_from_there(tmp_path: Path) -> None:
+    assert main(["init", str(tmp_path / "mine")]) == 0
+    for folder in ("scenarios", "params"):
+        for src in (REPO / folder).iterdir():
+            assert (tmp_path / "mine" / folder / src.name).read_bytes() == src.read_bytes()
+    # the copied scenario finds the copied parameter file, not the checkout's
+    copied = load_scenario(tmp_path / "mine" / "scenarios" / "walk_slopes.toml")
+    assert copied.params_file == (tmp_path / "mine" / "params" / "gh2010.toml").resolve()
+    # a second init into the same folder refuses and leaves the files alone
+    assert main(["init", str(tmp_path / "mine")]) == 2
+
+
+def test_build_hash_names_do_not_depend_on_the_layout(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """An installed wheel hashes the same names (controller_c/..., fmu_build/...) as the checkout."""
+    from reflexwalk.fmu_build import build
+
+    names = [name for name, _ in build._input_files()]
+    assert "controller_c/CMakeLists.txt" in names and "fmu_build/build.py" in names
+    copy = tmp_path / "data" / "controller_c"
+    shutil.copytree(REPO / "controller_c", copy)
+    monkeypatch.setattr(build, "CONTROLLER_DIR", copy)
+    assert [name for name, _ in build._input_files()] == names
+
