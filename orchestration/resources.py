@@ -117,25 +117,25 @@ def shipped_names(folder: Path) -> list[str]:
     return sorted(p.stem for p in folder.glob("*.toml"))
 
 
-def _resolve(text: str | Path, folder: Path, what: str, option: str) -> Path:
+def _resolve(text: str | Path, folder: Path, what: str, shipped: str) -> Path:
     path = Path(text)
     if path.is_file():
         return path
     name = path.name[:-5] if path.name.endswith(".toml") else path.name
     if path.parent == Path(".") and (folder / f"{name}.toml").is_file():
         return folder / f"{name}.toml"
-    raise UserError(f"{option} {str(text)!r}: no such file, and no shipped {what} of that name; shipped {what}s: "
+    raise UserError(f"{text}: {what} not found, nor a shipped {shipped} of that name; shipped {shipped}s: "
                     f"{', '.join(shipped_names(folder))} (`reflexwalk init DIR` copies them for editing)")
 
 
 def resolve_scenario(text: str | Path) -> Path:
     """A scenario given on the command line: a path if that file exists, else a shipped name (`walk_slopes`)."""
-    return _resolve(text, scenarios_dir(), "scenario", "SCENARIO")
+    return _resolve(text, scenarios_dir(), "scenario file", "scenario")
 
 
 def resolve_params(text: str | Path) -> Path:
     """A `--params` value: a path if that file exists, else a shipped parameter set (`fbl_opt_seed1`)."""
-    return _resolve(text, params_dir(), "parameter set", "--params")
+    return _resolve(text, params_dir(), "parameter file", "parameter set")
 
 
 def project_dir() -> Path:

@@ -37,7 +37,7 @@ def test_name_then_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None
     (tmp_path / "walk_slopes.toml").write_text("")
     assert resources.resolve_scenario("walk_slopes.toml") == Path("walk_slopes.toml")
     # a path that does not exist is not looked up by its last component
-    with pytest.raises(UserError, match="no such file"):
+    with pytest.raises(UserError, match="elsewhere/gh2010: parameter file not found"):
         resources.resolve_params("elsewhere/gh2010")
 
 
@@ -45,7 +45,7 @@ def test_unknown_name_lists_the_shipped_ones(capsys: pytest.CaptureFixture[str])
     assert main(["run", "no_such_scenario", "--out", "unused"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1
-    assert "'no_such_scenario'" in err and "walk_flat, walk_slopes" in err
+    assert "no_such_scenario: scenario file not found" in err and "walk_flat, walk_slopes" in err
 
 
 def test_init_copies_the_examples_and_they_run_from_there(tmp_path: Path) -> None:
