@@ -95,9 +95,8 @@ def cmd_build(args: argparse.Namespace) -> int:
 
 
 def cmd_init(args: argparse.Namespace) -> int:
-    import shutil
-
     from .resources import params_dir, scenarios_dir
+    from .runs.atomic import write_bytes_atomic
 
     target = Path(args.dir)
     pairs = [(src, target / folder.name / src.name) for folder in (scenarios_dir(), params_dir())
@@ -107,8 +106,7 @@ def cmd_init(args: argparse.Namespace) -> int:
         raise UserError(f"{existing[0]}: already exists ({len(existing)} of the example files do); "
                         "choose a new DIR, nothing was copied")
     for src, dst in pairs:
-        dst.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(src, dst)
+        write_bytes_atomic(dst, src.read_bytes())
     print(f"copied {len(pairs)} files into {target}/scenarios and {target}/params; try:\n"
           f"  reflexwalk run {target / 'scenarios' / 'walk_slopes.toml'} --duration 5")
     return 0

@@ -61,6 +61,8 @@ def fresh(dist: dict[str, Path], tmp_path_factory: pytest.TempPathFactory) -> di
             continue
         (deps / entry.name).symlink_to(entry)
     (site / "project_deps.pth").write_text(f"{deps}\n")
+    # pip would have put the cmake dependency's command next to the interpreter, where fmu_build looks for it
+    (venv / "bin" / "cmake").symlink_to(Path(sys.executable).parent / "cmake")
     _ok(_run([sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps", "--no-index",
               "--disable-pip-version-check", "--quiet", str(dist["wheel"])], cwd=root))
     work = root / "work"
@@ -152,3 +154,22 @@ def test_fresh_environment_runs_the_wheel(fresh: dict, tmp_path: Path) -> None:
     assert _snapshot(site) == before
     assert not (fresh["cache"] / "reflexwalk").exists()  # (matplotlib keeps its font cache there too)
     assert sorted(p.name for p in work.iterdir()) == ["examples", "runs"]
+
+
+@pytest.mark.slow
+def test_installed_build_force_compiles_the_shipped_sources(fresh: dict) -> None:
+    """`reflexwalk build --force` in the fresh environment compiles the wheel's C sources into the user cache,
+    and runs use that FMU from then on (needs a C compiler; CMake comes from the project's dependencies)."""
+    python, env, work, site = fresh["python"], fresh["env"], fresh["work"], fresh["site"]
+    before = _snapshot(site)
+    from reflexwalk import __version__
+
+    cached = fresh["cache"] / "reflexwalk" / __version__ / FMU
+    build = _ok(_run(["reflexwalk", "build", "--force"], cwd=work, env=env))
+    assert build.stdout.strip() == str(cached) and cached.is_file()
+    used = _ok(_run([str(python), "-c", "import reflexwalk.resources as r; print(r.default_fmu_path())"],
+                    cwd=work, env=env))
+    assert used.stdout.strip() == str(cached)
+    walk = _ok(_run(["reflexwalk", "walk", "--duration", "1", "--out", "runs/cached"], cwd=work, env=env))
+    assert "walked 1.0 s without falling" in walk.stdout, walk.stdout
+    assert _snapshot(site) == before
