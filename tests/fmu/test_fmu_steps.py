@@ -18,9 +18,10 @@ from fmpy import simulate_fmu
 from fmu_driver import INPUTS, Controller, H, scripted_inputs
 
 from reflexwalk.compare.gait import compare_walks
+from reflexwalk.resources import scenarios_dir
 from reflexwalk.runs.trace_io import Trace
 from reflexwalk.scenario import load_scenario
-from reflexwalk.simulation import REPO_ROOT, simulate
+from reflexwalk.simulation import simulate
 
 
 def test_random_splits_of_1_ms_steps_are_bitwise_the_1_ms_outputs(fmu_path) -> None:  # noqa: ANN001
@@ -96,7 +97,7 @@ COMPARED = ["left.hip.torque", "left.knee.torque", "left.ankle.torque", "right.h
 @pytest.fixture(scope="module")
 def walk(fmu_path):  # noqa: ANN001, ANN201
     """A 5 s closed-loop walk at 1 ms: the body signals the FMU saw and its outputs."""
-    scenario = load_scenario(REPO_ROOT / "scenarios" / "walk_flat.toml")
+    scenario = load_scenario(scenarios_dir() / "walk_flat.toml")
     scenario = dataclasses.replace(scenario, duration_s=WALK_S)
     result = simulate(scenario, fmu_path=fmu_path)
     assert result.stop_reason is None, result.stop_reason
