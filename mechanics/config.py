@@ -44,6 +44,11 @@ class Push:
         return start, start + duration
 
 
+MAX_INITIAL_RATE_RAD_S = 50.0
+"""Bound on initial joint and trunk rates: human joints peak near 10 rad/s in walking and running; 1e300
+would be accepted as finite and end the run in its first step."""
+MAX_HIP_X_M = 900.0  # the terrain is defined on +-1000 m (terrain.X_EXTENT)
+
 # GH2010 initial conditions ([G06-C], facts 1.4), order [left hip, knee, ankle, right hip, knee, ankle]
 _GH2010_JOINTS_DEG = (175.0, 175.0, 85.0, 140.0, 175.0, 90.0)
 
@@ -89,10 +94,14 @@ class InitialState:
                              "(negative = start above the ground)")
         if len(self.joint_velocities) != 6 or not all(math.isfinite(w) for w in self.joint_velocities):
             raise ValueError(f"InitialState.joint_velocities = {self.joint_velocities!r}: need 6 finite rates in rad/s")
-        if not math.isfinite(self.trunk_pitch_rate):
-            raise ValueError(f"InitialState.trunk_pitch_rate = {self.trunk_pitch_rate!r}: must be finite")
-        if not math.isfinite(self.hip_x_m):
-            raise ValueError(f"InitialState.hip_x_m = {self.hip_x_m!r}: must be finite")
+        if not all(abs(w) <= MAX_INITIAL_RATE_RAD_S for w in self.joint_velocities):
+            raise ValueError(f"InitialState.joint_velocities = {self.joint_velocities!r}: each must be within "
+                             f"+-{MAX_INITIAL_RATE_RAD_S:g} rad/s")
+        if not (math.isfinite(self.trunk_pitch_rate) and abs(self.trunk_pitch_rate) <= MAX_INITIAL_RATE_RAD_S):
+            raise ValueError(f"InitialState.trunk_pitch_rate = {self.trunk_pitch_rate!r}: must be within "
+                             f"+-{MAX_INITIAL_RATE_RAD_S:g} rad/s")
+        if not (math.isfinite(self.hip_x_m) and abs(self.hip_x_m) <= MAX_HIP_X_M):
+            raise ValueError(f"InitialState.hip_x_m = {self.hip_x_m!r}: must be within +-{MAX_HIP_X_M:g} m")
 
 
 @dataclass(frozen=True)

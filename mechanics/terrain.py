@@ -21,6 +21,13 @@ X_EXTENT = 1000.0
 
 TERRAIN_KINDS = ("flat", "slope", "random", "step")
 
+SEGMENT_LENGTH_RANGE_M = (0.01, 100.0)
+"""Allowed (min, max) of the random ramp, plateau and gap lengths (m): at least 1 cm, so the profile of at
+most 1000 m has a bounded number of break points (a length of 1e-300 would never reach the end), and at
+most 100 m, far beyond the paper's metre-scale slopes."""
+MAX_STEP_HEIGHT_M = 1.0  # a step up or down of more than a metre is a wall or a cliff, not walking terrain
+MAX_STEP_RAMP_M = 10.0
+
 
 @dataclass(frozen=True)
 class TerrainConfig:
@@ -73,13 +80,21 @@ class TerrainConfig:
                     f"TerrainConfig.flat_start_m = {self.flat_start_m!r}, random_length_m = "
                     f"{self.random_length_m!r}: need 0 <= flat_start_m < random_length_m < {X_EXTENT}"
                 )
+            low, high = SEGMENT_LENGTH_RANGE_M
             for name in ("ramp_length_m", "plateau_length_m", "gap_length_m"):
-                lo, hi = getattr(self, name)
-                if not 0.0 < lo <= hi:
-                    raise ValueError(f"TerrainConfig.{name} = {(lo, hi)!r}: need 0 < min <= max")
+                pair = tuple(getattr(self, name))
+                if len(pair) != 2:
+                    raise ValueError(f"TerrainConfig.{name} = {pair!r}: need [min, max] in m")
+                lo, hi = pair
+                if not (math.isfinite(lo) and math.isfinite(hi) and low <= lo <= hi <= high):
+                    raise ValueError(f"TerrainConfig.{name} = {pair!r}: need {low:g} <= min <= max <= {high:g} m")
         if self.kind == "step":
-            if not self.step_ramp_m > 0.0:
-                raise ValueError(f"TerrainConfig.step_ramp_m = {self.step_ramp_m!r}: must be > 0")
+            if not 0.0 < self.step_ramp_m <= MAX_STEP_RAMP_M:
+                raise ValueError(f"TerrainConfig.step_ramp_m = {self.step_ramp_m!r}: must be in "
+                                 f"(0, {MAX_STEP_RAMP_M:g}] m")
+            if abs(self.step_height_m) > MAX_STEP_HEIGHT_M:
+                raise ValueError(f"TerrainConfig.step_height_m = {self.step_height_m!r}: must be within "
+                                 f"+-{MAX_STEP_HEIGHT_M:g} m")
             if abs(self.step_x_m) >= X_EXTENT - 1.0:
                 raise ValueError(f"TerrainConfig.step_x_m = {self.step_x_m!r}: must be within +-{X_EXTENT - 1}")
 

@@ -1,7 +1,8 @@
 """The `reflexwalk` command line: build, run, walk, report, compare, optimize.
 
-Exit status: 0 success (a fall is a result, not an error), 1 differences found (compare), 2 a user mistake
-(the message names the file, key or argument).
+Exit status: 0 success (a fall is a result, not an error), 1 differences found (compare) or a bug (with its
+traceback), 2 a user mistake (one line naming the file, key or argument), 130 stopped by Ctrl-C, 143 by
+SIGTERM (the output folder is then left as it was; docs/outputs.md).
 """
 
 from __future__ import annotations
@@ -86,19 +87,23 @@ def cmd_build(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_and_write(scenario_path: Path, out_dir: Path, args: argparse.Namespace) -> int:
+def _run_and_write(scenario_path: Path, out_dir: str, args: argparse.Namespace) -> int:
+    """Check everything, probe --out, simulate, then replace the run folder whole (runs/folder.py)."""
     import dataclasses
 
-    from .runs.output import write_run
-    from .scenario import EXCHANGE_STEP_S, load_scenario
-    from .simulation import simulate
+    from .runs import interrupt
+    from .runs.output import run_folder, write_run_folder
+    from .scenario import check_runnable, duration_problem, load_scenario
+    from .simulation import RunInterrupted, simulate
 
+    folder = run_folder(out_dir)
     scenario = load_scenario(scenario_path)
     changes: dict[str, Any] = {}
     if getattr(args, "duration", None) is not None:
         d = args.duration
-        if not (0 < d <= 3600) or abs(d / EXCHANGE_STEP_S - round(d / EXCHANGE_STEP_S)) > 1e-6:
-            raise UserError(f"--duration {d!r}: expected a whole number of ms in (0, 3600] s")
+        problem = duration_problem(d)
+        if problem:
+            raise UserError(f"--duration {d!r}: {problem}")
         changes["duration_s"] = float(d)
     if getattr(args, "seed", None) is not None:
         if args.seed < 0:
@@ -111,27 +116,39 @@ def _run_and_write(scenario_path: Path, out_dir: Path, args: argparse.Namespace)
         changes["params_file"] = Path(args.params).resolve()
     if changes:
         scenario = dataclasses.replace(scenario, **changes)
+        check_runnable(scenario)
     overrides = _parse_set(getattr(args, "set", None) or [])
-    result = simulate(scenario, overrides=overrides, progress=sys.stderr.isatty() or scenario.duration_s > 5)
-    summary = write_run(out_dir, result, title=scenario.name)
-    _print_summary(summary, out_dir)
+    folder.probe()
+    try:
+        result = simulate(scenario, overrides=overrides, progress=sys.stderr.isatty() or scenario.duration_s > 5)
+    except RunInterrupted as stop:
+        if getattr(args, "keep_partial", False):
+            write_run_folder(folder, stop.result, title=scenario.name)
+            print(f"reflexwalk {args.command}: {stop.result.stop_reason}; the partial run is in {out_dir} "
+                  "(summary.json: complete = false)", file=sys.stderr)
+        else:
+            print(f"reflexwalk {args.command}: {stop.result.stop_reason}; {out_dir} is left as it was",
+                  file=sys.stderr)
+        return interrupt.exit_status()
+    summary = write_run_folder(folder, result, title=scenario.name)
+    _print_summary(summary, Path(out_dir))
     return 0
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    return _run_and_write(Path(args.scenario), Path(args.out), args)
+    return _run_and_write(Path(args.scenario), args.out, args)
 
 
 def cmd_walk(args: argparse.Namespace) -> int:
-    return _run_and_write(WALK_SCENARIO, Path(args.out), args)
+    return _run_and_write(WALK_SCENARIO, args.out, args)
 
 
 def cmd_report(args: argparse.Namespace) -> int:
     from .runs.output import regenerate_report
 
     run_dir = Path(args.run_dir)
-    if not (run_dir / "trace.csv").exists():
-        raise UserError(f"{run_dir}: no trace.csv here; expected the output folder of `reflexwalk run`")
+    if "\0" in args.run_dir or not (run_dir / "trace.csv").is_file():
+        raise UserError(f"{args.run_dir}: no trace.csv here; expected the output folder of `reflexwalk run`")
     print(regenerate_report(run_dir))
     return 0
 
@@ -157,11 +174,15 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--seed", type=int, metavar="N", help="seed (selects the random terrain)")
         p.add_argument("--set", action="append", metavar="NAME=VALUE",
                        help="set one FMU parameter on top of the parameter file (repeatable)")
+        p.add_argument("--keep-partial", action="store_true",
+                       help="on Ctrl-C, write the partial run to DIR marked complete = false "
+                            "(default: DIR is left as it was)")
 
     p = sub.add_parser("run", help="run a scenario file", epilog=EXAMPLES,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file (see scenarios/)")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder (created)")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output folder, replaced whole when the run is written (docs/outputs.md)")
     run_options(p)
     p.set_defaults(func=cmd_run)
 
@@ -195,15 +216,18 @@ def _add_module_command(sub: Any, name: str, module: str, help_text: str) -> Non
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    from .runs import interrupt
+
     args = build_parser().parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except UserError as exc:
-        print(f"reflexwalk {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"reflexwalk {args.command}: interrupted", file=sys.stderr)
-        return 130
+    with interrupt.installed():
+        try:
+            return int(args.func(args) or 0)
+        except UserError as exc:
+            print(f"reflexwalk {args.command}: error: {exc}", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt:
+            print(f"reflexwalk {args.command}: stopped by {interrupt.received() or 'SIGINT'}", file=sys.stderr)
+            return interrupt.exit_status()
 
 
 if __name__ == "__main__":

@@ -102,11 +102,18 @@ def describe(path: Path, section: str) -> str:
 
 def read_toml(path: Path, what: str, error: type[Exception] = ScenarioError) -> dict[str, Any]:
     """Parse a TOML file; a missing, unreadable or malformed file raises `error` naming the file."""
+    if "\0" in str(path):
+        raise error(f"{str(path)!r}: a path cannot contain a NUL character; expected a {what}")
     try:
         return tomllib.loads(Path(path).read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise error(f"{path}: {what} not found") from None
+    except IsADirectoryError:
+        raise error(f"{path}: is a folder; expected a {what}") from None
     except OSError as exc:
         raise error(f"{path}: cannot read {what} ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at offset {exc.start}); "
+                    f"expected a {what} in UTF-8") from None
     except tomllib.TOMLDecodeError as exc:
         raise error(f"{path}: not valid TOML ({exc})") from None

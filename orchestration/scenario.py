@@ -41,6 +41,8 @@ class RecordConfig:
     channels: list[str] = field(default_factory=lambda: ["*"])
 
     def __post_init__(self) -> None:
+        if not self.channels:
+            raise ValueError("channels = []; expected at least one channel name or pattern, e.g. [\"*\"]")
         steps = self.interval_s / EXCHANGE_STEP_S
         if not (1 <= steps <= 1000 and abs(steps - round(steps)) < 1e-9):
             raise ValueError(
@@ -113,6 +115,41 @@ class Scenario:
         }
 
 
+MAX_DURATION_S = 3600.0
+
+
+def duration_problem(duration: float) -> str | None:
+    """Why `duration` cannot be a run's duration_s, or None: at least one and a whole number of 1 ms
+    steps, at most MAX_DURATION_S (1e-320 is positive but rounds to 0 steps, so it is refused)."""
+    if isinstance(duration, bool) or not isinstance(duration, (int, float)):
+        return "expected a number of seconds"
+    steps = duration / EXCHANGE_STEP_S
+    if not (math.isfinite(duration) and 0.0 < duration <= MAX_DURATION_S):
+        return f"expected a number in (0, {MAX_DURATION_S:g}] s"
+    if round(steps) < 1 or abs(steps - round(steps)) > 1e-6:
+        return "expected a whole number (>= 1) of 1 ms steps"
+    return None
+
+
+def check_runnable(scenario: Scenario) -> None:
+    """The checks that involve more than one field, done again after command-line changes (--duration):
+    a valid duration, pushes of whole milliseconds, and a trace of at least two rows."""
+    where = str(scenario.source or scenario.name)
+    problem = duration_problem(scenario.duration_s)
+    if problem:
+        raise ScenarioError(f"{where}: duration_s = {scenario.duration_s!r}; {problem}")
+    rows = scenario.n_steps // scenario.record.every_n_steps + 1
+    if rows < 2:
+        raise ScenarioError(f"{where} [record]: interval_s = {scenario.record.interval_s!r} with duration_s = "
+                            f"{scenario.duration_s!r} gives {rows} trace row; expected interval_s <= duration_s "
+                            "(at least two rows)")
+    for i, push in enumerate(scenario.pushes):
+        try:
+            push.step_range()
+        except ValueError as exc:
+            raise ScenarioError(f"{where} [[push]] #{i + 1}: {exc}") from None
+
+
 _TOP_LEVEL = {
     "name": str,
     "description": str,
@@ -150,14 +187,15 @@ def load_scenario(path: Path) -> Scenario:
     _check_top_level(path, table)
 
     duration = float(table["duration_s"])
-    if not (math.isfinite(duration) and 0.0 < duration <= 3600.0):
-        raise ScenarioError(f"{path}: duration_s = {duration!r}; expected a number in (0, 3600] s")
-    if abs(duration / EXCHANGE_STEP_S - round(duration / EXCHANGE_STEP_S)) > 1e-6:
-        raise ScenarioError(f"{path}: duration_s = {duration!r}; expected a whole number of 1 ms steps")
+    problem = duration_problem(duration)
+    if problem:
+        raise ScenarioError(f"{path}: duration_s = {duration!r}; {problem}")
     seed = table.get("seed", 0)
     if seed < 0:
         raise ScenarioError(f"{path}: seed = {seed!r}; expected an integer >= 0")
 
+    if "\0" in table["params"]:
+        raise ScenarioError(f"{path}: params = {table['params']!r}; a path cannot contain a NUL character")
     params_file = (path.parent / table["params"]).resolve()
     params = load_params(params_file)
     overrides = flatten(table.get("overrides", {}))
@@ -182,7 +220,7 @@ def load_scenario(path: Path) -> Scenario:
             raise ScenarioError(f"{path} [[supraspinal]] #{i + 1}: time_s = {schedule[i].time_s!r} must be later "
                                 f"than the previous point's {schedule[i - 1].time_s!r}")
 
-    return Scenario(
+    scenario = Scenario(
         name=table.get("name", path.stem),
         description=table.get("description", ""),
         duration_s=duration,
@@ -196,3 +234,5 @@ def load_scenario(path: Path) -> Scenario:
         source=path.resolve(),
         supraspinal=tuple(schedule),
     )
+    check_runnable(scenario)
+    return scenario

@@ -22,10 +22,12 @@ import numpy as np
 from reflexwalk.mechanics import Mechanics, MechanicsConfig, MechanicsError
 
 from .controller import FMI2_DISCARD, ControllerError, ControllerFmu
+from .errors import ParamsError, ScenarioError
 from .fmu_interface import read_interface
 from .gait.metrics import AnalysisSignals, summarise
 from .params import check_params
 from .runs import channels as ch
+from .runs import interrupt
 from .runs.trace_io import Trace
 from .scenario import EXCHANGE_STEP_S, Scenario, supraspinal_series
 
@@ -63,6 +65,7 @@ class RunResult:
     fmu_messages: list[str] = field(default_factory=list)
     provenance: dict[str, Any] = field(default_factory=dict)
     timing: StepTiming | None = None
+    interrupted: bool = False  # Ctrl-C or SIGTERM stopped it: a partial run, never a result
 
     @property
     def fell(self) -> bool:
@@ -82,6 +85,14 @@ class _Recorder:
     def trace(self) -> Trace:
         return Trace(time=self.time[: self.rows].copy(), names=list(self.names),
                      values=self.values[: self.rows].copy())
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C (or SIGTERM, which the CLI turns into one) stopped `simulate`; `result` is the partial run."""
+
+    def __init__(self, result: RunResult) -> None:
+        super().__init__(result.stop_reason)
+        self.result = result
 
 
 def _select(names: list[str], patterns: list[str]) -> list[str]:
@@ -107,7 +118,10 @@ def simulate(
     terrain = scenario.terrain
     if hasattr(terrain, "seed"):
         terrain = dataclasses.replace(terrain, seed=scenario.seed)
-    mech = Mechanics(MechanicsConfig(terrain=terrain, pushes=list(scenario.pushes), initial=scenario.initial))
+    try:  # the fields were checked when the scenario was read; what is left is the placement on the ground
+        mech = Mechanics(MechanicsConfig(terrain=terrain, pushes=list(scenario.pushes), initial=scenario.initial))
+    except ValueError as exc:
+        raise ScenarioError(f"{source} [initial]: {exc}") from None
 
     real_outputs = [v.name for v in interface.by_causality("output") if v.type == "Real"]
     outputs = ch.TORQUES + [n for n in real_outputs if n not in ch.TORQUES]
@@ -125,6 +139,9 @@ def simulate(
     if record:
         all_names = inputs + outputs + ch.LIMB_STATES + ch.MECHANICS_CHANNELS
         names = _select(all_names, scenario.record.channels)
+        if not names:
+            raise ScenarioError(f"{source} [record]: channels = {scenario.record.channels!r} match none of the "
+                                f"{len(all_names)} channels (docs/outputs.md lists them)")
         every = scenario.record.every_n_steps
         recorder = _Recorder(names, n_steps // every + 1, every)
         col = {n: i for i, n in enumerate(all_names)}
@@ -136,6 +153,7 @@ def simulate(
     signals = AnalysisSignals.allocate(n_steps + 1)
     stop_reason: str | None = None
     fall_reason: str | None = None
+    initialized = interrupted = False
     bar = None
     if progress:
         from tqdm import tqdm
@@ -171,7 +189,11 @@ def simulate(
     def exchange() -> np.ndarray | None:
         """One exchange step, called by Mechanics.run before every body step: record, FMU step from t_n to
         t_n + h; returns the torques to hold during the body step, or None to end the run."""
-        nonlocal stop_reason, fmu_time, mech_time, mark
+        nonlocal stop_reason, fmu_time, mech_time, mark, interrupted
+        if interrupt.requested is not None:  # Ctrl-C or SIGTERM in the CLI (runs/interrupt.py)
+            stop_reason = f"interrupted by {interrupt.requested} at t = {mech.step_index * h:.3f} s"
+            interrupted = True
+            return None
         values = mech.controller_values()
         c1 = clock()
         mech_time += c1 - mark  # the body step since the last exchange, and reading its sensors
@@ -202,9 +224,11 @@ def simulate(
         if schedule is not None:
             u[ch.I_SUPRASPINAL] = schedule[0]
         fmu.initialize(params, u.copy(), stop_time=n_steps * h)
+        initialized = True
         mark = clock()
         # the body advances inside one solver call and asks exchange() for the torques before every step
-        mech.run(exchange, n_steps)
+        with interrupt.deferred():
+            mech.run(exchange, n_steps)
         if stop_reason is None:  # all n_steps done: the final state
             values = mech.controller_values()
             mech_time += clock() - mark
@@ -212,9 +236,13 @@ def simulate(
     except MechanicsError as exc:
         stop_reason = f"mechanics solver failed at t = {mech.time:.3f} s: {exc}"
     except ControllerError as exc:
+        if not initialized:  # the FMU refused these parameters (e.g. delays not whole neural steps)
+            raise ParamsError(f"{scenario.params_file} (via {source}): the controller FMU refused the "
+                              f"parameters: {exc}") from None
         stop_reason = f"controller FMU error at t = {mech.time:.3f} s: {exc}"
-    except KeyboardInterrupt:
-        stop_reason = f"interrupted by the user at t = {mech.time:.3f} s"
+    except KeyboardInterrupt as exc:
+        stop_reason = f"interrupted by {exc.args[0] if exc.args else 'SIGINT'} at t = {mech.time:.3f} s"
+        interrupted = True
     finally:
         if bar is not None:
             bar.close()
@@ -234,8 +262,11 @@ def simulate(
         "exchange_step_s": h,
     }
     trace = recorder.trace() if recorder is not None else None
-    return RunResult(summary=summary, trace=trace, stop_reason=stop_reason, fmu_messages=messages,
-                     provenance=provenance, timing=timing)
+    result = RunResult(summary=summary, trace=trace, stop_reason=stop_reason, fmu_messages=messages,
+                       provenance=provenance, timing=timing, interrupted=interrupted)
+    if interrupted:
+        raise RunInterrupted(result)
+    return result
 
 
 N_BODY_INPUTS = 16

@@ -151,7 +151,13 @@ def read_trace(path: Path | str) -> Trace:
     where = str(path)
     if not path.is_file():
         raise TraceError(f"{where}: no such file; expected a trace CSV")
-    text = path.read_text(encoding="utf-8")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise TraceError(f"{where}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at offset {exc.start}); "
+                         "expected a trace CSV") from None
+    if "\0" in text:
+        raise TraceError(f"{where}: contains NUL bytes at offset {text.index(chr(0))}; expected a text trace CSV")
     lines = text.splitlines()
     while lines and not lines[-1].strip():
         lines.pop()
