@@ -19,6 +19,7 @@ from pathlib import Path
 
 from .compare import compare_traces, make_golden
 from .compare.command import summary_lines
+from .runs.folder import OutputFolder
 from .runs.trace_io import Trace, read_trace, write_trace_object
 from .scenario import load_scenario
 from .simulation import simulate
@@ -59,18 +60,32 @@ def fresh_trace(case: GoldenCase) -> Trace:
     return make_golden(result.trace, CHANNELS, every_n=EVERY_N)
 
 
+def update() -> None:
+    """Regenerate every golden, then replace the golden folder in one step (reflexwalk.runs.folder): an
+    interrupted or failed update leaves all the old goldens in place, never a mix."""
+    fresh = {case.name: fresh_trace(case) for case in CASES}
+
+    def fill(tmp: Path) -> None:
+        for case in CASES:
+            write_trace_object(tmp / case.path.name, fresh[case.name])
+
+    OutputFolder(GOLDEN_DIR, what="golden folder").write(fill, keep_existing=True)
+    for case in CASES:
+        trace = fresh[case.name]
+        print(f"wrote {case.path.relative_to(REPO)} ({len(trace.time)} samples, {len(trace.names)} channels)")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m reflexwalk.golden", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--update", action="store_true", help="overwrite the golden traces with fresh runs")
     args = parser.parse_args(argv)
+    if args.update:
+        update()
+        return 0
     failed = 0
     for case in CASES:
         fresh = fresh_trace(case)
-        if args.update:
-            write_trace_object(case.path, fresh)
-            print(f"wrote {case.path.relative_to(REPO)} ({len(fresh.time)} samples, {len(fresh.names)} channels)")
-            continue
         result = compare_traces(read_trace(case.path), fresh, cycles=False)
         print(f"{case.name}: {'pass' if result.passed else 'DIFFERENT'}")
         if not result.passed:

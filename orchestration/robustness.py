@@ -22,8 +22,10 @@ from typing import Any
 
 from reflexwalk.mechanics import Push
 
+from .errors import UserError
 from .runs.atomic import write_bytes_atomic
-from .scenario import load_scenario
+from .runs.folder import OutputFolder
+from .scenario import duration_problem, load_scenario
 from .simulation import default_fmu_path, simulate
 
 REPO = Path(__file__).resolve().parents[1]
@@ -92,21 +94,37 @@ def to_markdown(rows: list[dict[str, Any]], scenario_path: Path, duration: float
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.description = __doc__
-    parser.add_argument("--out", required=True, type=Path, help="output folder")
+    parser.add_argument("--out", required=True, help="output folder (replaced whole when the study ends)")
     parser.add_argument("--scenario", type=Path, default=REPO / "scenarios" / "walk_flat.toml")
     parser.add_argument("--workers", type=int, default=2, help="parallel processes (default 2)")
     parser.add_argument("--duration", type=float, default=20.0, help="simulated seconds per run")
 
 
+OUTPUT_FILES = ("robustness.csv", "robustness.md")
+
+
 def run(args: argparse.Namespace) -> int:
+    folder = OutputFolder(args.out, owned=lambda name: name in OUTPUT_FILES)
+    load_scenario(args.scenario)  # a mistake in it: one line now, not one per worker later
+    if args.workers < 1:
+        raise UserError(f"--workers {args.workers}: expected at least 1")
+    problem = duration_problem(args.duration)
+    if problem:
+        raise UserError(f"--duration {args.duration!r}: {problem}")
+    folder.probe()
     rows = run_study(args.scenario, args.workers, args.duration)
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=list(rows[0]), lineterminator="\n")
     writer.writeheader()
     writer.writerows(rows)
-    write_bytes_atomic(args.out / "robustness.csv", buffer.getvalue().encode())
-    write_bytes_atomic(args.out / "robustness.md", to_markdown(rows, args.scenario, args.duration).encode())
-    print((args.out / "robustness.md").read_text())
+    markdown = to_markdown(rows, args.scenario, args.duration)
+
+    def fill(tmp: Path) -> None:
+        write_bytes_atomic(tmp / "robustness.csv", buffer.getvalue().encode())
+        write_bytes_atomic(tmp / "robustness.md", markdown.encode())
+
+    folder.write(fill)  # the folder is replaced whole (reflexwalk.runs.folder)
+    print(markdown)
     return 0
 
 

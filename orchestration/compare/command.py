@@ -1,6 +1,9 @@
 """``reflexwalk compare BASE NEW``: tube comparison of every common signal, plus gait cycles for walks.
 
-Exit codes: 0 all comparisons pass, 1 differences found, 2 unusable input (one line on stderr).
+Exit codes: 0 all comparisons pass, 1 differences found, 2 unusable input or not comparable (one line on
+stderr). Not comparable: time ranges that differ by more than one sample at either end, or a trace whose run
+folder says the run is not complete (summary.json `complete = false`); `--overlap` compares the common time
+range instead. The tube itself (tube.py) is csv-compare's, unchanged.
 """
 
 from __future__ import annotations
@@ -11,10 +14,14 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from reflexwalk.compare.gait import CycleTolerances, GaitComparison, compare_walks, is_walk
 from reflexwalk.compare.golden import select_columns
 from reflexwalk.compare.tube import DEFAULT_TOLERANCE, TubeResult, compare_signal
+from reflexwalk.errors import UserError
 from reflexwalk.runs.atomic import json_safe, write_text_atomic
+from reflexwalk.runs.folder import OutputFolder
 from reflexwalk.runs.trace_io import Trace, TraceError, read_trace
 
 TRACE_FILE_IN_RUN_DIR = "trace.csv"
@@ -67,16 +74,82 @@ def resolve_trace_path(argument: str) -> Path:
 
 
 def load(argument: str) -> Trace:
+    if "\0" in argument:
+        raise UnusableInput(f"{argument!r}: a path cannot contain a NUL character")
     try:
         return read_trace(resolve_trace_path(argument))
     except TraceError as error:
         raise UnusableInput(str(error)) from None
 
 
+def incomplete_run(trace_path: Path) -> str | None:
+    """Why the run that wrote `trace_path` is incomplete, from the summary.json beside it; None if it is
+    complete or nothing says otherwise (a bare CSV, or a folder written before summaries said so)."""
+    summary = trace_path.parent / "summary.json"
+    if trace_path.name != TRACE_FILE_IN_RUN_DIR or not summary.is_file():
+        return None
+    try:
+        data = json.loads(summary.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise UnusableInput(f"{summary}: cannot tell whether the run is complete ({error})") from None
+    if isinstance(data, dict) and data.get("complete") is False:
+        return f"{summary} says complete = false ({data.get('stop_reason') or 'interrupted'})"
+    return None
+
+
+def sample_interval(trace: Trace) -> float:
+    """The trace's typical time step (median), 0 for a single sample."""
+    return float(np.median(np.diff(trace.time))) if len(trace.time) > 1 else 0.0
+
+
+def range_mismatch(base: Trace, new: Trace) -> str | None:
+    """Why the time ranges cannot be compared whole: an end differs by more than one sample (the larger
+    of the two sample intervals; half a step more absorbs rounding of the times themselves)."""
+    step = max(sample_interval(base), sample_interval(new))
+    slack = 1.5 * step if step > 0 else 0.0
+    ends = (("starts", base.time[0], new.time[0]), ("ends", base.time[-1], new.time[-1]))
+    for word, b, n in ends:
+        if abs(float(b) - float(n)) > slack:
+            return (f"BASE {base.source} {word} at {float(b):.6g} s, NEW {new.source} at {float(n):.6g} s "
+                    f"(more than one sample, {step:.3g} s, apart)")
+    return None
+
+
+def overlap(base: Trace, new: Trace) -> tuple[Trace, Trace]:
+    """Both traces cut to their common time range (`--overlap`)."""
+    t0, t1 = max(base.time[0], new.time[0]), min(base.time[-1], new.time[-1])
+    if not t0 <= t1:
+        raise UnusableInput(f"no common time: BASE {base.source} covers [{base.time[0]}, {base.time[-1]}] s, "
+                            f"NEW {new.source} [{new.time[0]}, {new.time[-1]}] s")
+
+    def cut(trace: Trace) -> Trace:
+        keep = (trace.time >= t0) & (trace.time <= t1)
+        return Trace(time=trace.time[keep], names=trace.names, values=trace.values[keep], source=trace.source)
+
+    return cut(base), cut(new)
+
+
+def is_report_file(name: str) -> bool:
+    """What `compare --report DIR` writes (and may therefore replace)."""
+    return name == "index.html" or (name.endswith(".png") and name.startswith(("tube_", "cycle_")))
+
+
 def compare_traces(base: Trace, new: Trace, *, tolerance: float = DEFAULT_TOLERANCE,
                    patterns: list[str] | None = None, cycles: bool | None = None,
-                   cycle_tolerances: CycleTolerances | None = None) -> Comparison:
-    """Tube verdict per selected common signal; gait cycles if ``cycles`` (None: when both are walks)."""
+                   cycle_tolerances: CycleTolerances | None = None, allow_overlap: bool = False) -> Comparison:
+    """Tube verdict per selected common signal; gait cycles if ``cycles`` (None: when both are walks).
+
+    Traces whose time ranges differ by more than one sample are not comparable (UnusableInput) unless
+    ``allow_overlap``: then both are cut to their common range first, and a note says so.
+    """
+    mismatch = range_mismatch(base, new)
+    range_note = []
+    if mismatch and not allow_overlap:
+        raise UnusableInput(f"not comparable: {mismatch}; compare the common range with --overlap")
+    if mismatch:
+        base, new = overlap(base, new)
+        range_note = [f"compared on the common time range [{base.time[0]:.6g}, {base.time[-1]:.6g}] s only "
+                      f"(--overlap): {mismatch}"]
     common = [n for n in base.names if new.has(n)]
     skipped = [n for n in base.names if not new.has(n)]
     if not common:
@@ -89,7 +162,7 @@ def compare_traces(base: Trace, new: Trace, *, tolerance: float = DEFAULT_TOLERA
     if not (new.time[0] <= base.time[-1]):
         raise UnusableInput(f"no common time: NEW {new.source} starts at {new.time[0]} s, after BASE "
                             f"{base.source} ends at {base.time[-1]} s")
-    notes = [f"{len(skipped)} BASE signals are missing in NEW and were skipped"] if skipped else []
+    notes = range_note + ([f"{len(skipped)} BASE signals are missing in NEW and were skipped"] if skipped else [])
     signals = {n: compare_signal(n, base.time, base[n], new.time, new[n], tolerance) for n in selected}
     gait = None
     walks = is_walk(base) and is_walk(new)
@@ -146,17 +219,32 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
                    help="compare only signals matching these shell patterns, e.g. 'left.*' trunk.pitch")
     p.add_argument("--cycles", action="store_true",
                    help="require the gait-cycle comparison (default: done when both traces are walks)")
+    p.add_argument("--overlap", action="store_true",
+                   help="compare traces of different time ranges, or of incomplete runs, on their common range "
+                        "(default: not comparable, exit 2)")
     p.add_argument("--json", type=Path, metavar="FILE", help="write the verdicts as JSON")
-    p.add_argument("--report", type=Path, metavar="DIR", help="write an HTML report with plots")
+    p.add_argument("--report", metavar="DIR", help="write an HTML report with plots (the folder is replaced whole)")
 
 
 def run(args: argparse.Namespace) -> int:
     try:
         if not 0.0 <= args.tolerance <= 1.0:
             raise UnusableInput(f"--tolerance {args.tolerance} is out of range; expected a relative width in [0, 1]")
+        report = (OutputFolder(args.report, owned=is_report_file, what="--report")
+                  if args.report is not None else None)
+        if args.json is not None and ("\0" in str(args.json) or args.json.is_dir() or not str(args.json).strip()):
+            raise UnusableInput(f"--json {str(args.json)!r}: expected a file name")
         base, new = load(args.base), load(args.new)
+        overlap_ok = getattr(args, "overlap", False)
+        for word, argument in (("BASE", args.base), ("NEW", args.new)):
+            why = incomplete_run(resolve_trace_path(argument))
+            if why and not overlap_ok:
+                raise UnusableInput(f"not comparable: {word} comes from an incomplete run: {why}; "
+                                    "compare what it has with --overlap")
+        if report is not None:
+            report.probe()
         result = compare_traces(base, new, tolerance=args.tolerance, patterns=args.signals,
-                                cycles=True if args.cycles else None)
+                                cycles=True if args.cycles else None, allow_overlap=overlap_ok)
         for line in summary_lines(result):
             print(line)
         if args.json is not None:
@@ -164,9 +252,12 @@ def run(args: argparse.Namespace) -> int:
         if args.report is not None:
             from reflexwalk.compare.report import write_report  # matplotlib only when asked for
 
-            index = write_report(result, args.report)
-            print(f"report: {index}")
-    except UnusableInput as error:
+            def fill(tmp: Path) -> Path:
+                return write_report(result, tmp)
+
+            report.write(fill)
+            print(f"report: {report.target / 'index.html'}")
+    except (UnusableInput, UserError) as error:
         print(f"reflexwalk compare: error: {error}", file=sys.stderr)
         return EXIT_UNUSABLE
     except OSError as error:

@@ -23,6 +23,8 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import UserError
+from ..runs.folder import OutputFolder
 from ..simulation import REPO_ROOT
 from .models import MODELS
 from .pathways import PATHWAYS, TYPE_CODE
@@ -249,36 +251,65 @@ def write_provenance(out: Path, args: argparse.Namespace) -> None:
     (out / "provenance.json").write_text(json.dumps(info, indent=2, default=str) + "\n")
 
 
+STUDY_FILES = {
+    "grid": ("provenance.json", "grid.csv", "heat_maps.png"),
+    "replacement": ("provenance.json", "replacement.csv", "sensitivity.csv"),
+    "alpha": ("provenance.json", "alpha.csv", "figure6.png"),
+}
+"""What each study writes into its --out folder, which is replaced whole when the study ends
+(reflexwalk.runs.folder); a folder holding anything else is refused before the study starts."""
+
+
+def study_folder(out: str, command: str) -> OutputFolder:
+    files = STUDY_FILES[command]
+    return OutputFolder(out, owned=lambda name: name in files)
+
+
 def run_study(args: argparse.Namespace) -> int:
     if args.cpg_command == "grid":
-        out = Path(args.out.format(model=args.model))
+        out = args.out.format(model=args.model)
+        folder = study_folder(out, "grid")
         params = REPO_ROOT / "params" / f"3fbl_{args.model}.toml"
         if args.replot:
-            with open(out / "grid.csv", encoding="utf-8") as fh:
+            grid_csv = Path(out) / "grid.csv"
+            if not grid_csv.is_file():
+                raise UserError(f"{grid_csv}: not found; --replot redraws an existing grid")
+            with open(grid_csv, encoding="utf-8") as fh:
                 rows = list(csv.DictReader(fh))
-            grid_heat_maps(rows, out / "heat_maps.png", f"3FBL_{args.model}")
+            folder.write(lambda tmp: grid_heat_maps(rows, tmp / "heat_maps.png", f"3FBL_{args.model}"),
+                         keep_existing=True)
             _print_range(rows)
             return 0
-        write_provenance(out, args)
+        folder.probe()
         rows = run_cells(grid_cells(args.n), params, args.duration, scheduler=args.scheduler, workers=args.workers)
-        write_csv(out / "grid.csv", rows, GRID_COLUMNS)
-        grid_heat_maps(rows, out / "heat_maps.png", f"3FBL_{args.model}")
+
+        def fill_grid(tmp: Path) -> None:
+            write_provenance(tmp, args)
+            write_csv(tmp / "grid.csv", rows, GRID_COLUMNS)
+            grid_heat_maps(rows, tmp / "heat_maps.png", f"3FBL_{args.model}")
+
+        folder.write(fill_grid)
         _print_range(rows)
         return 0
     if args.cpg_command in ("replacement", "alpha"):
-        out = Path(args.out)
+        folder = study_folder(args.out, args.cpg_command)
         kinds = ["osc"] if args.cpg_command == "replacement" else ["cst", "osc"]
-        write_provenance(out, args)
+        folder.probe()
         rows = run_cells(sweep_cells(kinds), Path(args.params), args.duration, scheduler=args.scheduler,
                          workers=args.workers)
-        write_csv(out / f"{args.cpg_command}.csv", rows, SWEEP_COLUMNS)
-        if args.cpg_command == "replacement":
-            table = sensitivity(rows)
-            write_csv(out / "sensitivity.csv", table, ("pathway", "fdb_sen", "replaceable"))
-            for r in table:
-                print(f"{r['pathway']:30s} FDB_sen {r['fdb_sen']:.1f}")
-        else:
-            sweep_plots(rows, out / "figure6.png")
+        table = sensitivity(rows) if args.cpg_command == "replacement" else []
+
+        def fill_sweep(tmp: Path) -> None:
+            write_provenance(tmp, args)
+            write_csv(tmp / f"{args.cpg_command}.csv", rows, SWEEP_COLUMNS)
+            if args.cpg_command == "replacement":
+                write_csv(tmp / "sensitivity.csv", table, ("pathway", "fdb_sen", "replaceable"))
+            else:
+                sweep_plots(rows, tmp / "figure6.png")
+
+        folder.write(fill_sweep)
+        for r in table:
+            print(f"{r['pathway']:30s} FDB_sen {r['fdb_sen']:.1f}")
         return 0
     from .transition import run_transition
 

@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import io
 import json
 from pathlib import Path
 
 import numpy as np
 
+from ..runs.atomic import write_bytes_atomic, write_text_atomic
+from ..runs.folder import OutputFolder
 from ..scenario import load_scenario
 from .runs import run
 
+TRANSITION_FILES = ("speed.png", "summary.json")
 WINDOW_S = 2.0  # moving window of the forward speed (about two strides)
 
 
@@ -21,17 +25,18 @@ def speed_over_time(time: np.ndarray, com_x: np.ndarray, window_s: float = WINDO
     return time[centre], (com_x[centre + half] - com_x[centre - half]) / (time[centre + half] - time[centre - half])
 
 
-def run_transition(scenario_path: Path, out_dir: Path) -> int:
+def run_transition(scenario_path: Path, out_dir: Path | str) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    folder = OutputFolder(out_dir, owned=lambda name: name in TRANSITION_FILES)
     scenario = load_scenario(scenario_path)
+    folder.probe()
     result = run(scenario)
     trace = result.trace
     t, v = speed_over_time(trace.time, trace["body.com.x"])
-    out_dir.mkdir(parents=True, exist_ok=True)
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, constrained_layout=True)
     a1.plot(t, v)
     a1.set_ylabel(f"forward speed [m/s] ({WINDOW_S:g} s window)")
@@ -40,7 +45,8 @@ def run_transition(scenario_path: Path, out_dir: Path) -> int:
     a2.plot(trace.time, trace["supraspinal.amplitude_in_use"], label="mu")
     a2.set_xlabel("time [s]")
     a2.legend()
-    fig.savefig(out_dir / "speed.png", dpi=110)
+    png = io.BytesIO()
+    fig.savefig(png, format="png", dpi=110)
     plt.close(fig)
     points = [0.0] + [p.time_s for p in scenario.supraspinal if p.time_s > 0.0] + [scenario.duration_s]
     plateaus = []
@@ -50,7 +56,12 @@ def run_transition(scenario_path: Path, out_dir: Path) -> int:
             plateaus.append({"from_s": a, "to_s": b, "mean_speed_m_s": float(v[sel].mean())})
     summary = {"fell": result.fell, "stop_reason": result.stop_reason, "plateaus": plateaus,
                "steady_speed_m_s": result.summary.get("steady_speed_m_s")}
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+
+    def fill(tmp: Path) -> None:
+        write_bytes_atomic(tmp / "speed.png", png.getvalue())
+        write_text_atomic(tmp / "summary.json", json.dumps(summary, indent=2) + "\n")
+
+    folder.write(fill)  # the folder is replaced whole (reflexwalk.runs.folder)
     for p in plateaus:
         print(f"{p['from_s']:6.1f} .. {p['to_s']:6.1f} s: {p['mean_speed_m_s']:.3f} m/s")
     print("fell: " + str(result.stop_reason) if result.fell else "walked the whole scenario")

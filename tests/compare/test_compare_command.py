@@ -157,4 +157,5 @@ def test_other_unusable_inputs(tmp_path: Path, capsys: pytest.CaptureFixture) ->
     late = tmp_path / "late.csv"
     tr = read_trace(base)
     write_trace(late, tr.time + 100.0, tr.names, tr.values)
-    _unusable(tmp_path, capsys, [str(base), str(late)], "no common time")
+    _unusable(tmp_path, capsys, [str(base), str(late)], "not comparable")
+    _unusable(tmp_path, capsys, [str(base), str(late), "--overlap"], "no common time")
