@@ -187,8 +187,8 @@ def test_compare_refuses_a_run_that_says_it_is_incomplete(tmp_path: Path, capsys
 
 @pytest.mark.parametrize(
     ("content", "fragment"),
-    [(b"", "empty"), (b"\x89PNG\r\n\x1a\n\x00\x00\xff\xfe", "not UTF-8"), (b'"time","a"\n0.0,1\n0.001,', "is not a number"),
-     (b'"time","a"\n0.0,1\x00\n', "NUL")],
+    [(b"", "empty"), (b"\x89PNG\r\n\x1a\n\x00\x00\xff\xfe", "not UTF-8"),
+     (b'"time","a"\n0.0,1\n0.001,', "is not a number"), (b'"time","a"\n0.0,1\x00\n', "NUL")],
     ids=["empty", "binary", "truncated-line", "nul-bytes"],
 )
 def test_compare_on_unusable_files_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture, content: bytes,
