@@ -218,15 +218,17 @@ def _add_module_command(sub: Any, name: str, module: str, help_text: str) -> Non
 def main(argv: Sequence[str] | None = None) -> int:
     from .runs import interrupt
 
-    args = build_parser().parse_args(argv)
-    with interrupt.installed():
+    with interrupt.installed():  # first, so that Ctrl-C while the modules load is a clean stop too
+        command = "reflexwalk"
         try:
+            args = build_parser().parse_args(argv)
+            command = f"reflexwalk {args.command}"
             return int(args.func(args) or 0)
         except UserError as exc:
-            print(f"reflexwalk {args.command}: error: {exc}", file=sys.stderr)
+            print(f"{command}: error: {exc}", file=sys.stderr)
             return 2
         except KeyboardInterrupt:
-            print(f"reflexwalk {args.command}: stopped by {interrupt.received() or 'SIGINT'}", file=sys.stderr)
+            print(f"{command}: stopped by {interrupt.received() or 'SIGINT'}", file=sys.stderr)
             return interrupt.exit_status()
 
 
