@@ -72,7 +72,8 @@ def update() -> None:
     OutputFolder(GOLDEN_DIR, what="golden folder").write(fill, keep_existing=True)
     for case in CASES:
         trace = fresh[case.name]
-        print(f"wrote {case.path.relative_to(REPO)} ({len(trace.time)} samples, {len(trace.names)} channels)")
+        shown = case.path.relative_to(REPO) if case.path.is_relative_to(REPO) else case.path
+        print(f"wrote {shown} ({len(trace.time)} samples, {len(trace.names)} channels)")
 
 
 def main(argv: list[str] | None = None) -> int:
