@@ -243,6 +243,11 @@ def simulate(
     except KeyboardInterrupt as exc:
         stop_reason = f"interrupted by {exc.args[0] if exc.args else 'SIGINT'} at t = {mech.time:.3f} s"
         interrupted = True
+    except SystemError as exc:  # a KeyboardInterrupt raised inside the solver's binding (runs/interrupt.py)
+        if not isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
+            raise
+        stop_reason = f"interrupted at t = {mech.time:.3f} s"
+        interrupted = True
     finally:
         if bar is not None:
             bar.close()

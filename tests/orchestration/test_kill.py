@@ -81,20 +81,24 @@ def kill_trial(previous: Path, run_time: float, work: Path, name: str, timing: s
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=600)
     assert "Traceback" not in err, err
-    if proc.returncode == 0:  # it finished before the signal: the complete new run
-        files = snapshot(out)
-        assert sorted(files) == sorted(RUN_FILES)
+    # -signum: the signal came before main() installed its handler or after it put the old one back (the
+    # interpreter starting or shutting down); the folder must be right in every case
+    allowed = {status, -sig}
+    files = snapshot(out)
+    if files == before:
+        assert proc.returncode in allowed, (proc.returncode, err)
+        outcome = "untouched"
+    else:  # the run was written before the signal: it must be the complete new run, nothing else
+        assert proc.returncode in allowed | {0}, (proc.returncode, err)
+        assert sorted(files) == sorted(RUN_FILES), f"{name} ({timing}) left a mixed folder: {sorted(files)}"
         assert json.loads(files["summary.json"])["complete"] is True
         assert json.loads(files["trace.json"])["scenario"]["duration_s"] == float(NEW_S)
-        assert strays(work) == []
-        return "replaced"
-    assert proc.returncode == status, (proc.returncode, err)
-    assert snapshot(out) == before, f"{name} ({timing}) changed the previous run"
+        outcome = "replaced"
     if sig == signal.SIGKILL:  # no cleanup is possible; the next write to DIR removes what is left
         OutputFolder(out, owned=is_run_file).write(lambda tmp: None, keep_existing=True)
-        assert snapshot(out) == before
+        assert snapshot(out) == files
     assert strays(work) == []
-    return "untouched"
+    return outcome
 
 
 @pytest.mark.parametrize(("name", "timing", "seed"), KILL_TRIALS, ids=[f"{n}-{t}" for n, t, _ in KILL_TRIALS])
