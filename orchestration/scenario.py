@@ -127,7 +127,7 @@ def duration_problem(duration: float) -> str | None:
     if not (math.isfinite(duration) and 0.0 < duration <= MAX_DURATION_S):
         return f"expected a number in (0, {MAX_DURATION_S:g}] s"
     if round(steps) < 1 or abs(steps - round(steps)) > 1e-6:
-        return "expected a whole number (>= 1) of 1 ms steps"
+        return "expected a whole number of 1 ms steps, at least one"
     return None
 
 
