@@ -118,6 +118,8 @@ def shipped_names(folder: Path) -> list[str]:
 
 
 def _resolve(text: str | Path, folder: Path, what: str, shipped: str) -> Path:
+    if "\0" in str(text):
+        raise UserError(f"{text!r}: a {what} path cannot contain a NUL character")
     path = Path(text)
     if path.is_file():
         return path
