@@ -82,7 +82,7 @@ def _worker(args: argparse.Namespace) -> None:
 
     simulation.Mechanics = CountingMechanics
     base = load_scenario(Path(args.scenario))
-    record = args.trace_out is not None
+    record = args.trace_out is not None or args.record
 
     def timed(duration: float) -> tuple[Any, float]:
         cpu0 = time.process_time()
@@ -113,6 +113,8 @@ def _run(tree: Path, args: argparse.Namespace, fmu: Path, options: dict[str, Any
          trace_out: Path | None = None, duration: float | None = None, valgrind: bool = False) -> dict[str, Any]:
     cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", str(tree), "--scenario", str(args.scenario),
            "--duration", str(duration or args.duration), "--fmu", str(fmu), "--options", json.dumps(options)]
+    if args.record:
+        cmd += ["--record"]
     if trace_out is not None:
         cmd += ["--trace-out", str(trace_out)]
     if valgrind:
@@ -130,8 +132,8 @@ def _run(tree: Path, args: argparse.Namespace, fmu: Path, options: dict[str, Any
 
 def _instructions(args: argparse.Namespace, old: Path, new: Path, fmu: Path, options: dict[str, Any]) -> None:
     short = args.duration / 3.0
-    print(f"scenario {args.scenario}: instructions per exchange step, ({args.duration:g} s run - {short:g} s run) "
-          "/ steps, valgrind cachegrind")
+    print(f"scenario {args.scenario}, record={args.record}: instructions per exchange step, ({args.duration:g} s "
+          f"run - {short:g} s run) / steps, valgrind cachegrind")
     jobs = {}
     with ThreadPoolExecutor(max_workers=4) as pool:  # instruction counts do not depend on the load
         for side, tree, opts in (("old", old, {}), ("new", new, options)):
@@ -167,7 +169,8 @@ def _uptime() -> str:
 
 
 def _timing(args: argparse.Namespace, old: Path, new: Path, fmu: Path, options: dict[str, Any]) -> None:
-    print(f"scenario {args.scenario}, {args.duration:g} s, {args.repeats} interleaved runs per version, "
+    print(f"scenario {args.scenario}, {args.duration:g} s, record={args.record}, {args.repeats} interleaved runs "
+          "per version, "
           f"FMU {fmu}; load average before {_uptime()}")
     runs: dict[str, list[dict[str, Any]]] = {"old": [], "new": []}
     for _ in range(args.repeats):
@@ -254,6 +257,8 @@ def main() -> None:
                         "project's build, built once here)")
     parser.add_argument("--check-bits", action="store_true", help="compare the full traces bit for bit instead")
     parser.add_argument("--instructions", action="store_true", help="count instructions per step (valgrind)")
+    parser.add_argument("--record", action="store_true", help="record the scenario's trace channels as "
+                        "`reflexwalk run` does (default: no trace, as the optimizer runs)")
     parser.add_argument("--mechanics-option", action="append", default=[], metavar="NAME=VALUE",
                         help="MechanicsConfig field for the new version only (repeatable)")
     parser.add_argument("--worker", help=argparse.SUPPRESS)

@@ -103,6 +103,7 @@ class Mechanics:
         self.total_mass = float(self.layout.masses.sum())
         self._push_schedule = [(*p.step_range(), float(p.force_n)) for p in cfg.pushes]
         self._step_index = 0
+        self._linear_values: tuple[int, list[float], list[float]] | None = None  # see controller_values()
         self._build()
         self._read_state()
 
@@ -500,8 +501,25 @@ class Mechanics:
         lin += self._position_offset
         rate = self._velocity_map.dot(self._qt).tolist()
         angles = lin.tolist()
+        self._linear_values = (self._step_index, angles, rate)  # for channel_values() at the same step
         (_, hy), (_, by), (_, rhy), (_, rby) = self._forces
         return angles[0:6] + rate[0:6] + [angles[6], rate[6], hy + by, rhy + rby, angles[7]]
+
+    def channel_values(self) -> list[float]:
+        """The values of the trace channels the mechanics adds (``runs.channels.MECHANICS_CHANNELS``, in order)
+        as a list of 37 floats: the same numbers as the fields of ``sensors()`` and ``segment_poses()``, bit for
+        bit, without building them (the master records this every recorded step). Cheapest right after
+        ``controller_values()`` at the same step, whose linear maps it reuses."""
+        cached = self._linear_values
+        if cached is None or cached[0] != self._step_index:
+            self.controller_values()
+            cached = self._linear_values
+        _, lin, rate = cached
+        qt = self._qt
+        (hx, _), (bx, _), (rhx, _), (rbx, _) = self._forces
+        (p0x, p0y), (p1x, p1y), (p2x, p2y), (p3x, p3y) = self._contact_points
+        return [lin[7], lin[8], rate[7], rate[8], hx + bx, rhx + rbx, p0x, p0y, p1x, p1y, p2x, p2y, p3x, p3y,
+                float(self._kinetic_weights.dot(qt * qt)), lin[9], *self._q.tolist()]
 
     def contact_forces(self) -> np.ndarray:
         """(4, 2) force of the ground on left heel, left ball, right heel, right ball (N)."""

@@ -70,22 +70,42 @@ class RunResult:
 
 
 class _Recorder:
-    """Preallocated trace buffer; one row every `every` exchange steps."""
+    """Preallocated trace buffer; one row every `every` exchange steps, written block by block in place.
 
-    def __init__(self, names: list[str], n_rows: int, every: int) -> None:
-        self.names = names
+    The recorded channels are a selection of the concatenation of the source blocks (FMU inputs, FMU Real
+    outputs, limb states, mechanics channels), in that order, so each block fills one contiguous range of a
+    row: a slice copy when the whole block is selected (the default, every channel), a gather otherwise, and
+    nothing for an unselected block."""
+
+    def __init__(self, blocks: list[list[str]], patterns: list[str], n_rows: int, every: int) -> None:
+        self.names: list[str] = []
         self.every = every
+        self._copies: list[tuple[int, int, np.ndarray | None]] = []  # per block: dest start, stop, picks
+        for block in blocks:
+            picks = [i for i, name in enumerate(block) if any(fnmatch.fnmatchcase(name, p) for p in patterns)]
+            start = len(self.names)
+            self.names += [block[i] for i in picks]
+            whole = len(picks) == len(block)
+            self._copies.append((start, len(self.names), None if whole else np.array(picks, dtype=int)))
         self.time = np.empty(n_rows)
-        self.values = np.empty((n_rows, len(names)))
+        self.values = np.empty((n_rows, len(self.names)))
         self.rows = 0
+
+    def add(self, t: float, *sources: np.ndarray | list[float]) -> None:
+        """Append one row from the current values of the blocks (same order as in the constructor)."""
+        r = self.rows
+        row = self.values[r]
+        for (start, stop, picks), source in zip(self._copies, sources, strict=True):
+            if picks is None:
+                row[start:stop] = source
+            elif stop > start:
+                row[start:stop] = np.asarray(source)[picks]
+        self.time[r] = t
+        self.rows = r + 1
 
     def trace(self) -> Trace:
         return Trace(time=self.time[: self.rows].copy(), names=list(self.names),
                      values=self.values[: self.rows].copy())
-
-
-def _select(names: list[str], patterns: list[str]) -> list[str]:
-    return [n for n in names if any(fnmatch.fnmatchcase(n, p) for p in patterns)]
 
 
 def simulate(
@@ -110,7 +130,10 @@ def simulate(
     mech = Mechanics(MechanicsConfig(terrain=terrain, pushes=list(scenario.pushes), initial=scenario.initial))
 
     real_outputs = [v.name for v in interface.by_causality("output") if v.type == "Real"]
-    outputs = ch.TORQUES + [n for n in real_outputs if n not in ch.TORQUES]
+    # read only what the loop needs and the trace records (fmi2GetReal reads; the FMU computes the same either way)
+    patterns = scenario.record.channels if record else []
+    outputs = ch.TORQUES + [n for n in real_outputs if n not in ch.TORQUES and (
+        n == ch.METABOLIC_ENERGY or any(fnmatch.fnmatchcase(n, p) for p in patterns))]
     i_energy = outputs.index(ch.METABOLIC_ENERGY)
     h = EXCHANGE_STEP_S
     n_steps = scenario.n_steps
@@ -123,14 +146,9 @@ def simulate(
 
     recorder = None
     if record:
-        all_names = inputs + outputs + ch.LIMB_STATES + ch.MECHANICS_CHANNELS
-        names = _select(all_names, scenario.record.channels)
         every = scenario.record.every_n_steps
-        recorder = _Recorder(names, n_steps // every + 1, every)
-        col = {n: i for i, n in enumerate(all_names)}
-        picks = np.array([col[n] for n in names], dtype=int)
-        row_buffer = np.empty(len(all_names))
-        n_in, n_fmu = len(inputs), len(inputs) + len(outputs)
+        recorder = _Recorder([inputs, outputs, ch.LIMB_STATES, ch.MECHANICS_CHANNELS], scenario.record.channels,
+                             n_steps // every + 1, every)
         limb_states = fmu.watch_integers(ch.LIMB_STATES)
 
     signals = AnalysisSignals.allocate(n_steps + 1)
@@ -155,13 +173,7 @@ def simulate(
         _store_signals(signals, n, t, values, float(y[i_energy]))
         if recorder is not None and n % recorder.every == 0:
             fmu.read_integers()
-            row_buffer[:n_in] = u
-            row_buffer[n_in:n_fmu] = y
-            row_buffer[n_fmu:n_fmu + 2] = limb_states
-            _mechanics_row(row_buffer[n_fmu + 2:], mech.sensors(), mech)
-            recorder.time[recorder.rows] = t
-            recorder.values[recorder.rows] = row_buffer[picks]
-            recorder.rows += 1
+            recorder.add(t, u, y, limb_states, mech.channel_values())
         fall_reason = mech.fall_reason()
         if fall_reason is not None:
             stop_reason = f"fell at t = {t:.3f} s: {fall_reason}"
@@ -252,15 +264,3 @@ def _store_signals(signals: AnalysisSignals, n: int, t: float, values: list[floa
     signals.knee_left[n] = values[1]
     signals.knee_right[n] = values[4]
     signals.energy[n] = energy
-
-
-def _mechanics_row(row: np.ndarray, s: Any, mech: Mechanics) -> None:
-    """Write the values of ch.MECHANICS_CHANNELS, in order, into `row`."""
-    row[0:2] = s.com_position
-    row[2:4] = s.com_velocity
-    row[4] = s.grf[0, 0]
-    row[5] = s.grf[1, 0]
-    row[6:14] = s.contact_points.ravel()
-    row[14] = s.kinetic_energy
-    row[15] = s.potential_energy
-    row[16:37] = mech.segment_poses().ravel()

@@ -2,6 +2,7 @@
 Mechanics.controller_values(): the same numbers as through Sensors, in the layout of the FMU inputs."""
 
 import dataclasses
+import fnmatch
 import json
 from pathlib import Path
 
@@ -59,3 +60,31 @@ def test_recorded_and_unrecorded_runs_agree_to_the_bit() -> None:
     split = plain.timing.per_step_us()
     assert min(split.values()) > 0.0
     assert abs(split["fmu"] + split["mechanics"] + split["master"] - split["total"]) < 1e-6 * split["total"]
+
+
+def test_channel_values_are_the_sensor_fields_to_the_bit() -> None:
+    # the master records Mechanics.channel_values() instead of building Sensors: same numbers, same order
+    mech = Mechanics(MechanicsConfig(pushes=[Push(40.0, 0.0, 0.05)]))
+    rng = np.random.default_rng(2)
+    for n in range(40):
+        if n % 2:
+            mech.controller_values()  # channel_values reuses its linear maps at the same step
+        s = mech.sensors()
+        expected = np.concatenate((s.com_position, s.com_velocity, s.grf[:, 0], s.contact_points.ravel(),
+                                   [s.kinetic_energy, s.potential_energy], mech.segment_poses().ravel()))
+        got = np.array(mech.channel_values())
+        assert len(got) == len(ch.MECHANICS_CHANNELS)
+        assert got.tobytes() == expected.tobytes()
+        mech.step(rng.normal(0.0, 10.0, 6))
+
+
+def test_a_channel_selection_records_the_same_values_as_the_full_trace() -> None:
+    scenario = dataclasses.replace(load_scenario(FLAT), duration_s=0.3)
+    patterns = ["*.torque", "body.com.x", "right.limb_state", "left.GAS.*", "pose.HAT.angle", "trunk.pitch"]
+    chosen = dataclasses.replace(scenario, record=dataclasses.replace(scenario.record, channels=patterns,
+                                                                      interval_s=0.002))
+    full, part = simulate(scenario).trace, simulate(chosen).trace
+    assert part.names == [n for n in full.names if any(fnmatch.fnmatchcase(n, p) for p in patterns)]
+    assert len(part.names) > 9 and part.time.tobytes() == full.time[::2].tobytes()
+    for name in part.names:
+        assert part[name].tobytes() == full[name][::2].tobytes(), name
