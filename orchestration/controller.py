@@ -35,6 +35,17 @@ FMI2_OK, FMI2_WARNING, FMI2_DISCARD, FMI2_ERROR, FMI2_FATAL = range(5)
 _STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
 
 
+def _address(function: ctypes._CFuncPtr) -> int:
+    return ctypes.cast(function, ctypes.c_void_p).value
+
+
+def _bare(function: ctypes._CFuncPtr) -> ctypes._CFuncPtr:
+    """The C function behind a ctypes function, callable without argument conversion (int status)."""
+    bare = ctypes.CFUNCTYPE(ctypes.c_int)(_address(function))
+    bare.argtypes = None
+    return bare
+
+
 class ControllerError(RuntimeError):
     """The FMU refused a call; the message holds the FMU's own log lines."""
 
@@ -86,6 +97,16 @@ class ControllerFmu:
         self._get_integer = f["fmi2GetInteger"]
         self._n_in = len(self._vr_in)
         self._n_out = len(self._vr_out)
+        # The hot path calls the same three functions through prototypes without argtypes, with every argument
+        # already a ctypes object: fmpy's prototypes convert each array argument to its pointer type on every
+        # call, which cost about as much as the call itself (measured 2.7 vs 1.0 us per fmi2SetReal).
+        self._c_component = ctypes.c_void_p(ctypes.cast(self._component, ctypes.c_void_p).value)
+        self._c_n_in = ctypes.c_size_t(self._n_in)
+        self._c_n_out = ctypes.c_size_t(self._n_out)
+        self._raw_set_real = _bare(self._set_real)
+        self._raw_get_real = _bare(self._get_real)
+        self._raw_do_step = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
+                                             ctypes.c_int)(_address(self._do_step))
 
     # -- setup ---------------------------------------------------------------------------------------
 
@@ -152,16 +173,16 @@ class ControllerFmu:
     def step(self, t: float, h: float) -> int:
         """Send `inputs`, advance from t to t + h, fill `outputs`. Returns the fmi2DoStep status (0/1 ok,
         2 discard); raises ControllerError on error or fatal."""
-        c = self._component
-        status = self._set_real(c, self._vr_in, self._n_in, self._u)
+        c = self._c_component
+        status = self._raw_set_real(c, self._vr_in, self._c_n_in, self._u)
         if status > FMI2_WARNING:
             self._check(status, f"fmi2SetReal(inputs) at t = {t:.3f} s")
-        status = self._do_step(c, t, h, 1)
+        status = self._raw_do_step(c, t, h, 1)
         if status == FMI2_DISCARD:
             return status
         if status > FMI2_WARNING:
             self._check(status, f"fmi2DoStep at t = {t:.3f} s")
-        status = self._get_real(c, self._vr_out, self._n_out, self._y)
+        status = self._raw_get_real(c, self._vr_out, self._c_n_out, self._y)
         if status > FMI2_WARNING:
             self._check(status, f"fmi2GetReal at t = {t:.3f} s")
         return FMI2_OK
