@@ -210,7 +210,7 @@ class Mechanics:
         self._conv = self._solver.conv
         self._system_data = mbs.systemData
         self._max_step = self._it.maxStepSize  # the step SolveSteps starts every call with (1 ms)
-        self._controller: Callable[[], np.ndarray | None] | None = None  # of the current run()
+        self._controller: Callable[[], np.ndarray | list[float] | None] | None = None  # of the current run()
         self._interval_end = 0.0  # run(): end time of the 1 ms step in progress
         self._callback_error: BaseException | None = None  # run(): what the solver callback raised
         if cfg.reuse_jacobian:
@@ -288,13 +288,14 @@ class Mechanics:
             raise MechanicsError(f"exudyn step at t = {self.time:.3f} s failed: {self._solver.GetErrorString()}")
         self._finish_step()
 
-    def run(self, controller: Callable[[], np.ndarray | None], max_steps: int) -> int:
+    def run(self, controller: Callable[[], np.ndarray | list[float] | None], max_steps: int) -> int:
         """Advance up to ``max_steps`` steps of 1 ms inside one exudyn solver call; returns the steps taken.
 
         ``controller()`` is called before every step, with the body at ``time`` (read ``sensors()``,
-        ``fall_reason()``, ``time`` as after ``step``), and returns the 6 joint torques for that step or None to
-        stop; it must not step this Mechanics itself. After the last step it is not called again. The trajectory
-        is bitwise the same as ``step`` with the same torques (tested), but the per-step cost is lower: the
+        ``fall_reason()``, ``time`` as after ``step``), and returns the 6 joint torques for that step (an array, or
+        a list of 6 floats) or None to stop; it must not step this Mechanics itself. After the last step it is not
+        called again. The trajectory is bitwise the same as ``step`` with the same torques (tested), but the
+        per-step cost is lower: the
         exchange happens inside the solver's step callback, so there is no solver call per step, and the time
         and Jacobian bookkeeping that SolveSteps would reset on every call is only written when it changes.
 
@@ -385,12 +386,15 @@ class Mechanics:
             raise
         return True
 
-    def _begin_step(self, torques: np.ndarray) -> None:
+    def _begin_step(self, torques: np.ndarray | list[float]) -> None:
         """Write the generalized forces of the coming step and decide whether it starts with a new Jacobian."""
-        tau = np.asarray(torques, dtype=float)
-        if tau.shape != (6,):
-            raise ValueError(f"Mechanics.step(torques): shape {tau.shape}, expected (6,)")
-        t = tau.tolist()
+        if type(torques) is list and len(torques) == 6:
+            t = torques  # the master's form (ndarray.tolist() of the FMU outputs): no round trip through numpy
+        else:
+            tau = np.asarray(torques, dtype=float)
+            if tau.shape != (6,):
+                raise ValueError(f"Mechanics.step(torques): shape {tau.shape}, expected (6,)")
+            t = tau.tolist()
         # gravity + S^T tau + pushes, with the same floating-point operations as the matrix form
         # gravity + torque_map @ tau: every angle coordinate gets 0 + (+-tau_i [+- tau_j]), exactly
         force = self._force

@@ -180,7 +180,7 @@ def simulate(
             return False
         return True
 
-    def exchange() -> np.ndarray | None:
+    def exchange() -> list[float] | None:
         """One exchange step, called by Mechanics.run before every body step: record, FMU step from t_n to
         t_n + h; returns the torques to hold during the body step, or None to end the run."""
         nonlocal stop_reason, fmu_time, mech_time, mark
@@ -201,8 +201,8 @@ def simulate(
         if status == FMI2_DISCARD:
             stop_reason = f"controller FMU discarded the step at t = {t:.3f} s"
             return None
-        torques = y[:6]
-        if not all(map(math.isfinite, torques.tolist())):
+        torques = y[:6].tolist()  # a list of 6 floats: Mechanics takes it as it is
+        if not all(map(math.isfinite, torques)):
             stop_reason = f"controller FMU returned non-finite torques at t = {t:.3f} s"
             return None
         if bar is not None and n % 1000 == 999:
