@@ -103,6 +103,7 @@ class Mechanics:
         self.total_mass = float(self.layout.masses.sum())
         self._push_schedule = [(*p.step_range(), float(p.force_n)) for p in cfg.pushes]
         self._step_index = 0
+        self._linear_values: tuple[int, list[float], list[float]] | None = None  # see controller_values()
         self._build()
         self._read_state()
 
@@ -209,7 +210,7 @@ class Mechanics:
         self._conv = self._solver.conv
         self._system_data = mbs.systemData
         self._max_step = self._it.maxStepSize  # the step SolveSteps starts every call with (1 ms)
-        self._controller: Callable[[], np.ndarray | None] | None = None  # of the current run()
+        self._controller: Callable[[], np.ndarray | list[float] | None] | None = None  # of the current run()
         self._interval_end = 0.0  # run(): end time of the 1 ms step in progress
         self._callback_error: BaseException | None = None  # run(): what the solver callback raised
         if cfg.reuse_jacobian:
@@ -287,13 +288,14 @@ class Mechanics:
             raise MechanicsError(f"exudyn step at t = {self.time:.3f} s failed: {self._solver.GetErrorString()}")
         self._finish_step()
 
-    def run(self, controller: Callable[[], np.ndarray | None], max_steps: int) -> int:
+    def run(self, controller: Callable[[], np.ndarray | list[float] | None], max_steps: int) -> int:
         """Advance up to ``max_steps`` steps of 1 ms inside one exudyn solver call; returns the steps taken.
 
         ``controller()`` is called before every step, with the body at ``time`` (read ``sensors()``,
-        ``fall_reason()``, ``time`` as after ``step``), and returns the 6 joint torques for that step or None to
-        stop; it must not step this Mechanics itself. After the last step it is not called again. The trajectory
-        is bitwise the same as ``step`` with the same torques (tested), but the per-step cost is lower: the
+        ``fall_reason()``, ``time`` as after ``step``), and returns the 6 joint torques for that step (an array, or
+        a list of 6 floats) or None to stop; it must not step this Mechanics itself. After the last step it is not
+        called again. The trajectory is bitwise the same as ``step`` with the same torques (tested), but the
+        per-step cost is lower: the
         exchange happens inside the solver's step callback, so there is no solver call per step, and the time
         and Jacobian bookkeeping that SolveSteps would reset on every call is only written when it changes.
 
@@ -384,12 +386,15 @@ class Mechanics:
             raise
         return True
 
-    def _begin_step(self, torques: np.ndarray) -> None:
+    def _begin_step(self, torques: np.ndarray | list[float]) -> None:
         """Write the generalized forces of the coming step and decide whether it starts with a new Jacobian."""
-        tau = np.asarray(torques, dtype=float)
-        if tau.shape != (6,):
-            raise ValueError(f"Mechanics.step(torques): shape {tau.shape}, expected (6,)")
-        t = tau.tolist()
+        if type(torques) is list and len(torques) == 6:
+            t = torques  # the master's form (ndarray.tolist() of the FMU outputs): no round trip through numpy
+        else:
+            tau = np.asarray(torques, dtype=float)
+            if tau.shape != (6,):
+                raise ValueError(f"Mechanics.step(torques): shape {tau.shape}, expected (6,)")
+            t = tau.tolist()
         # gravity + S^T tau + pushes, with the same floating-point operations as the matrix form
         # gravity + torque_map @ tau: every angle coordinate gets 0 + (+-tau_i [+- tau_j]), exactly
         force = self._force
@@ -500,8 +505,25 @@ class Mechanics:
         lin += self._position_offset
         rate = self._velocity_map.dot(self._qt).tolist()
         angles = lin.tolist()
+        self._linear_values = (self._step_index, angles, rate)  # for channel_values() at the same step
         (_, hy), (_, by), (_, rhy), (_, rby) = self._forces
         return angles[0:6] + rate[0:6] + [angles[6], rate[6], hy + by, rhy + rby, angles[7]]
+
+    def channel_values(self) -> list[float]:
+        """The values of the trace channels the mechanics adds (``runs.channels.MECHANICS_CHANNELS``, in order)
+        as a list of 37 floats: the same numbers as the fields of ``sensors()`` and ``segment_poses()``, bit for
+        bit, without building them (the master records this every recorded step). Cheapest right after
+        ``controller_values()`` at the same step, whose linear maps it reuses."""
+        cached = self._linear_values
+        if cached is None or cached[0] != self._step_index:
+            self.controller_values()
+            cached = self._linear_values
+        _, lin, rate = cached
+        qt = self._qt
+        (hx, _), (bx, _), (rhx, _), (rbx, _) = self._forces
+        (p0x, p0y), (p1x, p1y), (p2x, p2y), (p3x, p3y) = self._contact_points
+        return [lin[7], lin[8], rate[7], rate[8], hx + bx, rhx + rbx, p0x, p0y, p1x, p1y, p2x, p2y, p3x, p3y,
+                float(self._kinetic_weights.dot(qt * qt)), lin[9], *self._q.tolist()]
 
     def contact_forces(self) -> np.ndarray:
         """(4, 2) force of the ground on left heel, left ball, right heel, right ball (N)."""
