@@ -48,6 +48,11 @@ def _parse_set(items: Sequence[str]) -> dict[str, Any]:
     return values
 
 
+def _norm_label(summary: dict[str, Any]) -> str:
+    block = summary.get("human_norm")
+    return str(block.get("label")) if isinstance(block, dict) else "n/a"
+
+
 def _print_summary(summary: dict[str, Any], out_dir: Path) -> None:
     def num(key: str, fmt: str = ".3f", unit: str = "") -> str:
         value = summary.get(key)
@@ -72,7 +77,7 @@ def _print_summary(summary: dict[str, Any], out_dir: Path) -> None:
         f"  gait harmony    gr0 {num('gr0', '.2f')}, gr1 {num('gr1', '.2f')}, gr2 {num('gr2', '.2f')}"
         " (golden ratio 1.62)",
         f"  energy          {num('metabolic_energy_j', '.0f', ' J')}, CoT {num('cot_j_per_kg_m', '.2f', ' J/(kg m)')}",
-        f"  vs human norm   {corr_text} (joint-angle correlation)",
+        f"  vs human norm   {corr_text} (joint-angle correlation, {_norm_label(summary)})",
         f"  wall time       {num('wall_time_s', '.1f', ' s')} ({num('realtime_factor', '.1f', 'x real time')})",
         f"  outputs         {out_dir}/",
     ]
@@ -113,7 +118,7 @@ def _run_and_write(scenario_path: Path, out_dir: Path, args: argparse.Namespace)
         scenario = dataclasses.replace(scenario, **changes)
     overrides = _parse_set(getattr(args, "set", None) or [])
     result = simulate(scenario, overrides=overrides, progress=sys.stderr.isatty() or scenario.duration_s > 5)
-    summary = write_run(out_dir, result, title=scenario.name)
+    summary = write_run(out_dir, result, title=scenario.name, norm=args.norm)
     _print_summary(summary, out_dir)
     return 0
 
@@ -132,7 +137,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     run_dir = Path(args.run_dir)
     if not (run_dir / "trace.csv").exists():
         raise UserError(f"{run_dir}: no trace.csv here; expected the output folder of `reflexwalk run`")
-    print(regenerate_report(run_dir))
+    print(regenerate_report(run_dir, norm=args.norm))
     return 0
 
 
@@ -157,6 +162,14 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--seed", type=int, metavar="N", help="seed (selects the random terrain)")
         p.add_argument("--set", action="append", metavar="NAME=VALUE",
                        help="set one FMU parameter on top of the parameter file (repeatable)")
+        norm_option(p)
+
+    def norm_option(p: argparse.ArgumentParser) -> None:
+        from .gait.norms import DEFAULT_NORM, NORM_LABELS
+
+        p.add_argument("--norm", choices=sorted(NORM_LABELS), default=DEFAULT_NORM,
+                       help="human reference of summary.json and report.png: " +
+                       "; ".join(f"{k} = {v}" for k, v in NORM_LABELS.items()) + " (default %(default)s)")
 
     p = sub.add_parser("run", help="run a scenario file", epilog=EXAMPLES,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -172,6 +185,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("report", help="regenerate a run's report.png from its trace.csv")
     p.add_argument("run_dir", metavar="RUN_DIR")
+    norm_option(p)
     p.set_defaults(func=cmd_report)
 
     for name, module, help_text in (

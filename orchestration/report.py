@@ -16,9 +16,15 @@ import numpy as np  # noqa: E402
 from reflexwalk.mechanics import BodyParameters, Terrain  # noqa: E402
 from reflexwalk.mechanics.kinematics import BodyLayout, stick_figure  # noqa: E402
 
-from .gait.cycles import CycleView  # noqa: E402
+from .gait.cycles import CycleView, human_norm_scores  # noqa: E402
 from .gait.metrics import BODY_WEIGHT_N  # noqa: E402
-from .gait.norms import emg_on_periods, geyer_to_clinical_deg, joint_angle_band  # noqa: E402
+from .gait.norms import (  # noqa: E402
+    DEFAULT_NORM,
+    NORM_LABELS,
+    emg_on_periods,
+    geyer_to_clinical_deg,
+    norm_band,
+)
 from .runs.atomic import write_bytes_atomic  # noqa: E402
 from .runs.channels import MUSCLES, SEGMENTS  # noqa: E402
 from .runs.trace_io import Trace  # noqa: E402
@@ -66,17 +72,47 @@ def _stick_figures(ax: Any, trace: Trace, views: dict[str, CycleView], terrain: 
     ax.set_title(f"Stick figures every 80 ms (thick: left leg), t = {t0:.2f} to {t1:.2f} s (colour: time)")
 
 
-def render_report(trace: Trace, summary: dict[str, Any], title: str, terrain: Terrain | None = None) -> bytes:
-    """Draw the report and return it as PNG bytes; `terrain` draws the ground under the stick figures."""
+def _fmt(value: Any, fmt: str) -> str:
+    return format(value, fmt) if isinstance(value, (int, float)) and value == value else "n/a"
+
+
+def _joint_text(score: dict[str, Any]) -> str:
+    return (f"r {_fmt(score.get('r'), '.2f')}, RMSE {_fmt(score.get('rmse_deg'), '.1f')} deg\n"
+            f"ROM ratio {_fmt(score.get('rom_ratio'), '.2f')}, "
+            f"offset {_fmt(score.get('mean_offset_deg'), '+.1f')} deg\n"
+            f"in band {_fmt(100 * score['in_band'] if 'in_band' in score else None, '.0f')} %")
+
+
+def _grf_text(grf: dict[str, Any], ref: dict[str, Any] | None) -> str:
+    def pair(key: str, fmt: str) -> str:
+        return _fmt(grf.get(key), fmt) + (f" ({_fmt(ref.get(key), fmt)})" if ref else "")
+
+    return (f"humps {pair('first_peak_bw', '.2f')} / {pair('second_peak_bw', '.2f')}, "
+            f"trough {pair('trough_bw', '.2f')}\nimpact (largest 1 ms sample) {_fmt(grf.get('impact_bw'), '.2f')} BW\n"
+            f"stance {pair('stance_pct', '.1f')} %" + ("\n(norm in brackets)" if ref else ""))
+
+
+def _annotate(ax: Any, text: str) -> None:
+    ax.text(0.02, 0.02, text, transform=ax.transAxes, fontsize=7, va="bottom", ha="left",
+            bbox=dict(boxstyle="round", fc="white", ec="0.7", alpha=0.85))
+
+
+def render_report(trace: Trace, summary: dict[str, Any], title: str, terrain: Terrain | None = None,
+                  norm: str = DEFAULT_NORM) -> bytes:
+    """Draw the report and return it as PNG bytes; `terrain` draws the ground under the stick figures,
+    `norm` is the human reference (adults by default; `schwartz2008` for children)."""
     views = {side: CycleView.of(trace, side) for side in ("left", "right")}
+    scores = summary.get("human_norm")
+    if not isinstance(scores, dict) or scores.get("norm") != norm:
+        scores = human_norm_scores(trace, norm)
     fig = plt.figure(figsize=(16, 15), constrained_layout=True)
     grid = fig.add_gridspec(5, 4, height_ratios=[1, 1, 1, 1.1, 0.9])
     fig.suptitle(title + _headline(summary), fontsize=12)
 
     for i, joint in enumerate(("hip", "knee", "ankle")):
         ax = fig.add_subplot(grid[0, i])
-        band = joint_angle_band(joint)
-        ax.fill_between(PCT, band.lower, band.upper, color="0.8", label="human norm (Schwartz 2008, free)")
+        band = norm_band(joint, norm)
+        ax.fill_between(PCT, band.lower, band.upper, color="0.8", label=f"human norm: {NORM_LABELS[norm]}")
         for side, view in views.items():
             _band(ax, view.normalised(trace, f"{side}.{joint}.angle"),
                   lambda c, j=joint: geyer_to_clinical_deg(j, c), side)
@@ -84,13 +120,23 @@ def render_report(trace: Trace, summary: dict[str, Any], title: str, terrain: Te
         ax.set_title(f"{label} (deg)")
         ax.set_xlabel("gait cycle (%)")
         if i == 0:
-            ax.legend(fontsize=7, loc="best")
+            ax.legend(fontsize=7, loc="upper center")
+        _annotate(ax, _joint_text(scores.get(joint) or {}))
 
     ax = fig.add_subplot(grid[0, 3])
+    try:
+        grf_band = norm_band("grf", norm)
+    except KeyError:
+        grf_band = None
+    else:
+        ax.fill_between(PCT, grf_band.lower, grf_band.upper, color="0.8", label=NORM_LABELS[norm])
     for side, view in views.items():
         _band(ax, view.normalised(trace, f"{side}.ground_force"), lambda c: c / BODY_WEIGHT_N, side)
     ax.set_title("vertical ground force (body weights)")
     ax.set_xlabel("gait cycle (%)")
+    if isinstance(scores.get("grf"), dict):
+        ax.text(0.98, 0.98, _grf_text(scores["grf"], scores.get("grf_norm")), transform=ax.transAxes,
+                fontsize=7, va="top", ha="right", bbox=dict(boxstyle="round", fc="white", ec="0.7", alpha=0.85))
 
     emg = emg_on_periods()
     for m, muscle in enumerate(MUSCLES):
@@ -147,5 +193,5 @@ def _headline(summary: dict[str, Any]) -> str:
 
 
 def write_report(path: Path, trace: Trace, summary: dict[str, Any], title: str,
-                 terrain: Terrain | None = None) -> None:
-    write_bytes_atomic(path, render_report(trace, summary, title, terrain))
+                 terrain: Terrain | None = None, norm: str = DEFAULT_NORM) -> None:
+    write_bytes_atomic(path, render_report(trace, summary, title, terrain, norm))

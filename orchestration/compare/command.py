@@ -34,6 +34,7 @@ class Comparison:
     skipped: list[str]  # BASE columns NEW lacks
     gait: GaitComparison | None
     notes: list[str]
+    human_norm: dict[str, object] | None = None  # BASE and NEW against the human norm (compare/norm.py)
 
     @property
     def passed(self) -> bool:
@@ -49,6 +50,7 @@ class Comparison:
             "skipped_signals": self.skipped,
             "cycles": self.gait.as_json() if self.gait is not None else None,
             "notes": self.notes,
+            "human_norm": self.human_norm,
         }
 
 
@@ -130,6 +132,10 @@ def summary_lines(result: Comparison) -> list[str]:
         for e in g.events:
             lines.append(f"  {e.side} {e.kind}: {e.n_base} BASE / {e.n_new} NEW events, largest time difference "
                          f"{e.max_abs_difference:.4g} s {'ok' if e.passed else 'FAILED'}")
+    if result.human_norm is not None:
+        from reflexwalk.compare.norm import norm_lines
+
+        lines += norm_lines(result.human_norm)
     lines += [f"note: {n}" for n in result.notes]
     lines.append("PASSED" if result.passed else "DIFFERENCES FOUND")
     return lines
@@ -148,6 +154,11 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
                    help="require the gait-cycle comparison (default: done when both traces are walks)")
     p.add_argument("--json", type=Path, metavar="FILE", help="write the verdicts as JSON")
     p.add_argument("--report", type=Path, metavar="DIR", help="write an HTML report with plots")
+    from reflexwalk.gait.norms import DEFAULT_NORM, NORM_LABELS
+
+    p.add_argument("--norm", choices=sorted(NORM_LABELS), default=DEFAULT_NORM,
+                   help="human reference for the BASE/NEW norm figures of walks (default %(default)s, adults; "
+                        "schwartz2008 = children)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -157,6 +168,10 @@ def run(args: argparse.Namespace) -> int:
         base, new = load(args.base), load(args.new)
         result = compare_traces(base, new, tolerance=args.tolerance, patterns=args.signals,
                                 cycles=True if args.cycles else None)
+        if result.gait is not None:
+            from reflexwalk.compare.norm import compare_norm
+
+            result.human_norm = compare_norm(base, new, getattr(args, "norm", "bovi2011"))
         for line in summary_lines(result):
             print(line)
         if args.json is not None:

@@ -1,19 +1,25 @@
-"""Validate parameter sets on terrains an optimization never saw (issue 5 deliverable).
+"""Validate parameter sets on terrains an optimization never saw (issues 5 and 13).
 
     python -m reflexwalk.optimize.validate params/fbl_opt_seed1.toml [...] [--duration 60] [--workers 2]
+    python -m reflexwalk.optimize.validate params/*.toml --seeds 1001-1020 --no-flat --jsonl runs/v20.jsonl
 
-Each file walks `scenarios/walk_flat.toml` and `scenarios/walk_slopes.toml` with the terrain seeds
-VALIDATION_SEEDS, for `--duration` seconds each. The optimizer's own terrain seeds are listed in its
-`history.jsonl`; check that VALIDATION_SEEDS are not among them (params/README.md says they are not).
-Prints a Markdown table of the metrics (speed, stride, CoT, gait harmony, joint-angle correlation) for
-params/README.md.
+Each file walks `scenarios/walk_flat.toml` (unless `--no-flat`) and `scenarios/walk_slopes.toml` with the
+terrain seeds `--seeds` (default VALIDATION_SEEDS), for `--duration` seconds each. The optimizer's own terrain
+seeds are listed in its `history.jsonl` and the final selection's in `reselect.SELECTION_SEEDS`; seeds that any
+of them used are refused here. Jobs run terrain by terrain (every file on the first terrain, then the next), so
+an interrupted run still compares the files on the same terrains; with `--jsonl` every finished walk is
+appended at once and a restarted run skips the walks already in the file. Prints a Markdown table of the
+metrics (speed, stride, CoT, gait harmony, joint-angle correlation) and each file's survival rate
+("walked 17 of 20 slope terrains") for params/README.md.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import math
+import os
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -25,9 +31,31 @@ from reflexwalk.simulation import default_fmu_path, simulate
 
 REPO = Path(__file__).resolve().parents[2]
 VALIDATION_SEEDS = (11, 12, 13)
+# Issue 13: 20 fresh terrains no optimization, selection or earlier validation used (params/README.md).
+FRESH_SEEDS = tuple(range(1001, 1021))
+
+Job = tuple[str, str, int | None, float, str]
 
 
-def _one(job: tuple[str, str, int | None, float, str]) -> dict[str, Any]:
+def parse_seeds(text: str) -> tuple[int, ...]:
+    """'1001-1020' or '11,12,13' (or a mix: '11,1001-1003') -> terrain seeds."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        try:
+            if "-" in part:
+                lo, hi = (int(x) for x in part.split("-", 1))
+                if hi < lo:
+                    raise ValueError
+                seeds += range(lo, hi + 1)
+            else:
+                seeds.append(int(part))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"--seeds: {part!r} is not a seed or a range lo-hi") from None
+    return tuple(seeds)
+
+
+def _one(job: Job) -> dict[str, Any]:
     params_file, scenario_file, seed, duration, fmu = job
     scenario = load_scenario(Path(scenario_file))
     changes: dict[str, Any] = {"duration_s": duration, "params": load_params(Path(params_file)),
@@ -38,20 +66,63 @@ def _one(job: tuple[str, str, int | None, float, str]) -> dict[str, Any]:
     summary = dict(result.summary)
     summary["joint_angle_correlation"] = joint_angle_correlation(result.trace) if result.trace else {}
     summary["terrain"] = "flat" if seed is None else f"slopes seed {seed}"
+    summary["terrain_seed"] = seed
     summary["params_file"] = params_file
     return summary
 
 
-def validate(files: list[Path], duration: float, workers: int) -> list[dict[str, Any]]:
+def _key(params_file: str, terrain: str) -> str:
+    return f"{Path(params_file).name}|{terrain}"
+
+
+def jobs_for(files: list[Path], seeds: tuple[int, ...], duration: float, flat: bool) -> list[Job]:
+    """Terrain-major job list: every file on one terrain before the next terrain."""
     fmu = str(default_fmu_path())
-    flat = str(REPO / "scenarios" / "walk_flat.toml")
+    flat_s = str(REPO / "scenarios" / "walk_flat.toml")
     slopes = str(REPO / "scenarios" / "walk_slopes.toml")
-    jobs = []
-    for f in files:
-        jobs.append((str(f), flat, None, duration, fmu))
-        jobs += [(str(f), slopes, s, duration, fmu) for s in VALIDATION_SEEDS]
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(_one, jobs))
+    jobs: list[Job] = [(str(f), flat_s, None, duration, fmu) for f in files] if flat else []
+    for s in seeds:
+        jobs += [(str(f), slopes, s, duration, fmu) for f in files]
+    return jobs
+
+
+def _append_jsonl(path: Path, row: dict[str, Any]) -> None:
+    with open(path, "a", encoding="utf-8") as fh:
+        fh.write(json.dumps(row, default=str) + "\n")
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+def read_jsonl(path: Path) -> list[dict[str, Any]]:
+    if not path.exists():
+        return []
+    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
+
+
+def validate(files: list[Path], duration: float, workers: int, seeds: tuple[int, ...] = VALIDATION_SEEDS,
+             flat: bool = True, jsonl: Path | None = None) -> list[dict[str, Any]]:
+    jobs = jobs_for(files, seeds, duration, flat)
+    done: dict[str, dict[str, Any]] = {}
+    if jsonl is not None:
+        done = {_key(r["params_file"], r["terrain"]): r for r in read_jsonl(jsonl)
+                if float(r.get("validation_duration_s", -1)) == duration}
+    todo = [j for j in jobs if _key(j[0], "flat" if j[2] is None else f"slopes seed {j[2]}") not in done]
+    if workers <= 1:
+        results = map(_one, todo)
+        pool = None
+    else:
+        pool = ProcessPoolExecutor(max_workers=workers)
+        results = pool.map(_one, todo)
+    try:
+        for row in results:
+            row["validation_duration_s"] = duration
+            done[_key(row["params_file"], row["terrain"])] = row
+            if jsonl is not None:
+                _append_jsonl(jsonl, row)
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    return [done[_key(j[0], "flat" if j[2] is None else f"slopes seed {j[2]}")] for j in jobs]
 
 
 def _f(value: Any, fmt: str) -> str:
@@ -73,14 +144,53 @@ def to_markdown(rows: list[dict[str, Any]], duration: float) -> str:
     return "\n".join(lines) + "\n"
 
 
+def survival(rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Per parameter file: slope terrains walked for the full duration, and the falls (seed, time)."""
+    out: dict[str, dict[str, Any]] = {}
+    for r in rows:
+        if r.get("terrain_seed") is None and r["terrain"] == "flat":
+            continue
+        s = out.setdefault(Path(r["params_file"]).name, {"walked": 0, "n": 0, "falls": []})
+        s["n"] += 1
+        if r["fell"]:
+            s["falls"].append((r["terrain"].removeprefix("slopes seed "), float(r["fall_time_s"])))
+        else:
+            s["walked"] += 1
+    return out
+
+
+def survival_markdown(rows: list[dict[str, Any]], duration: float) -> str:
+    lines = [f"| parameter file | survival ({duration:g} s walks) | falls (terrain seed at time) |", "|---|---|---|"]
+    for name, s in survival(rows).items():
+        falls = ", ".join(f"{seed} at {t:.1f} s" for seed, t in s["falls"]) or "none"
+        lines.append(f"| `{name}` | walked {s['walked']} of {s['n']} | {falls} |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m reflexwalk.optimize.validate", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("files", nargs="+", type=Path, help="parameter files")
     parser.add_argument("--duration", type=float, default=60.0)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--seeds", type=parse_seeds, default=VALIDATION_SEEDS,
+                        help="slope terrain seeds, e.g. 1001-1020 (default 11,12,13)")
+    parser.add_argument("--no-flat", action="store_true", help="skip the flat-ground walk")
+    parser.add_argument("--jsonl", type=Path, default=None, help="append each walk here; resume from it")
     args = parser.parse_args(argv)
-    print(to_markdown(validate(args.files, args.duration, args.workers), args.duration), end="")
+    for f in args.files:
+        if not f.is_file():
+            parser.exit(2, f"validate: parameter file {f} does not exist\n")
+    from .reselect import SELECTION_SEEDS  # local: reselect imports this module
+
+    clash = set(args.seeds) & set(SELECTION_SEEDS)
+    if clash:
+        parser.exit(2, f"validate: --seeds {sorted(clash)} are the final selection's terrains "
+                       f"(reselect.SELECTION_SEEDS); choose unseen seeds\n")
+    rows = validate(args.files, args.duration, args.workers, args.seeds, not args.no_flat, args.jsonl)
+    print(to_markdown(rows, args.duration), end="")
+    print()
+    print(survival_markdown(rows, args.duration), end="")
     return 0
 
 

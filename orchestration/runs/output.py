@@ -14,7 +14,8 @@ from reflexwalk.mechanics import Terrain, TerrainConfig
 
 from .. import __version__
 from .atomic import write_json_atomic
-from ..gait.cycles import joint_angle_correlation
+from ..gait.cycles import human_norm_scores, joint_angle_correlation
+from ..gait.norms import DEFAULT_NORM
 from ..report import write_report
 from ..simulation import RunResult
 from .trace_io import Trace, read_trace, write_trace
@@ -25,10 +26,11 @@ SUMMARY_JSON = "summary.json"
 REPORT_PNG = "report.png"
 
 
-def trace_summary(trace: Trace, summary: dict[str, Any]) -> dict[str, Any]:
-    """Add the metrics that need the full trace (cycle-normalised kinematics)."""
+def trace_summary(trace: Trace, summary: dict[str, Any], norm: str = DEFAULT_NORM) -> dict[str, Any]:
+    """Add the metrics that need the full trace (cycle-normalised kinematics against the human `norm`)."""
     summary = dict(summary)
-    summary["joint_angle_correlation"] = joint_angle_correlation(trace)
+    summary["joint_angle_correlation"] = joint_angle_correlation(trace, norm)
+    summary["human_norm"] = human_norm_scores(trace, norm)
     return summary
 
 
@@ -45,8 +47,8 @@ def terrain_of(provenance: dict[str, Any]) -> Terrain | None:
         return None
 
 
-def write_run(out_dir: Path, result: RunResult, title: str) -> dict[str, Any]:
-    """Write all outputs of a run; returns the final summary."""
+def write_run(out_dir: Path, result: RunResult, title: str, norm: str = DEFAULT_NORM) -> dict[str, Any]:
+    """Write all outputs of a run against the human `norm` (adults by default); returns the final summary."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     summary = dict(result.summary)
@@ -61,24 +63,24 @@ def write_run(out_dir: Path, result: RunResult, title: str) -> dict[str, Any]:
     write_json_atomic(out_dir / TRACE_JSON, provenance)
     if result.trace is not None and len(result.trace.time) > 1:
         write_trace(out_dir / TRACE_CSV, result.trace.time, result.trace.names, result.trace.values)
-        summary = trace_summary(result.trace, summary)
+        summary = trace_summary(result.trace, summary, norm)
         write_json_atomic(out_dir / SUMMARY_JSON, summary)
-        write_report(out_dir / REPORT_PNG, result.trace, summary, title, terrain_of(provenance))
+        write_report(out_dir / REPORT_PNG, result.trace, summary, title, terrain_of(provenance), norm)
     else:
         write_json_atomic(out_dir / SUMMARY_JSON, summary)
     return summary
 
 
-def regenerate_report(run_dir: Path) -> Path:
+def regenerate_report(run_dir: Path, norm: str = DEFAULT_NORM) -> Path:
     """`reflexwalk report RUN_DIR`: redraw report.png (and the trace metrics) from trace.csv."""
     run_dir = Path(run_dir)
     trace = read_trace(run_dir / TRACE_CSV)
     summary_path = run_dir / SUMMARY_JSON
     summary = json.loads(summary_path.read_text(encoding="utf-8")) if summary_path.exists() else {}
-    summary = trace_summary(trace, summary)
+    summary = trace_summary(trace, summary, norm)
     write_json_atomic(summary_path, summary)
     provenance_path = run_dir / TRACE_JSON
     provenance = json.loads(provenance_path.read_text(encoding="utf-8")) if provenance_path.exists() else {}
     title = provenance.get("scenario", {}).get("name", run_dir.name)
-    write_report(run_dir / REPORT_PNG, trace, summary, title, terrain_of(provenance))
+    write_report(run_dir / REPORT_PNG, trace, summary, title, terrain_of(provenance), norm)
     return run_dir / REPORT_PNG

@@ -158,3 +158,19 @@ def test_other_unusable_inputs(tmp_path: Path, capsys: pytest.CaptureFixture) ->
     tr = read_trace(base)
     write_trace(late, tr.time + 100.0, tr.names, tr.values)
     _unusable(tmp_path, capsys, [str(base), str(late)], "no common time")
+
+
+def test_walks_are_scored_against_the_adult_norm_by_default(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """Issue 13: BASE and NEW human-norm figures side by side (informational; the verdict is the tube's)."""
+    base = _save(tmp_path / "base.csv", walk())
+    new = _save(tmp_path / "new.csv", walk(knee_gain=1.5))
+    out = tmp_path / "cmp.json"
+    main([str(base), str(new), "--json", str(out)])
+    block = json.loads(out.read_text())["human_norm"]
+    assert block["norm"] == "bovi2011" and "adults" in block["base"]["label"]
+    # 1.5 x the knee excursion: the ROM ratio against the same norm grows by 1.5 (same cycle shape)
+    ratio = block["new"]["knee"]["rom_ratio"] / block["base"]["knee"]["rom_ratio"]
+    assert ratio == pytest.approx(1.5, rel=0.02)
+    assert "human norm (adults" in capsys.readouterr().out
+    main([str(base), str(new), "--json", str(out), "--norm", "schwartz2008"])
+    assert "children" in json.loads(out.read_text())["human_norm"]["base"]["label"]

@@ -35,6 +35,20 @@ def test_three_second_walk_does_not_fall(three_second_runs: tuple[Path, Path]) -
     assert 0.8 < summary["steady_speed_m_s"] < 1.8
     for name in ("trace.csv", "trace.json", "summary.json", "report.png"):
         assert (three_second_runs[0] / name).stat().st_size > 0
+    # The adult norm is the default reference (issue 13).
+    assert summary["human_norm"]["norm"] == "bovi2011" and "adults" in summary["human_norm"]["label"]
+    assert set(summary["human_norm"]["knee"]) == {"r", "rmse_deg", "rom_ratio", "mean_offset_deg", "in_band"}
+
+
+def test_report_can_use_the_childrens_norm(three_second_runs: tuple[Path, Path], tmp_path: Path) -> None:
+    import shutil
+
+    run = tmp_path / "run"
+    shutil.copytree(three_second_runs[0], run)
+    assert cli_main(["report", str(run), "--norm", "schwartz2008"]) == 0
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["human_norm"]["norm"] == "schwartz2008" and "children" in summary["human_norm"]["label"]
+    assert summary["human_norm"]["grf_norm"] is None
 
 
 def test_identical_runs_give_identical_trace_bytes(three_second_runs: tuple[Path, Path]) -> None:
