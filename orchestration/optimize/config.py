@@ -60,6 +60,21 @@ class FitnessConfig:
     # Stage 3 -> 4: knee overextension integral below this. Supplementary Table 4 of the paper (the real
     # threshold) is not available; 0.1 rad s is "a few degrees for a few tens of ms per step" over 20 s.
     knee_limit_rad_s: float = 0.1
+    # Issue 13, the human stage (docs/optimize.md): off by default (the paper's four stages). When on, stage 4
+    # passes when CoT <= cot_limit and stage 5 minimises human_cost (fitness.py) of the evaluator's "human"
+    # measures (needs `[evaluator] options = {human_measures = true}`).
+    humanlike: bool = False
+    cot_limit_j_per_kg_m: float = 3.0  # issue 13 target: CoT <= 3.0 J/(kg m)
+    grf_weight: float = 10.0  # per BW of mean vertical force above 1.5 BW (0.1 BW mean excess costs 1)
+    band_weight: float = 0.2  # per deg of mean distance outside the adult bands, summed over the joints
+    stance_weight: float = 0.2  # per % of stance outside [stance_min_pct, stance_max_pct]
+    stance_min_pct: float = 60.0  # issue 13 target 60-64 % (adults about 62 %)
+    stance_max_pct: float = 64.0
+    trunk_weight: float = 0.2  # per deg of trunk-pitch standard deviation in the steady window
+
+
+HUMAN_STAGE_KEYS = ("humanlike", "cot_limit_j_per_kg_m", "grf_weight", "band_weight", "stance_weight",
+                    "stance_min_pct", "stance_max_pct", "trunk_weight")
 
 
 @dataclass(frozen=True)
@@ -133,6 +148,10 @@ class OptimizeConfig:
         data = asdict(self)
         for key in ("source", "generations", "timeout_s"):  # these may change on resume
             data.pop(key)
+        if not self.fitness.humanlike:  # the human stage's settings (issue 13) do not matter then, and runs
+            # made before it existed keep their digest
+            for key in HUMAN_STAGE_KEYS:
+                data["fitness"].pop(key)
         text = json.dumps(data, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -210,6 +229,14 @@ _FITNESS: dict[str, Checker] = {
     "target_speed_m_s": lambda w, k, v: _number(w, k, v, low=0.0, low_open=True),
     "speed_tolerance_m_s": lambda w, k, v: _number(w, k, v, low=0.0, low_open=True),
     "knee_limit_rad_s": lambda w, k, v: _number(w, k, v, low=0.0),
+    "humanlike": _boolean,
+    "cot_limit_j_per_kg_m": lambda w, k, v: _number(w, k, v, low=0.0, low_open=True),
+    "grf_weight": lambda w, k, v: _number(w, k, v, low=0.0),
+    "band_weight": lambda w, k, v: _number(w, k, v, low=0.0),
+    "stance_weight": lambda w, k, v: _number(w, k, v, low=0.0),
+    "stance_min_pct": lambda w, k, v: _number(w, k, v, low=0.0, high=100.0),
+    "stance_max_pct": lambda w, k, v: _number(w, k, v, low=0.0, high=100.0),
+    "trunk_weight": lambda w, k, v: _number(w, k, v, low=0.0),
 }
 _PSO: dict[str, Checker] = {
     "cognitive": lambda w, k, v: _number(w, k, v, low=0.0, high=10.0),

@@ -21,7 +21,8 @@ from typing import Any
 
 # The summary keys kept in the history (besides the fitness); missing ones are skipped.
 SUMMARY_KEYS = ("fell", "fall_time_s", "distance_m", "steady_speed_m_s", "mean_speed_m_s",
-                "metabolic_energy_j", "cot_j_per_kg_m", "knee_overextension_rad_s", "duration_s")
+                "metabolic_energy_j", "cot_j_per_kg_m", "knee_overextension_rad_s", "duration_s",
+                "human")  # "human": the human-likeness measures, when the evaluator computes them
 
 
 @dataclass(frozen=True)

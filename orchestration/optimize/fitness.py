@@ -9,10 +9,15 @@ decides (larger is fitter). The stages, with the constraint that moves a gait on
 | 1     | distance walked d [m]                  | d >= d_lim (and, by default, the walker did not fall) |
 | 2     | -abs(v_target - v_steady) [m/s]        | abs(v_target - v_steady) < speed tolerance       |
 | 3     | -knee overextension integral [rad s]   | knee overextension <= knee limit                 |
-| 4     | -cost of transport E/(m d) [J/(kg m)]  | (last stage)                                     |
+| 4     | -cost of transport E/(m d) [J/(kg m)]  | (last stage) or, with `humanlike`, CoT <= cot_limit |
+| 5     | -human_cost (humanlike only)           | (last stage)                                     |
 
 Stage 4 is the paper's "metabolic energy per distance"; dividing by the fixed body mass does not change the
-order. A candidate walks on several terrains and its *worst* evaluation counts. All functions are pure.
+order. Stage 5 (issue 13, off by default) is this project's addition: once a gait is cheap enough it is made
+more human-like, by the weighted penalties of `human_cost` on the evaluator's "human" measures
+(`reflexwalk.gait.human_measures`): vertical force above 1.5 BW, joint angles outside the adult bands, stance
+outside 60-64 % and trunk sway.
+A candidate walks on several terrains and its *worst* evaluation counts. All functions are pure.
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ from typing import Any
 
 from .config import FitnessConfig
 
-STAGE_NAMES = ("failed", "distance", "speed", "knee", "energy")
+STAGE_NAMES = ("failed", "distance", "speed", "knee", "energy", "human")
 LAST_STAGE = len(STAGE_NAMES) - 1
 
 
@@ -66,7 +71,26 @@ def stage_fitness(summary: Mapping[str, Any], config: FitnessConfig) -> Fitness:
     knee = _finite_or(summary["knee_overextension_rad_s"], math.inf)
     if not knee <= config.knee_limit_rad_s:
         return Fitness(3, -knee)
-    return Fitness(4, -_finite_or(summary["cot_j_per_kg_m"], math.inf))
+    cot = _finite_or(summary["cot_j_per_kg_m"], math.inf)
+    if not config.humanlike or not cot <= config.cot_limit_j_per_kg_m:
+        return Fitness(4, -cot)
+    return Fitness(5, -human_cost(summary.get("human"), config))
+
+
+def human_cost(measures: Any, config: FitnessConfig) -> float:
+    """Weighted sum of the human-likeness penalties (>= 0, zero for a gait inside every band and limit); inf
+    when a measure is missing or not finite. Units and weights: FitnessConfig (docs/optimize.md)."""
+    try:
+        deviation = measures["band_deviation_deg"]
+        stance = float(measures["stance_pct"])
+        terms = [config.grf_weight * float(measures["grf_excess_bw"]),
+                 config.band_weight * sum(float(deviation[j]) for j in ("hip", "knee", "ankle")),
+                 config.stance_weight * max(config.stance_min_pct - stance, stance - config.stance_max_pct, 0.0),
+                 config.trunk_weight * float(measures["trunk_pitch_sd_deg"])]
+    except (KeyError, TypeError, ValueError):
+        return math.inf
+    total = float(sum(terms))
+    return total if math.isfinite(total) else math.inf
 
 
 def worst(fitnesses: Iterable[Fitness]) -> Fitness:
@@ -85,7 +109,7 @@ def best_index(fitnesses: list[Fitness]) -> int:
 
 def stage_scale(stage: int, config: FitnessConfig) -> float:
     """A typical magnitude of the stage's value, so the squashing in `to_loss` keeps resolution."""
-    scales = {1: config.d_lim_m, 2: config.speed_tolerance_m_s, 3: config.knee_limit_rad_s or 1.0, 4: 1.0}
+    scales = {1: config.d_lim_m, 2: config.speed_tolerance_m_s, 3: config.knee_limit_rad_s or 1.0, 4: 1.0, 5: 1.0}
     return scales.get(stage, 1.0)
 
 

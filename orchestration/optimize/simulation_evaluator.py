@@ -22,8 +22,12 @@ from .config import OpenParameter, OptimizeConfigError
 from .evaluation import EvaluationRequest
 
 
-def evaluate(request: EvaluationRequest) -> Mapping[str, Any]:
-    """Simulate `request.scenario` with terrain seed and duration replaced and the candidate as overrides."""
+def evaluate(request: EvaluationRequest, human_measures: bool = False, norm: str = "bovi2011") -> Mapping[str, Any]:
+    """Simulate `request.scenario` with terrain seed and duration replaced and the candidate as overrides.
+
+    `human_measures` (CONFIG `[evaluator] options = {human_measures = true}`) records the few channels that
+    `reflexwalk.gait.human_measures` needs at 1 kHz and adds its measures to the summary under "human" (the
+    fitness's human stage reads them); `norm` names the human norm of the joint-angle bands."""
     from reflexwalk.scenario import load_scenario
     from reflexwalk.simulation import simulate
 
@@ -31,7 +35,17 @@ def evaluate(request: EvaluationRequest) -> Mapping[str, Any]:
         raise ValueError("the simulation evaluator needs a scenario (CONFIG key 'scenario')")
     scenario = dataclasses.replace(load_scenario(request.scenario), seed=request.terrain_seed,
                                    duration_s=request.duration_s)
-    return simulate(scenario, overrides=dict(request.overrides), fmu_path=request.fmu_path, record=False).summary
+    if not human_measures:
+        return simulate(scenario, overrides=dict(request.overrides), fmu_path=request.fmu_path,
+                        record=False).summary
+    from reflexwalk.gait import human_measures as hm
+
+    scenario = dataclasses.replace(scenario, record=dataclasses.replace(scenario.record, interval_s=0.001,
+                                                                        channels=list(hm.CHANNELS)))
+    result = simulate(scenario, overrides=dict(request.overrides), fmu_path=request.fmu_path, record=True)
+    summary = dict(result.summary)
+    summary["human"] = hm.human_measures(result.trace, norm) if result.trace is not None else {}
+    return summary
 
 
 FROZEN_FMU = "controller.fmu"

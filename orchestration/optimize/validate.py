@@ -34,7 +34,7 @@ VALIDATION_SEEDS = (11, 12, 13)
 # Issue 13: 20 fresh terrains no optimization, selection or earlier validation used (params/README.md).
 FRESH_SEEDS = tuple(range(1001, 1021))
 
-Job = tuple[str, str, int | None, float, str]
+Job = tuple[str, str, int | None, float, str, bool]
 
 
 def parse_seeds(text: str) -> tuple[int, ...]:
@@ -56,13 +56,13 @@ def parse_seeds(text: str) -> tuple[int, ...]:
 
 
 def _one(job: Job) -> dict[str, Any]:
-    params_file, scenario_file, seed, duration, fmu = job
+    params_file, scenario_file, seed, duration, fmu, record = job
     scenario = load_scenario(Path(scenario_file))
     changes: dict[str, Any] = {"duration_s": duration, "params": load_params(Path(params_file)),
                                "params_file": Path(params_file).resolve()}
     if seed is not None:
         changes["seed"] = seed
-    result = simulate(dataclasses.replace(scenario, **changes), fmu_path=Path(fmu))
+    result = simulate(dataclasses.replace(scenario, **changes), fmu_path=Path(fmu), record=record)
     summary = dict(result.summary)
     summary["joint_angle_correlation"] = joint_angle_correlation(result.trace) if result.trace else {}
     summary["terrain"] = "flat" if seed is None else f"slopes seed {seed}"
@@ -75,14 +75,15 @@ def _key(params_file: str, terrain: str) -> str:
     return f"{Path(params_file).name}|{terrain}"
 
 
-def jobs_for(files: list[Path], seeds: tuple[int, ...], duration: float, flat: bool) -> list[Job]:
+def jobs_for(files: list[Path], seeds: tuple[int, ...], duration: float, flat: bool,
+             record: bool = True) -> list[Job]:
     """Terrain-major job list: every file on one terrain before the next terrain."""
     fmu = str(default_fmu_path())
     flat_s = str(REPO / "scenarios" / "walk_flat.toml")
     slopes = str(REPO / "scenarios" / "walk_slopes.toml")
-    jobs: list[Job] = [(str(f), flat_s, None, duration, fmu) for f in files] if flat else []
+    jobs: list[Job] = [(str(f), flat_s, None, duration, fmu, record) for f in files] if flat else []
     for s in seeds:
-        jobs += [(str(f), slopes, s, duration, fmu) for f in files]
+        jobs += [(str(f), slopes, s, duration, fmu, record) for f in files]
     return jobs
 
 
@@ -100,8 +101,8 @@ def read_jsonl(path: Path) -> list[dict[str, Any]]:
 
 
 def validate(files: list[Path], duration: float, workers: int, seeds: tuple[int, ...] = VALIDATION_SEEDS,
-             flat: bool = True, jsonl: Path | None = None) -> list[dict[str, Any]]:
-    jobs = jobs_for(files, seeds, duration, flat)
+             flat: bool = True, jsonl: Path | None = None, record: bool = True) -> list[dict[str, Any]]:
+    jobs = jobs_for(files, seeds, duration, flat, record)
     done: dict[str, dict[str, Any]] = {}
     if jsonl is not None:
         done = {_key(r["params_file"], r["terrain"]): r for r in read_jsonl(jsonl)
@@ -177,6 +178,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="slope terrain seeds, e.g. 1001-1020 (default 11,12,13)")
     parser.add_argument("--no-flat", action="store_true", help="skip the flat-ground walk")
     parser.add_argument("--jsonl", type=Path, default=None, help="append each walk here; resume from it")
+    parser.add_argument("--no-trace", action="store_true",
+                        help="survival and summary only: no trace, so no joint-angle correlation (about 25 %% faster)")
     args = parser.parse_args(argv)
     for f in args.files:
         if not f.is_file():
@@ -187,7 +190,8 @@ def main(argv: list[str] | None = None) -> int:
     if clash:
         parser.exit(2, f"validate: --seeds {sorted(clash)} are the final selection's terrains "
                        f"(reselect.SELECTION_SEEDS); choose unseen seeds\n")
-    rows = validate(args.files, args.duration, args.workers, args.seeds, not args.no_flat, args.jsonl)
+    rows = validate(args.files, args.duration, args.workers, args.seeds, not args.no_flat, args.jsonl,
+                    not args.no_trace)
     print(to_markdown(rows, args.duration), end="")
     print()
     print(survival_markdown(rows, args.duration), end="")
