@@ -6,7 +6,7 @@ All are computed over the steady window (`reflexwalk.gait.metrics.steady_window`
 
 | key | definition | unit |
 |---|---|---|
-| `grf_excess_bw` | mean over the window of sum over both feet of max(0, F_y / (m g) - GRF_LIMIT_BW) | BW |
+| `grf_excess_bw` | mean over the stances of both feet of max(0, stance peak F_y / (m g) - GRF_LIMIT_BW) | BW |
 | `peak_grf_bw` | the largest vertical-force sample of either foot | BW |
 | `band_deviation_deg` | per joint: mean distance of the left mean cycle outside the band (101 points) | deg |
 | `r` | per joint: the Pearson correlation with the norm's mean curve | - |
@@ -26,6 +26,7 @@ import numpy as np
 
 from ..runs.trace_io import Trace
 from .cycles import CycleView, stance_percent
+from .events import detect_events
 from .metrics import BODY_WEIGHT_N, steady_window
 from .norm_score import joint_score
 from .norms import DEFAULT_NORM, JOINTS, geyer_to_clinical_deg, norm_band
@@ -52,8 +53,15 @@ def human_measures(trace: Trace, norm: str = DEFAULT_NORM) -> dict[str, Any]:
         return out | {"grf_excess_bw": nan, "peak_grf_bw": nan, "band_deviation_deg": {}, "r": {},
                       "hip_rom_ratio": nan, "stance_pct": nan, "trunk_pitch_sd_deg": nan}
     forces = [trace[f"{s}.ground_force"][inside] / BODY_WEIGHT_N for s in ("left", "right")]
-    out["grf_excess_bw"] = float(np.mean(sum(np.maximum(f - GRF_LIMIT_BW, 0.0) for f in forces)))
     out["peak_grf_bw"] = float(max(np.max(f) for f in forces))
+    excess = []
+    for side in ("left", "right"):
+        force = trace[f"{side}.ground_force"] / BODY_WEIGHT_N
+        for td, off in detect_events(trace.time, trace[f"{side}.ground_force"]).stance_phases():
+            if td >= t0:
+                stance = (trace.time >= td) & (trace.time <= off)
+                excess.append(max(float(np.max(force[stance])) - GRF_LIMIT_BW, 0.0))
+    out["grf_excess_bw"] = float(np.mean(excess)) if excess else nan
     view = CycleView.of(trace, "left", t0)
     deviation, r = {}, {}
     hip_rom = nan

@@ -65,7 +65,7 @@ class FitnessConfig:
     # measures (needs `[evaluator] options = {human_measures = true}`).
     humanlike: bool = False
     cot_limit_j_per_kg_m: float = 3.0  # issue 13 target: CoT <= 3.0 J/(kg m)
-    grf_weight: float = 10.0  # per BW of mean vertical force above 1.5 BW (0.1 BW mean excess costs 1)
+    grf_weight: float = 1.0  # per BW of the stances' mean peak vertical force above 1.5 BW
     band_weight: float = 0.2  # per deg of mean distance outside the adult bands, summed over the joints
     stance_weight: float = 0.2  # per % of stance outside [stance_min_pct, stance_max_pct]
     stance_min_pct: float = 60.0  # issue 13 target 60-64 % (adults about 62 %)

@@ -88,9 +88,7 @@ def _trace(spike_bw: float) -> Trace:
 def test_human_measures_of_a_synthetic_walk() -> None:
     m = human_measures(_trace(spike_bw=3.0))
     assert m["peak_grf_bw"] == pytest.approx(3.0)
-    # both feet: 5 ms of (3.0 - 1.5) BW per step, one step per half stride
-    expected = (3.0 - GRF_LIMIT_BW) * 0.005 / (1.1 / 2)
-    assert m["grf_excess_bw"] == pytest.approx(expected, rel=0.05)  # window edges cut a step or not
+    assert m["grf_excess_bw"] == pytest.approx(3.0 - GRF_LIMIT_BW)  # every stance peaks at the 3 BW spike
     assert human_measures(_trace(spike_bw=1.0))["grf_excess_bw"] == 0.0  # 1.2 BW stance: nothing above 1.5
     assert m["stance_pct"] == pytest.approx(62.0, abs=1.0)
     assert m["trunk_pitch_sd_deg"] == pytest.approx(2.0 / math.sqrt(2), rel=0.02)  # SD of a sine = A / sqrt 2
