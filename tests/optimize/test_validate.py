@@ -47,3 +47,21 @@ def test_selection_seeds_are_refused(capsys: pytest.CaptureFixture, tmp_path: Pa
     with pytest.raises(SystemExit) as exit_info:
         validate.main([str(tmp_path / "missing.toml")])
     assert exit_info.value.code == 2
+
+
+def test_figures_table_row_and_norm_row() -> None:
+    from reflexwalk.optimize.gait_figures import to_markdown
+
+    joint = {"r": 0.95, "rmse_deg": 5.0, "rom_ratio": 1.25, "mean_offset_deg": 3.0, "in_band": 0.8}
+    grf = {"first_peak_bw": 1.0, "second_peak_bw": 1.1, "trough_bw": 0.7, "impact_bw": 3.3, "stance_pct": 59.5}
+    summary = {"steady_speed_m_s": 1.4, "cot_j_per_kg_m": 3.0, "fell": False, "human_cost": 2.5,
+               "human": {"trunk_pitch_sd_deg": 1.2},
+               "human_norm": {"label": "adults", "hip": joint, "knee": joint, "ankle": joint, "grf": grf,
+                              "grf_norm": {"first_peak_bw": 1.05, "second_peak_bw": 1.14, "trough_bw": 0.8,
+                                           "stance_pct": 64.0}}}
+    text = to_markdown([("a.toml", summary)], {"a.toml": {"walked": 17, "n": 20, "falls": []}}, 20.0)
+    assert "Against the adults:" in text
+    row = next(line for line in text.splitlines() if line.startswith("| `a.toml`"))
+    assert "0.950 / 0.950 / 0.950" in row and "+3.0 / +3.0 / +3.0" in row and "| 3.30 | 59.5 |" in row
+    assert row.endswith("| 1.20 | 2.50 | walked 17 of 20 |")
+    assert "| adult norm |" in text and "1.05 / 1.14 / 0.80" in text
