@@ -19,8 +19,9 @@ from reflexwalk.mechanics import Terrain, TerrainConfig
 from .. import __version__
 from ..errors import UserError
 from .atomic import write_json_atomic
+from ..gait.cycles import human_norm_scores, joint_angle_correlation
+from ..gait.norms import DEFAULT_NORM
 from .folder import OutputFolder
-from ..gait.cycles import joint_angle_correlation
 from ..report import write_report
 from ..simulation import RunResult
 from . import channels as ch
@@ -65,10 +66,11 @@ def missing_report_channels(trace: Trace) -> list[str]:
     return [n for n in REPORT_CHANNELS if not trace.has(n)]
 
 
-def trace_summary(trace: Trace, summary: dict[str, Any]) -> dict[str, Any]:
-    """Add the metrics that need the full trace (cycle-normalised kinematics)."""
+def trace_summary(trace: Trace, summary: dict[str, Any], norm: str = DEFAULT_NORM) -> dict[str, Any]:
+    """Add the metrics that need the full trace (cycle-normalised kinematics against the human `norm`)."""
     summary = dict(summary)
-    summary["joint_angle_correlation"] = joint_angle_correlation(trace)
+    summary["joint_angle_correlation"] = joint_angle_correlation(trace, norm)
+    summary["human_norm"] = human_norm_scores(trace, norm)
     return summary
 
 
@@ -85,8 +87,8 @@ def terrain_of(provenance: dict[str, Any]) -> Terrain | None:
         return None
 
 
-def write_run(out_dir: Path, result: RunResult, title: str) -> dict[str, Any]:
-    """Write all outputs of a run into the folder `out_dir`; returns the final summary."""
+def write_run(out_dir: Path, result: RunResult, title: str, norm: str = DEFAULT_NORM) -> dict[str, Any]:
+    """Write all outputs of a run against the human `norm` (adults by default); returns the final summary."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     summary = dict(result.summary)
@@ -109,17 +111,17 @@ def write_run(out_dir: Path, result: RunResult, title: str) -> dict[str, Any]:
                                  f"and {len(missing) - 1} more that report.png needs")
             write_json_atomic(out_dir / SUMMARY_JSON, summary)
             return summary
-        summary = trace_summary(result.trace, summary)
+        summary = trace_summary(result.trace, summary, norm)
         write_json_atomic(out_dir / SUMMARY_JSON, summary)
-        write_report(out_dir / REPORT_PNG, result.trace, summary, title, terrain_of(provenance))
+        write_report(out_dir / REPORT_PNG, result.trace, summary, title, terrain_of(provenance), norm)
     else:
         write_json_atomic(out_dir / SUMMARY_JSON, summary)
     return summary
 
 
-def write_run_folder(folder: OutputFolder, result: RunResult, title: str) -> dict[str, Any]:
+def write_run_folder(folder: OutputFolder, result: RunResult, title: str, norm: str = DEFAULT_NORM) -> dict[str, Any]:
     """Replace the run folder whole with this run's outputs (nothing changes if writing fails)."""
-    return folder.write(lambda tmp: write_run(tmp, result, title))
+    return folder.write(lambda tmp: write_run(tmp, result, title, norm))
 
 
 def _read_json(path: Path) -> dict[str, Any]:
@@ -135,7 +137,7 @@ def _read_json(path: Path) -> dict[str, Any]:
     return value
 
 
-def regenerate_report(run_dir: Path) -> Path:
+def regenerate_report(run_dir: Path, norm: str = DEFAULT_NORM) -> Path:
     """`reflexwalk report RUN_DIR`: redraw report.png (and the trace metrics) from trace.csv."""
     run_dir = Path(run_dir)
     try:
@@ -147,9 +149,9 @@ def regenerate_report(run_dir: Path) -> Path:
         raise UserError(f"{run_dir / TRACE_CSV}: no column {missing[0]!r} (and {len(missing) - 1} more "
                         "that report.png needs); run again with [record] channels that include them")
     summary = _read_json(run_dir / SUMMARY_JSON)
-    summary = trace_summary(trace, summary)
+    summary = trace_summary(trace, summary, norm)
     provenance = _read_json(run_dir / TRACE_JSON)
     write_json_atomic(run_dir / SUMMARY_JSON, summary)
     title = provenance.get("scenario", {}).get("name", run_dir.name)
-    write_report(run_dir / REPORT_PNG, trace, summary, title, terrain_of(provenance))
+    write_report(run_dir / REPORT_PNG, trace, summary, title, terrain_of(provenance), norm)
     return run_dir / REPORT_PNG
