@@ -48,6 +48,16 @@ def _parse_set(items: Sequence[str]) -> dict[str, Any]:
     return values
 
 
+def _symmetry_line(summary: dict[str, Any]) -> list[str]:
+    """Left/right symmetry (reflexwalk.gait.symmetry, issue 17); nothing when the run has none."""
+    sym = summary.get("gait_symmetry") or {}
+    if not sym:
+        return []
+    corr = ", ".join(f"{j} {v:.2f}" for j, v in sym["left_right_correlation"].items())
+    return [f"  left/right      r {corr}; step time SI {sym['step_time_si_pct']:.1f} %, step length SI "
+            f"{sym['step_length_si_pct']:.1f} %{'' if sym['symmetric'] else ' (ASYMMETRIC)'}"]
+
+
 def _print_summary(summary: dict[str, Any], out_dir: Path) -> None:
     def num(key: str, fmt: str = ".3f", unit: str = "") -> str:
         value = summary.get(key)
@@ -73,6 +83,7 @@ def _print_summary(summary: dict[str, Any], out_dir: Path) -> None:
         " (golden ratio 1.62)",
         f"  energy          {num('metabolic_energy_j', '.0f', ' J')}, CoT {num('cot_j_per_kg_m', '.2f', ' J/(kg m)')}",
         f"  vs human norm   {corr_text} (joint-angle correlation)",
+        *_symmetry_line(summary),
         f"  wall time       {num('wall_time_s', '.1f', ' s')} ({num('realtime_factor', '.1f', 'x real time')})",
         f"  outputs         {out_dir}/",
     ]

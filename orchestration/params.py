@@ -46,10 +46,15 @@ def nest(values: Mapping[str, Any]) -> dict[str, Any]:
     return root
 
 
+#: Tables of a parameter file that are not FMU parameters: a 3FBL model's measured speed map
+#: (`reflexwalk.cpg.speed_map`, read by the master for `[[supraspinal]] speed_m_s`).
+NON_FMU_TABLES = ("speed_map",)
+
+
 def load_params(path: Path) -> dict[str, ParamValue]:
     """Read a parameter file into `{fmu_parameter_name: value}` (no range check; see `check_params`)."""
     table = read_toml(Path(path), "parameter file", ParamsError)
-    return flatten(table)
+    return flatten({k: v for k, v in table.items() if k not in NON_FMU_TABLES})
 
 
 def check_params(values: Mapping[str, Any], interface: FmuInterface, source: str) -> dict[str, ParamValue]:

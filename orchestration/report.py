@@ -143,7 +143,17 @@ def _headline(summary: dict[str, Any]) -> str:
     status = summary.get("fall_reason") or summary.get("stop_reason") or "no fall"
     return (f"\n{f('duration_s', '.1f')} s, {status}; steady speed {f('steady_speed_m_s', '.2f')} m/s, "
             f"stride {f('stride_length_m', '.2f')} m / {f('stride_time_s', '.2f')} s, "
-            f"CoT {f('cot_j_per_kg_m', '.2f')} J/(kg m)")
+            f"CoT {f('cot_j_per_kg_m', '.2f')} J/(kg m)" + _symmetry_text(summary))
+
+
+def _symmetry_text(summary: dict[str, Any]) -> str:
+    """Left/right symmetry (reflexwalk.gait.symmetry) for the headline; empty when the summary has none."""
+    sym = summary.get("gait_symmetry") or {}
+    if not sym:
+        return ""
+    corr = ", ".join(f"{j} {v:.2f}" for j, v in sym["left_right_correlation"].items())
+    return (f"\nleft/right r {corr}; step time SI {sym['step_time_si_pct']:.1f} %, step length SI "
+            f"{sym['step_length_si_pct']:.1f} %{'' if sym['symmetric'] else ' - ASYMMETRIC'}")
 
 
 def write_report(path: Path, trace: Trace, summary: dict[str, Any], title: str,

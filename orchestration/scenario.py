@@ -12,8 +12,8 @@ Layout of a scenario file (every key is checked; see `docs/scenarios.md`)::
     [[push]]       # reflexwalk.mechanics.Push fields, one table per push
     [record]       # RecordConfig fields
     [overrides]    # FMU parameters set on top of the parameter file, e.g. "reflex.G_SOL" = 1.3
-    [[supraspinal]] # optional 3FBL schedule: time_s, frequency [Hz], amplitude; piecewise linear in time,
-                    # held before the first and after the last point (docs/cpg.md)
+    [[supraspinal]] # optional 3FBL schedule: time_s, frequency [Hz], amplitude (or speed_m_s [m/s] through the
+                    # params file's speed map); piecewise linear in time, held outside it (docs/cpg.md)
 """
 
 from __future__ import annotations
@@ -54,19 +54,56 @@ class RecordConfig:
 
 @dataclass(frozen=True)
 class SupraspinalPoint:
-    """One point of the supraspinal schedule: CPG frequency omega [Hz] and activity mu at time_s."""
+    """One point of the supraspinal schedule at time_s: CPG frequency omega [Hz] and activity mu, or instead a
+    speed command `speed_m_s` [m/s] that the master turns into (omega, mu) through the parameter file's measured
+    speed map (`reflexwalk.cpg.speed_map`, docs/cpg.md). The FMU only ever receives omega and mu."""
 
     time_s: float
-    frequency: float
-    amplitude: float
+    frequency: float | None = None
+    amplitude: float | None = None
+    speed_m_s: float | None = None
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.time_s) and self.time_s >= 0.0):
             raise ValueError(f"time_s = {self.time_s!r}; expected a time >= 0 s")
+        if self.speed_m_s is not None:
+            if self.frequency is not None or self.amplitude is not None:
+                raise ValueError(f"speed_m_s = {self.speed_m_s!r} together with frequency/amplitude; expected "
+                                 "either speed_m_s alone or frequency and amplitude")
+            if not (math.isfinite(self.speed_m_s) and self.speed_m_s > 0.0):
+                raise ValueError(f"speed_m_s = {self.speed_m_s!r}; expected a speed > 0 m/s")
+            return
+        if self.frequency is None or self.amplitude is None:
+            raise ValueError("expected frequency and amplitude, or speed_m_s")
         if not (math.isfinite(self.frequency) and 0.05 <= self.frequency <= 10.0):
             raise ValueError(f"frequency = {self.frequency!r}; expected a CPG frequency in [0.05, 10] Hz")
         if not (math.isfinite(self.amplitude) and 0.0 < self.amplitude <= 10.0):
             raise ValueError(f"amplitude = {self.amplitude!r}; expected a CPG activity in (0, 10]")
+
+
+def resolve_speed_commands(points: tuple[SupraspinalPoint, ...], params_file: Path,
+                           where: str) -> tuple[SupraspinalPoint, ...]:
+    """The schedule with every speed command replaced by its (omega, mu) from `params_file`'s speed map;
+    ScenarioError (one line, naming `where`, the point and the file) without a map or outside it."""
+    if not any(p.speed_m_s is not None for p in points):
+        return points
+    from .cpg.speed_map import load_speed_map
+
+    speed_map = load_speed_map(params_file)
+    resolved = []
+    for i, p in enumerate(points):
+        if p.speed_m_s is None:
+            resolved.append(p)
+            continue
+        if speed_map is None:
+            raise ScenarioError(f"{where} [[supraspinal]] #{i + 1}: speed_m_s = {p.speed_m_s!r} needs a speed map, "
+                                f"and {params_file} has none (make one: reflexwalk cpg speedmap MODEL)")
+        try:
+            omega, mu = speed_map.command(p.speed_m_s)
+        except ValueError as exc:
+            raise ScenarioError(f"{where} [[supraspinal]] #{i + 1}: {exc} ({params_file})") from None
+        resolved.append(SupraspinalPoint(p.time_s, omega, mu))
+    return tuple(resolved)
 
 
 def supraspinal_series(points: tuple[SupraspinalPoint, ...], times: Any) -> tuple[Any, Any]:
@@ -95,6 +132,10 @@ class Scenario:
     @property
     def n_steps(self) -> int:
         return round(self.duration_s / EXCHANGE_STEP_S)
+
+    def resolved_supraspinal(self) -> tuple[SupraspinalPoint, ...]:
+        """The schedule in omega and mu: speed commands through this scenario's parameter file's speed map."""
+        return resolve_speed_commands(self.supraspinal, self.params_file, str(self.source or self.name))
 
     def to_provenance(self) -> dict[str, Any]:
         """A JSON-friendly description of everything that determines the run."""
@@ -181,6 +222,8 @@ def load_scenario(path: Path) -> Scenario:
         if not schedule[i].time_s > schedule[i - 1].time_s:
             raise ScenarioError(f"{path} [[supraspinal]] #{i + 1}: time_s = {schedule[i].time_s!r} must be later "
                                 f"than the previous point's {schedule[i - 1].time_s!r}")
+
+    resolve_speed_commands(tuple(schedule), params_file, str(path))  # a missing map or speed: refused here
 
     return Scenario(
         name=table.get("name", path.stem),

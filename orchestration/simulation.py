@@ -118,7 +118,7 @@ def simulate(
     schedule = None
     if scenario.supraspinal:  # 3FBL: omega and mu driven every exchange step (docs/cpg.md)
         inputs += ch.SUPRASPINAL_INPUTS
-        schedule = np.column_stack(supraspinal_series(scenario.supraspinal, np.arange(n_steps + 1) * h))
+        schedule = np.column_stack(supraspinal_series(scenario.resolved_supraspinal(), np.arange(n_steps + 1) * h))
     fmu = ControllerFmu(fmu_path, inputs, outputs)
 
     recorder = None

@@ -11,7 +11,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from reflexwalk.compare.gait import CycleTolerances, GaitComparison, compare_walks, is_walk
+from reflexwalk.compare.gait import CycleTolerances, GaitComparison, compare_walks, is_walk, symmetry_lines
 from reflexwalk.compare.golden import select_columns
 from reflexwalk.compare.tube import DEFAULT_TOLERANCE, TubeResult, compare_signal
 from reflexwalk.runs.atomic import json_safe, write_text_atomic
@@ -130,6 +130,7 @@ def summary_lines(result: Comparison) -> list[str]:
         for e in g.events:
             lines.append(f"  {e.side} {e.kind}: {e.n_base} BASE / {e.n_new} NEW events, largest time difference "
                          f"{e.max_abs_difference:.4g} s {'ok' if e.passed else 'FAILED'}")
+        lines += symmetry_lines(g)
     lines += [f"note: {n}" for n in result.notes]
     lines.append("PASSED" if result.passed else "DIFFERENCES FOUND")
     return lines

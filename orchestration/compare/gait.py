@@ -21,6 +21,7 @@ import numpy as np
 
 from reflexwalk.gait.events import GaitEvents, cycles, detect_events, normalise_cycles
 from reflexwalk.gait.metrics import BODY_MASS_KG  # CoT = E / (m d), [SEED] 3.1.1
+from reflexwalk.gait.symmetry import gait_symmetry
 from reflexwalk.runs.trace_io import Trace
 
 SIDES = ("left", "right")
@@ -119,6 +120,8 @@ class GaitComparison:
     notes: list[str]
     base_walk: Walk
     new_walk: Walk
+    # left/right symmetry of each walk (reflexwalk.gait.symmetry): informational, not a pass criterion
+    symmetry: dict[str, dict[str, object]] = field(default_factory=dict)
 
     @property
     def passed(self) -> bool:
@@ -132,7 +135,22 @@ class GaitComparison:
                 "events": {f"{e.side}.{e.kind}": e.as_json() for e in self.events},
                 "n_cycles": {"base": {s: len(self.base_walk.spans[s]) for s in SIDES},
                              "new": {s: len(self.new_walk.spans[s]) for s in SIDES}},
+                "symmetry": self.symmetry,
                 "notes": self.notes}
+
+
+def symmetry_lines(comparison: GaitComparison) -> list[str]:
+    """One line per walk: left/right joint-angle correlation and step symmetry indices (0 % = symmetric)."""
+    lines = []
+    for label in ("base", "new"):
+        sym = comparison.symmetry.get(label) or {}
+        if not sym:
+            continue
+        corr = sym["left_right_correlation"]
+        lines.append(f"  symmetry {label.upper()}: left/right r hip {corr['hip']:.3f}, knee {corr['knee']:.3f}, "
+                     f"ankle {corr['ankle']:.3f}; step time SI {sym['step_time_si_pct']:.1f} %, step length SI "
+                     f"{sym['step_length_si_pct']:.1f} %{'' if sym['symmetric'] else ' (asymmetric)'}")
+    return lines
 
 
 def is_walk(trace: Trace) -> bool:
@@ -264,4 +282,5 @@ def compare_walks(base: Trace, new: Trace, channels: list[str],
         for side in SIDES for kind in ("touchdown", "takeoff")
     ]
     return GaitComparison(channels=result_channels, metrics=metrics, events=events, notes=notes,
-                          base_walk=base_walk, new_walk=new_walk)
+                          base_walk=base_walk, new_walk=new_walk,
+                          symmetry={"base": gait_symmetry(base), "new": gait_symmetry(new)})

@@ -7,6 +7,7 @@
     reflexwalk cpg alpha    [--out DIR]              alpha sweeps, cst and osc -> Figure 6 plots
     reflexwalk cpg transition [--out DIR]            speed-transition scenario -> speed over time plot
     reflexwalk cpg fdbmin   [--base FILE]            the paper's fdb_min procedure -> params/3fbl_fdb_min.toml
+    reflexwalk cpg speedmap MODEL [--grid CSV]       measured speed map from the grid -> [speed_map] of the params
 """
 
 from __future__ import annotations
@@ -31,6 +32,11 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
     q = sub.add_parser("passive", help="run the CPGs without acting and correlate them with the feedbacks")
     q.add_argument("--params", default=str(PARAMS_DIR / "3fbl_passive.toml"), metavar="FILE")
     q.add_argument("--duration", type=float, default=20.0, metavar="S")
+
+    q = sub.add_parser("speedmap", help="write the model's measured speed map (from its grid.csv) into its params")
+    q.add_argument("model", metavar="MODEL", help="3FBL model name: params/3fbl_<MODEL>.toml")
+    q.add_argument("--grid", metavar="CSV", help="grid study (default studies/cpg_grid_<MODEL>/grid.csv)")
+    q.add_argument("--params", metavar="FILE", help="parameter file to update (default params/3fbl_<MODEL>.toml)")
 
     from . import fdb_min_search
     from .studies import configure_study_parsers
@@ -63,7 +69,34 @@ def _passive(args: argparse.Namespace) -> int:
     return 0 if check.passed else 1
 
 
+def _speedmap(args: argparse.Namespace) -> int:
+    from ..errors import UserError
+    from ..runs.atomic import write_text_atomic
+    from .speed_map import from_grid, with_speed_map
+
+    grid = Path(args.grid) if args.grid else REPO_ROOT / "studies" / f"cpg_grid_{args.model}" / "grid.csv"
+    params = Path(args.params) if args.params else PARAMS_DIR / f"3fbl_{args.model}.toml"
+    for path, what in ((grid, "grid study"), (params, "parameter file")):
+        if not path.is_file():
+            raise UserError(f"{path}: {what} not found")
+    try:
+        speed_map = from_grid(grid)
+    except (KeyError, ValueError) as exc:
+        raise UserError(f"{grid}: no speed map: {exc}") from None
+    try:
+        source = str(grid.resolve().relative_to(REPO_ROOT))
+    except ValueError:
+        source = str(grid)
+    speed_map = type(speed_map)(speed_map.speed_m_s, speed_map.omega_hz, speed_map.mu, source=source)
+    write_text_atomic(params, with_speed_map(params.read_text(encoding="utf-8"), speed_map))
+    low, high = speed_map.range_m_s
+    print(f"{params}: speed map {low:.3f} .. {high:.3f} m/s through {len(speed_map.speed_m_s)} grid cells of {grid}")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
+    if args.cpg_command == "speedmap":
+        return _speedmap(args)
     if args.cpg_command == "models":
         return _models(args)
     if args.cpg_command == "passive":

@@ -24,6 +24,7 @@ from ..errors import UserError
 ALGORITHMS = ("pso", "cmaes")
 PSO_TRANSFORMS = ("identity", "arctan")
 PSO_INITIALIZATIONS = ("uniform", "around_start")
+FITNESS_OBJECTIVES = ("walk", "evaluator")
 SIMULATION_EVALUATOR = "reflexwalk.optimize.simulation_evaluator:evaluate"
 DEFAULT_START = "params/gh2010.toml"
 # The one data file with the paper's 25 open parameters and the authors' ranges (model_facts.md 4.6).
@@ -60,6 +61,9 @@ class FitnessConfig:
     # Stage 3 -> 4: knee overextension integral below this. Supplementary Table 4 of the paper (the real
     # threshold) is not available; 0.1 rad s is "a few degrees for a few tens of ms per step" over 20 s.
     knee_limit_rad_s: float = 0.1
+    # "walk": the stages above from the walk's summary; "evaluator": the evaluator's own staged objective
+    # (its summary's objective_stage / objective_value, e.g. reflexwalk.optimize.modulability, issue 17).
+    objective: Literal["walk", "evaluator"] = "walk"
 
 
 @dataclass(frozen=True)
@@ -210,6 +214,7 @@ _FITNESS: dict[str, Checker] = {
     "target_speed_m_s": lambda w, k, v: _number(w, k, v, low=0.0, low_open=True),
     "speed_tolerance_m_s": lambda w, k, v: _number(w, k, v, low=0.0, low_open=True),
     "knee_limit_rad_s": lambda w, k, v: _number(w, k, v, low=0.0),
+    "objective": lambda w, k, v: _string(w, k, v, FITNESS_OBJECTIVES),
 }
 _PSO: dict[str, Checker] = {
     "cognitive": lambda w, k, v: _number(w, k, v, low=0.0, high=10.0),

@@ -21,7 +21,9 @@ from typing import Any
 
 # The summary keys kept in the history (besides the fitness); missing ones are skipped.
 SUMMARY_KEYS = ("fell", "fall_time_s", "distance_m", "steady_speed_m_s", "mean_speed_m_s",
-                "metabolic_energy_j", "cot_j_per_kg_m", "knee_overextension_rad_s", "duration_s")
+                "metabolic_energy_j", "cot_j_per_kg_m", "knee_overextension_rad_s", "duration_s",
+                # an evaluator's own objective (modulability.py)
+                "objective_stage", "objective_value", "commands_walked", "command_speeds_m_s")
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,7 @@ order. A candidate walks on several terrains and its *worst* evaluation counts. 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -26,6 +27,17 @@ from .config import FitnessConfig
 
 STAGE_NAMES = ("failed", "distance", "speed", "knee", "energy")
 LAST_STAGE = len(STAGE_NAMES) - 1
+#: `[fitness] objective = "evaluator"`: the evaluator ranks its own walks (e.g. `modulability.py`) and returns
+#: these two summary keys; its stage names come with it.
+OBJECTIVE_STAGE_KEY, OBJECTIVE_VALUE_KEY = "objective_stage", "objective_value"
+
+
+def stage_names(config: FitnessConfig) -> tuple[str, ...]:
+    if config.objective == "walk":
+        return STAGE_NAMES
+    from .modulability import STAGE_NAMES as MODULABILITY_NAMES
+
+    return MODULABILITY_NAMES
 
 
 @dataclass(frozen=True)
@@ -34,13 +46,14 @@ class Fitness:
 
     stage: int
     value: float
+    names: tuple[str, ...] = dataclasses.field(default=STAGE_NAMES, compare=False)
 
     def key(self) -> tuple[int, float]:
         return (self.stage, self.value)
 
     @property
     def stage_name(self) -> str:
-        return STAGE_NAMES[self.stage]
+        return self.names[self.stage]
 
 
 FAILED = Fitness(0, -math.inf)
@@ -55,7 +68,13 @@ def stage_fitness(summary: Mapping[str, Any], config: FitnessConfig) -> Fitness:
     """(stage, value) of one simulation summary; raises KeyError/TypeError/ValueError on a malformed summary.
 
     Non-finite measurements count as the worst value of their stage (e.g. no steady speed -> -inf in stage 2).
+    With `objective = "evaluator"` the summary's own (objective_stage, objective_value) is the fitness.
     """
+    if config.objective != "walk":
+        stage = int(summary[OBJECTIVE_STAGE_KEY])
+        if not 1 <= stage <= LAST_STAGE:
+            raise ValueError(f"objective_stage = {stage}; expected 1..{LAST_STAGE}")
+        return Fitness(stage, _finite_or(summary[OBJECTIVE_VALUE_KEY], -math.inf), stage_names(config))
     distance = _finite_or(summary["distance_m"], -math.inf)
     upright = not bool(summary["fell"])
     if not (distance >= config.d_lim_m and (upright or not config.require_no_fall)):
@@ -85,6 +104,10 @@ def best_index(fitnesses: list[Fitness]) -> int:
 
 def stage_scale(stage: int, config: FitnessConfig) -> float:
     """A typical magnitude of the stage's value, so the squashing in `to_loss` keeps resolution."""
+    if config.objective != "walk":
+        from .modulability import STAGE_SCALES
+
+        return STAGE_SCALES.get(stage, 1.0)
     scales = {1: config.d_lim_m, 2: config.speed_tolerance_m_s, 3: config.knee_limit_rad_s or 1.0, 4: 1.0}
     return scales.get(stage, 1.0)
 

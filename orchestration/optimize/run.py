@@ -26,7 +26,7 @@ from .algorithms import make_optimizer
 from .config import SIMULATION_EVALUATOR, OptimizeConfig, OptimizeConfigError
 from .dask_pool import EvaluationPool, dask_client
 from .evaluation import SUMMARY_KEYS, EvaluationOutcome, EvaluationRequest, load_evaluator
-from .fitness import FAILED, Fitness, best_index, score, stage_fitness, to_loss, worst
+from .fitness import FAILED, Fitness, best_index, score, stage_fitness, stage_names, to_loss, worst
 from .run_folder import BEST, PLOT, RunFolder
 
 log = logging.getLogger("reflexwalk.optimize")
@@ -141,7 +141,8 @@ class Optimization:
     # -- bookkeeping -------------------------------------------------------------------------------------
 
     def _note(self, records: list[dict[str, Any]]) -> None:
-        fitnesses = [Fitness(r["stage"], -math.inf if r["value"] is None else r["value"]) for r in records]
+        names = stage_names(self.config.fitness)
+        fitnesses = [Fitness(r["stage"], -math.inf if r["value"] is None else r["value"], names) for r in records]
         self.scores.extend(score(f, self.config.fitness) for f in fitnesses)
         i = best_index(fitnesses)
         if self.best is None or fitnesses[i].key() > self.best.key():
@@ -235,7 +236,7 @@ class Optimization:
         self.generations_done += 1
         self._note(records)
         assert self.best is not None
-        generation_fitnesses = [Fitness(r["stage"], r["value"]) for r in records]
+        generation_fitnesses = [Fitness(r["stage"], r["value"], stage_names(config.fitness)) for r in records]
         generation_best = generation_fitnesses[best_index(generation_fitnesses)]
         return GenerationReport(self.generations_done, config.generations, self.best, generation_best,
                                 len(requests) / elapsed if elapsed > 0 else math.inf, failed)

@@ -15,6 +15,7 @@ from reflexwalk.mechanics import Terrain, TerrainConfig
 from .. import __version__
 from .atomic import write_json_atomic
 from ..gait.cycles import joint_angle_correlation
+from ..gait.symmetry import gait_symmetry
 from ..report import write_report
 from ..simulation import RunResult
 from .trace_io import Trace, read_trace, write_trace
@@ -29,6 +30,7 @@ def trace_summary(trace: Trace, summary: dict[str, Any]) -> dict[str, Any]:
     """Add the metrics that need the full trace (cycle-normalised kinematics)."""
     summary = dict(summary)
     summary["joint_angle_correlation"] = joint_angle_correlation(trace)
+    summary["gait_symmetry"] = gait_symmetry(trace)
     return summary
 
 

@@ -1,0 +1,173 @@
+"""Modulability objective (issue 17): how far the supraspinal signals alone (omega, mu) move a 3FBL gait's speed.
+
+The paper's 3FBL models reach 0.75 to 1.35 m/s by omega and mu with fixed reflex gains (Dzeladini et al. 2014,
+sections 3.3.2 and 4: "larger range of speed could be obtained through optimization", and co-optimizing the
+feedback part could widen it). This module turns that into an objective for `reflexwalk optimize`:
+
+- **Decision variables** (fixed during a run, listed in the CONFIG's `[parameters]`): the mixing of each 3FBL
+  pathway, `cpg.<pathway>.alpha` (the FMU parameter), and optionally its kind, `cpg.<pathway>.cst` (a design
+  variable of this module, not an FMU parameter: below 0.5 the pathway's predictor is an oscillator, from 0.5 on
+  a constant, FMU `type` 1 or 2), and for the co-optimization any reflex gain (`reflex.G_*`).
+- **One evaluation** is one walk on flat ground through a command path (`commands`, slowest intended first):
+  the nominal omega and mu until `settle_s` (the CPGs engage at `cpg.engage_time`), then for each command a
+  linear ramp of `ramp_s` to it and a hold of `hold_s`. The steady speed of a command is the CoM displacement
+  over the last `measure_s` of its hold divided by `measure_s`. The walk thereby also tests the transitions
+  between neighbouring commands.
+- **Staged fitness** (the optimizer's lexicographic order, `fitness.py`): the evaluator computes (stage, value)
+  itself and returns them as `objective_stage` / `objective_value` in its summary.
+
+| stage | value (maximised) | passed when |
+|---|---|---|
+| 1 walks | commands held to the end + the fraction of the one it fell in (0..K) | the whole path walked, no fall |
+| 2 span | monotone span v_K - v_1 - 2 x (sum of the drops between neighbouring commands) [m/s] | >= `target_span_m_s` |
+| 3 smooth | -(coefficient of variation of the K - 1 speed steps) | <= `smooth_limit` |
+| 4 steady | -(largest within-hold speed spread, max - min of 1 s windows over the measured part) [m/s] | (last stage) |
+
+A speed drop counts twice in stage 2, so a path whose speed goes down and up again scores less than one whose
+speed only rises. Stage 3 rewards evenly spaced speeds (an invertible, nearly linear speed map along the path);
+stage 4 a gait that is steady at every command.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .evaluation import EvaluationRequest
+
+STAGE_NAMES = ("failed", "walks", "span", "smooth", "steady")
+#: Typical sizes of the stage values (only for the squashing of the optimizer's loss; the order is exact).
+STAGE_SCALES = {1: 1.0, 2: 0.5, 3: 0.5, 4: 0.05}
+KIND_SUFFIX = ".cst"  # design variable: < 0.5 -> osc (type 1), >= 0.5 -> cst (type 2)
+CST_THRESHOLD = 0.5
+RECORD_INTERVAL_S = 0.01
+SPREAD_WINDOW_S = 1.0
+
+
+@dataclasses.dataclass(frozen=True)
+class PathSettings:
+    """The command path of one evaluation and its timing [s]; omega in Hz, mu dimensionless."""
+
+    commands: tuple[tuple[float, float], ...]
+    settle_s: float = 8.0
+    ramp_s: float = 1.0
+    hold_s: float = 6.0
+    measure_s: float = 3.0
+    target_span_m_s: float = 1.0
+    smooth_limit: float = 0.5
+
+    def __post_init__(self) -> None:
+        if len(self.commands) < 2:
+            raise ValueError(f"commands = {self.commands!r}; expected at least two [omega, mu] pairs")
+        for omega, mu in self.commands:
+            if not (0.05 <= omega <= 10.0 and 0.0 < mu <= 10.0):
+                raise ValueError(f"command [{omega}, {mu}]; expected omega in [0.05, 10] Hz, mu in (0, 10]")
+        if not 0.0 < self.measure_s <= self.hold_s:
+            raise ValueError(f"measure_s = {self.measure_s}; expected 0 < measure_s <= hold_s = {self.hold_s}")
+
+    @property
+    def duration_s(self) -> float:
+        return self.settle_s + len(self.commands) * (self.ramp_s + self.hold_s)
+
+    def segments(self) -> list[tuple[float, float, float]]:
+        """(start of the ramp, start of the measuring window, end of the hold) of each command."""
+        out = []
+        for k in range(len(self.commands)):
+            start = self.settle_s + k * (self.ramp_s + self.hold_s)
+            end = start + self.ramp_s + self.hold_s
+            out.append((start, end - self.measure_s, end))
+        return out
+
+    def schedule(self, nominal: tuple[float, float]) -> list[tuple[float, float, float]]:
+        """(time_s, omega, mu) points of the piecewise linear supraspinal schedule."""
+        points = [(0.0, *nominal), (self.settle_s, *nominal)]
+        t = self.settle_s
+        for omega, mu in self.commands:
+            points.append((t + self.ramp_s, omega, mu))
+            t += self.ramp_s + self.hold_s
+            points.append((t, omega, mu))
+        return points
+
+
+def split_design(values: Mapping[str, Any]) -> dict[str, Any]:
+    """FMU parameters of a design: every `cpg.<p>.cst` design variable becomes `cpg.<p>.type` (1 osc, 2 cst)."""
+    out: dict[str, Any] = {}
+    for name, value in values.items():
+        if name.startswith("cpg.") and name.endswith(KIND_SUFFIX):
+            out[name[: -len(KIND_SUFFIX)] + ".type"] = 2 if float(value) >= CST_THRESHOLD else 1
+        else:
+            out[name] = value
+    return out
+
+
+def plateau_speeds(time: np.ndarray, com_x: np.ndarray, segments: Sequence[tuple[float, float, float]],
+                   fall_time_s: float | None) -> tuple[list[float], list[float], float]:
+    """Per command segment (`PathSettings.segments`): mean speed over its measuring window and spread (max - min
+    of the 1 s window speeds in it), and the number of commands walked (whole segments before the fall, plus the
+    fraction of the segment the fall happened in)."""
+    speeds, spreads = [], []
+    walked = 0.0
+    for start, a, b in segments:
+        if fall_time_s is not None and fall_time_s < b:
+            walked += max(0.0, min(1.0, (fall_time_s - start) / (b - start)))
+            break
+        sel = (time >= a - 1e-9) & (time <= b + 1e-9)
+        t, x = time[sel], com_x[sel]
+        speeds.append(float((x[-1] - x[0]) / (t[-1] - t[0])))
+        n = max(1, round(SPREAD_WINDOW_S / RECORD_INTERVAL_S))
+        windowed = (x[n:] - x[:-n]) / (t[n:] - t[:-n]) if len(x) > n else np.array([speeds[-1]])
+        spreads.append(float(windowed.max() - windowed.min()))
+        walked += 1.0
+    return speeds, spreads, walked
+
+
+def modulability_fitness(speeds: Sequence[float], spreads: Sequence[float], walked: float, n_commands: int,
+                         settings: PathSettings) -> tuple[int, float]:
+    """(stage, value) of one command walk, as in the module's table."""
+    if len(speeds) < n_commands:
+        return 1, float(walked)
+    v = np.asarray(speeds, dtype=float)
+    steps = np.diff(v)
+    span = float(v[-1] - v[0] - 2.0 * np.clip(-steps, 0.0, None).sum())
+    if not span >= settings.target_span_m_s:
+        return 2, span
+    mean_step = float(steps.mean())
+    cv = float(steps.std() / mean_step) if mean_step > 0 else math.inf
+    if not cv <= settings.smooth_limit:
+        return 3, -cv
+    return 4, -float(max(spreads))
+
+
+def evaluate(request: EvaluationRequest, *, commands: Sequence[Sequence[float]], settle_s: float = 8.0,
+             ramp_s: float = 1.0, hold_s: float = 6.0, measure_s: float = 3.0, target_span_m_s: float = 1.0,
+             smooth_limit: float = 0.5) -> dict[str, Any]:
+    """Walk the command path with the request's design; summary with the objective's stage and value."""
+    from reflexwalk.scenario import RecordConfig, SupraspinalPoint, load_scenario
+    from reflexwalk.simulation import simulate
+
+    settings = PathSettings(tuple((float(o), float(m)) for o, m in commands), settle_s, ramp_s, hold_s,
+                            measure_s, target_span_m_s, smooth_limit)
+    if request.scenario is None:
+        raise ValueError("the modulability evaluator needs a scenario (CONFIG key 'scenario'): the flat walk")
+    overrides = split_design(request.overrides)
+    nominal = (float(overrides.get("supraspinal.frequency_start", 0.95)),
+               float(overrides.get("supraspinal.amplitude_start", 1.0)))
+    scenario = dataclasses.replace(
+        load_scenario(Path(request.scenario)), duration_s=settings.duration_s,
+        record=RecordConfig(interval_s=RECORD_INTERVAL_S, channels=["body.com.x"]),
+        supraspinal=tuple(SupraspinalPoint(t, o, m) for t, o, m in settings.schedule(nominal)))
+    result = simulate(scenario, overrides=overrides, fmu_path=request.fmu_path, record=True)
+    summary = dict(result.summary)
+    fall_time = summary.get("fall_time_s") if summary.get("fell") else None
+    trace = result.trace
+    speeds, spreads, walked = plateau_speeds(trace.time, trace["body.com.x"], settings.segments(),
+                                             None if fall_time is None else float(fall_time))
+    stage, value = modulability_fitness(speeds, spreads, walked, len(settings.commands), settings)
+    summary.update({"objective_stage": stage, "objective_value": value, "command_speeds_m_s": speeds,
+                    "command_spreads_m_s": spreads, "commands_walked": walked})
+    return summary
