@@ -16,6 +16,9 @@ and the shares that suited the authors' gait need not suit ours. So the procedur
    pure feedback. Then the pathways are gone through again (at most `MAX_PASSES` passes, until one changes
    nothing), each trying only shares above its current one; then fine passes add `FINE_STEP` (0.05) of share
    to each pathway that still walks with it, until a pass changes nothing;
+   With the gait criterion (`--keep-gait`, the default since issue 17) a share is kept only if its walk is also
+   still the FBL's gait (`gait_criterion.GaitCriterion`: symmetric, joint angles like the FBL's, speed within
+   10 %); without it (`--no-keep-gait`) the search ends in the limping params/3fbl_fdb_min_limping.toml;
 3. the result is written as a parameter file (the base file + the chosen types and alphas), with every trial in
    `trials.csv`; a final walk of `check_duration_s` checks it.
 
@@ -32,6 +35,7 @@ from pathlib import Path
 from typing import Any
 
 from ..params import ParamValue, load_params, write_params
+from .gait_criterion import MEASURES, GaitCriterion
 from .models import CpgSetting, cpg_parameters, feedback_activity
 from .studies import Cell
 
@@ -65,7 +69,7 @@ FINE_STEP = 0.05
 MAX_FINE_PASSES = 10
 MIN_SPEED_M_S = 0.5  # a "walk" that creeps slower than this is not walking (no fall criterion sees it)
 TRIAL_COLUMNS = ("pass", "step", "pathway", "kind", "beta", "alpha", "walks", "fell", "fall_time_s", "steady_speed_m_s",
-                 "stride_length_m", "cot_j_per_kg_m", "error", "reproduce")
+                 "stride_length_m", "cot_j_per_kg_m", *MEASURES, "gait_failures", "error", "reproduce")
 
 
 @dataclass(frozen=True)
@@ -75,35 +79,61 @@ class SearchResult:
     activity: dict[str, float]
 
 
-def walks(row: Mapping[str, Any], min_speed_m_s: float) -> bool:
-    """The walk completed without falling and at a walking speed."""
+def walks(row: Mapping[str, Any], min_speed_m_s: float, criterion: GaitCriterion | None = None) -> bool:
+    """The walk completed without falling and at a walking speed (and, with a criterion, kept the FBL's gait)."""
     speed = row.get("steady_speed_m_s")
-    return not row.get("fell") and not row.get("error") and speed is not None and float(speed) >= min_speed_m_s
+    walked = not row.get("fell") and not row.get("error") and speed is not None and float(speed) >= min_speed_m_s
+    return walked and (criterion is None or criterion.accepts(row))
 
 
 def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_speed_m_s: float = MIN_SPEED_M_S,
            scheduler: str | None = None, workers: int | None = None, progress: bool = True,
            reuse: Mapping[str, dict[str, Any]] | None = None,
-           order: tuple[tuple[str, str], ...] = ORDER) -> SearchResult:
+           order: tuple[tuple[str, str], ...] = ORDER, keep_gait: bool = True) -> SearchResult:
     """Run the procedure of the module docstring on the Dask pool. `reuse`: rows of an earlier search keyed by
-    their `reproduce` command; a trial with the same command is not walked again (walks are deterministic)."""
+    their `reproduce` command; a trial with the same command is not walked again (walks are deterministic; with
+    `keep_gait` only rows that carry the gait measures are reused). `keep_gait`: the gait criterion, against a
+    reference walk of `base_params` with no CPG acting (the FBL)."""
     from reflexwalk.optimize.dask_pool import dask_client
 
     from .studies import reproduce_command, run_cells
 
-    known = dict(reuse or {})
+    known = {k: r for k, r in (reuse or {}).items() if not keep_gait or all(r.get(m) is not None for m in MEASURES)}
+    criterion = None
+    options: dict[str, Any] = {}
+    if keep_gait:
+        criterion = reference_criterion(base_params, duration_s)
+        options = {"reference": criterion.reference_cycles}
 
     def walk(cells: list[Cell], client: Any) -> list[dict[str, Any]]:
         keys = [reproduce_command(base_params, duration_s, c.overrides) for c in cells]
         todo = [c for c, key in zip(cells, keys, strict=True) if key not in known]
-        for row in run_cells(todo, base_params, duration_s, client=client) if todo else []:
+        rows = run_cells(todo, base_params, duration_s, client=client, options=options,
+                         **({"evaluator": GAIT_EVALUATOR} if keep_gait else {})) if todo else []
+        for row in rows:
             known[row["reproduce"]] = row
         return [{**known[key], **c.label} for c, key in zip(cells, keys, strict=True)]
 
     with dask_client(scheduler, workers) as client:
         infos = client.scheduler_info(n_workers=-1)["workers"].values()
         batch = max(1, sum(int(w.get("nthreads", 1)) for w in infos))
-        return greedy_search(lambda cells: walk(cells, client), batch, min_speed_m_s, progress, order=order)
+        return greedy_search(lambda cells: walk(cells, client), batch, min_speed_m_s, progress, order=order,
+                             criterion=criterion)
+
+
+GAIT_EVALUATOR = "reflexwalk.cpg.gait_criterion:evaluate"
+
+
+def reference_criterion(base_params: Path, duration_s: float) -> GaitCriterion:
+    """The gait criterion against the FBL: `base_params` walked with no CPG acting, recorded."""
+    from ..simulation import REPO_ROOT
+    from .gait_criterion import recorded_walk, reference_cycles
+    from .studies import WALK
+
+    result = recorded_walk(REPO_ROOT / WALK, base_params, duration_s, cpg_parameters({}))
+    if result.fell or result.trace is None:
+        raise RuntimeError(f"{base_params}: the FBL reference walk fell ({result.stop_reason})")
+    return GaitCriterion(reference_cycles(result.trace), float(result.summary["steady_speed_m_s"]))
 
 
 def read_trials(path: Path) -> dict[str, dict[str, Any]]:
@@ -115,7 +145,8 @@ def read_trials(path: Path) -> dict[str, dict[str, Any]]:
         for r in csv.DictReader(fh):
             typed: dict[str, Any] = {k: (float(v) if v not in ("", None) else None)
                                      for k, v in r.items() if k in ("fall_time_s", "steady_speed_m_s",
-                                                                     "stride_length_m", "cot_j_per_kg_m")}
+                                                                     "stride_length_m", "cot_j_per_kg_m",
+                                                                     *MEASURES)}
             typed.update(fell=r["fell"] == "True", error=r["error"], reproduce=r["reproduce"])
             rows[r["reproduce"]] = typed
     return rows
@@ -123,14 +154,14 @@ def read_trials(path: Path) -> dict[str, dict[str, Any]]:
 
 def greedy_search(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, min_speed_m_s: float = MIN_SPEED_M_S,
                   progress: bool = False, passes: int = MAX_PASSES,
-                  order: tuple[tuple[str, str], ...] = ORDER) -> SearchResult:
+                  order: tuple[tuple[str, str], ...] = ORDER, criterion: GaitCriterion | None = None) -> SearchResult:
     """Steps 1 and 2 of the module docstring; `walk` runs cells and returns their rows in cell order.
 
     Later passes go through the pathways again and try the shares above each one's current share: a pathway
     that could not be replaced early may become replaceable once the pathways after it act (the gait changed).
     A pathway that no share of its cst predictor can replace tries the osc predictor (`FALLBACK`). Then fine
     passes try `FINE_STEP` more share on every pathway, until one changes nothing (the 0.1 grid may stop short
-    of what walks)."""
+    of what walks). With a `criterion`, "walks" also means "keeps the FBL's gait" (`walks`)."""
     settings: dict[str, CpgSetting] = {}
     trials: list[dict[str, Any]] = []
 
@@ -143,10 +174,12 @@ def greedy_search(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int
     done = 0
     for pass_index in range(1, passes + 1):
         done = pass_index
-        if not _one_pass(walk, batch, min_speed_m_s, settings, trials, pass_index, coarse, progress, order):
+        if not _one_pass(walk, batch, min_speed_m_s, settings, trials, pass_index, coarse, progress, order,
+                         criterion):
             break
     for pass_index in range(done + 1, done + 1 + MAX_FINE_PASSES):
-        if not _one_pass(walk, batch, min_speed_m_s, settings, trials, pass_index, fine, progress, order):
+        if not _one_pass(walk, batch, min_speed_m_s, settings, trials, pass_index, fine, progress, order,
+                         criterion):
             break
     return SearchResult(settings, trials, feedback_activity(settings))
 
@@ -154,7 +187,7 @@ def greedy_search(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int
 def _one_pass(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, min_speed_m_s: float,
               settings: dict[str, CpgSetting], trials: list[dict[str, Any]], pass_index: int,
               shares_above: Callable[[float], list[float]], progress: bool,
-              order: tuple[tuple[str, str], ...]) -> bool:
+              order: tuple[tuple[str, str], ...], criterion: GaitCriterion | None = None) -> bool:
     """One pass over `order`; each pathway tries `shares_above(its share)` in order. True if anything changed."""
     changed = False
     for step, (name, preferred) in enumerate(order):
@@ -164,7 +197,7 @@ def _one_pass(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, mi
         chosen = None
         for kind in kinds:
             chosen = _first_walking(walk, batch, min_speed_m_s, settings, name, kind, betas,
-                                    {"pass": pass_index, "step": step}, trials)
+                                    {"pass": pass_index, "step": step}, trials, criterion)
             if chosen is not None:
                 settings[name] = CpgSetting(kind, float(chosen["beta"]))
                 changed = True
@@ -180,7 +213,8 @@ def _one_pass(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, mi
 
 def _first_walking(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, min_speed_m_s: float,
                    settings: Mapping[str, CpgSetting], name: str, kind: str, betas: list[float],
-                   label: Mapping[str, Any], trials: list[dict[str, Any]]) -> dict[str, Any] | None:
+                   label: Mapping[str, Any], trials: list[dict[str, Any]],
+                   criterion: GaitCriterion | None = None) -> dict[str, Any] | None:
     """Walk `name` with `kind` at the shares `betas` (descending), a batch at a time; the first row that walks."""
     for start in range(0, len(betas), batch):
         cells = [Cell({**label, "pathway": name, "kind": kind, "beta": beta, "alpha": round(1.0 - beta, 2)},
@@ -188,7 +222,9 @@ def _first_walking(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: in
                  for beta in betas[start:start + batch]]
         rows = walk(cells)
         for row in rows:
-            row["walks"] = walks(row, min_speed_m_s)
+            row["walks"] = walks(row, min_speed_m_s, criterion)
+            if criterion is not None:
+                row["gait_failures"] = "; ".join(criterion.failures(row))
         trials.extend(rows)
         walking = [r for r in rows if r["walks"]]
         if walking:
@@ -219,6 +255,9 @@ def configure_parser(sub: Any) -> None:
     q.add_argument("--base", default=str(REPO_ROOT / "params" / "3fbl_passive.toml"), metavar="FILE",
                    help="FBL gains + CPG shapes to start from (default params/3fbl_passive.toml)")
     q.add_argument("--out", default=str(REPO_ROOT / "params" / "3fbl_fdb_min.toml"), metavar="FILE")
+    q.add_argument("--keep-gait", action=argparse.BooleanOptionalAction, default=True,
+                   help="accept a share only if the gait stays the FBL's (gait_criterion; default on). "
+                   "--no-keep-gait is the search that gave params/3fbl_fdb_min_limping.toml")
     q.add_argument("--trials", default=str(REPO_ROOT / "studies" / "cpg_fdb_min"), metavar="DIR",
                    help="folder for trials.csv and provenance.json")
     q.add_argument("--duration", type=float, default=SEARCH_DURATION_S, metavar="S", help="per trial walk (60 s)")
@@ -245,7 +284,7 @@ def run(args: argparse.Namespace) -> int:
     write_provenance(trials_dir, args)
     reuse = read_trials(Path(args.reuse)) if args.reuse else None
     result = search(base, duration_s=args.duration, min_speed_m_s=args.min_speed, scheduler=args.scheduler,
-                    workers=args.workers, reuse=reuse, order=ORDERS[args.order])
+                    workers=args.workers, reuse=reuse, order=ORDERS[args.order], keep_gait=args.keep_gait)
     write_csv(trials_dir / "trials.csv", result.trials, TRIAL_COLUMNS)
     overrides = cpg_parameters(result.settings)
     check = run_walk(scenario_with(params_file=base, duration_s=args.check_duration), overrides, record=False)

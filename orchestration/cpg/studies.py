@@ -67,24 +67,29 @@ def reproduce_command(params_file: Path, duration_s: float, overrides: Mapping[s
 
 
 def run_cells(cells: Sequence[Cell], params_file: Path, duration_s: float, *, scheduler: str | None = None,
-              workers: int | None = None, timeout_s: float = 600.0, client: Any = None) -> list[dict[str, Any]]:
+              workers: int | None = None, timeout_s: float = 600.0, client: Any = None,
+              evaluator: str = EVALUATOR, options: Mapping[str, Any] | None = None) -> list[dict[str, Any]]:
     """Every cell on the Dask pool (`client`, or a new one from `scheduler` / `workers`); rows = label + summary +
-    reproduce command, in cell order."""
+    reproduce command, in cell order. `evaluator`/`options`: another Dask evaluator (e.g. the fdb_min search's
+    gait criterion, `gait_criterion.evaluate`) and its options besides `params_file`."""
     from reflexwalk.fmu_build import build_fmu
     from reflexwalk.optimize.dask_pool import EvaluationPool, dask_client
     from reflexwalk.optimize.evaluation import EvaluationRequest
 
     if client is None:
         with dask_client(scheduler, workers) as own:
-            return run_cells(cells, params_file, duration_s, timeout_s=timeout_s, client=own)
+            return run_cells(cells, params_file, duration_s, timeout_s=timeout_s, client=own, evaluator=evaluator,
+                             options=options)
     fmu = build_fmu(REPO_ROOT / "build")
     requests = [EvaluationRequest(overrides=dict(c.overrides), unit_point=(), terrain_seed=0, duration_s=duration_s,
                                   scenario=REPO_ROOT / WALK, fmu_path=fmu) for c in cells]
-    outcomes = EvaluationPool(client, timeout_s).map(EVALUATOR, {"params_file": str(params_file)}, requests)
+    outcomes = EvaluationPool(client, timeout_s).map(evaluator, {"params_file": str(params_file), **(options or {})},
+                                                     requests)
     rows = []
     for cell, outcome in zip(cells, outcomes, strict=True):
         row = dict(cell.label)
         row.update({k: outcome.summary.get(k) for k in KEEP})
+        row.update({k: v for k, v in outcome.summary.items() if k not in KEEP})
         if outcome.error:
             row["fell"] = True
         row["error"] = outcome.error or ""

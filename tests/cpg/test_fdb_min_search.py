@@ -139,3 +139,67 @@ def test_fine_passes_add_small_shares_while_they_walk() -> None:
     result = greedy_search(walk, 2)
     assert result.settings == {"SOL_from_SOL_force": CpgSetting("cst", 0.55)}
     assert [r["beta"] for r in result.trials if r["pathway"] == "SOL_from_SOL_force" and r["pass"] >= 3] == [0.55, 0.6]
+
+
+# -- the gait criterion (issue 17): a share is kept only if the gait stays the FBL's ---------------------------
+
+from reflexwalk.cpg.gait_criterion import MEASURES, GaitCriterion, gait_measures, reference_cycles  # noqa: E402
+
+FBL_SPEED = 1.4
+
+
+def _criterion() -> GaitCriterion:
+    return GaitCriterion({"hip": [0.0], "knee": [0.0], "ankle": [0.0]}, FBL_SPEED)
+
+
+def _gait_row(**changes: float) -> dict[str, Any]:
+    row: dict[str, Any] = {"fell": False, "error": "", "steady_speed_m_s": FBL_SPEED, **{m: 0.99 for m in MEASURES}}
+    row.update(changes)
+    return row
+
+
+def test_the_criterion_accepts_only_the_fbls_gait() -> None:
+    c = _criterion()
+    assert c.accepts(_gait_row())
+    assert c.accepts(_gait_row(lr_r_ankle=0.95, fbl_r_knee=0.9, steady_speed_m_s=FBL_SPEED * 0.9))  # the bounds
+    assert c.failures(_gait_row(lr_r_knee=0.94)) == ["left/right r knee 0.940 < 0.95"]
+    assert c.failures(_gait_row(fbl_r_hip=0.58)) == ["r with the FBL hip 0.580 < 0.9"]
+    assert "not within 10 % of the FBL's 1.400 m/s" in c.failures(_gait_row(steady_speed_m_s=0.93))[0]
+    assert not c.accepts(_gait_row(steady_speed_m_s=FBL_SPEED * 1.11))
+    missing = _gait_row()
+    del missing["lr_r_hip"]
+    assert not c.accepts(missing)  # a trial without the measures is not accepted
+    assert walks(_gait_row(), 0.5, c) and not walks(_gait_row(fbl_r_ankle=0.5), 0.5, c)
+    assert walks(_gait_row(fbl_r_ankle=0.5), 0.5)  # without the criterion only falling and speed count
+
+
+def test_the_search_with_the_criterion_stops_where_the_gait_changes() -> None:
+    """A walker that never falls: SOL above a 0.5 share limps (knee asymmetric), GAS above 0.3 slows 15 %."""
+
+    def walk(cells: list[Any]) -> list[dict[str, Any]]:
+        rows = []
+        for c in cells:
+            sol, gas = _share(c.overrides, "SOL_from_SOL_force"), _share(c.overrides, "GAS_from_GAS_force")
+            rows.append({**c.label, **_gait_row(lr_r_knee=0.8 if sol > 0.5 + 1e-9 else 0.99,
+                                                steady_speed_m_s=FBL_SPEED * (0.85 if gas > 0.3 + 1e-9 else 1.0))})
+        return rows
+
+    free = greedy_search(walk, 3)
+    assert all(s.beta == 1.0 for s in free.settings.values())  # "does it walk?" alone replaces everything
+    kept = greedy_search(walk, 3, criterion=_criterion())
+    assert kept.settings["SOL_from_SOL_force"].beta == 0.5
+    assert kept.settings["GAS_from_GAS_force"].beta == 0.3
+    assert kept.activity["all"] > free.activity["all"]
+    rejected = [r for r in kept.trials if not r["walks"]]
+    assert rejected and all(r["gait_failures"] for r in rejected)
+
+
+def test_gait_measures_see_a_limp_and_a_changed_gait() -> None:
+    from test_symmetry import synthetic_walk
+
+    reference = reference_cycles(synthetic_walk())
+    same = gait_measures(synthetic_walk(), reference)
+    assert all(v > 0.999 for v in same.values())
+    limp = gait_measures(synthetic_walk(right_offset=0.35, left_stance=0.8, left_distort=0.9), reference)
+    assert min(limp[f"lr_r_{j}"] for j in ("hip", "knee", "ankle")) < 0.95
+    assert min(limp[f"fbl_r_{j}"] for j in ("hip", "knee", "ankle")) < 0.95  # the left leg's curves changed
