@@ -18,12 +18,14 @@ feedback part could widen it). This module turns that into an objective for `ref
 
 | stage | value (maximised) | passed when |
 |---|---|---|
-| 1 walks | commands held to the end + the fraction of the one it fell in (0..K) | the whole path walked, no fall |
-| 2 span | monotone span v_K - v_1 - 2 x (sum of the drops between neighbouring commands) [m/s] | >= `target_span_m_s` |
+| 1 walks | commands held to the end + the fraction of the one it fell in (0..K) | two commands walked |
+| 2 span | monotone span of the commands walked (below) [m/s] | all walked, no fall, span >= `target_span_m_s` |
 | 3 smooth | -(coefficient of variation of the K - 1 speed steps) | <= `smooth_limit` |
 | 4 steady | -(largest within-hold speed spread, max - min of 1 s windows over the measured part) [m/s] | (last stage) |
 
-A speed drop counts twice in stage 2, so a path whose speed goes down and up again scores less than one whose
+The monotone span is v_last - v_1 - 2 x (sum of the drops between neighbouring commands) over the commands
+held before a fall. Stage 2 rewards the span of steady speeds reached without falling (issue 17), also for a design that falls
+further along the path; it is only passed by a design that walks the whole path. A speed drop counts twice, so a path whose speed goes down and up again scores less than one whose
 speed only rises. Stage 3 rewards evenly spaced speeds (an invertible, nearly linear speed map along the path);
 stage 4 a gait that is steady at every command.
 """
@@ -95,13 +97,13 @@ class PathSettings:
 
 
 def split_design(values: Mapping[str, Any]) -> dict[str, Any]:
-    """FMU parameters of a design: every `cpg.<p>.cst` design variable becomes `cpg.<p>.type` (1 osc, 2 cst)."""
-    out: dict[str, Any] = {}
-    for name, value in values.items():
-        if name.startswith("cpg.") and name.endswith(KIND_SUFFIX):
-            out[name[: -len(KIND_SUFFIX)] + ".type"] = 2 if float(value) >= CST_THRESHOLD else 1
-        else:
-            out[name] = value
+    """FMU parameters of a design: every `cpg.<p>.cst` design variable becomes `cpg.<p>.type` (1 osc, 2 cst),
+    whatever `cpg.<p>.type` the base file had (the design variable wins, in any key order)."""
+    kinds = {name[: -len(KIND_SUFFIX)] + ".type": 2 if float(value) >= CST_THRESHOLD else 1
+             for name, value in values.items() if name.startswith("cpg.") and name.endswith(KIND_SUFFIX)}
+    out = {name: value for name, value in values.items()
+           if not (name.startswith("cpg.") and name.endswith(KIND_SUFFIX))}
+    out.update(kinds)
     return out
 
 
@@ -129,12 +131,12 @@ def plateau_speeds(time: np.ndarray, com_x: np.ndarray, segments: Sequence[tuple
 def modulability_fitness(speeds: Sequence[float], spreads: Sequence[float], walked: float, n_commands: int,
                          settings: PathSettings) -> tuple[int, float]:
     """(stage, value) of one command walk, as in the module's table."""
-    if len(speeds) < n_commands:
+    if len(speeds) < 2:
         return 1, float(walked)
     v = np.asarray(speeds, dtype=float)
     steps = np.diff(v)
     span = float(v[-1] - v[0] - 2.0 * np.clip(-steps, 0.0, None).sum())
-    if not span >= settings.target_span_m_s:
+    if not (len(speeds) == n_commands and span >= settings.target_span_m_s):
         return 2, span
     mean_step = float(steps.mean())
     cv = float(steps.std() / mean_step) if mean_step > 0 else math.inf
