@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
-from ..scenario import load_scenario
+from ..scenario import SupraspinalPoint, load_scenario
 from .runs import run
 
 WINDOW_S = 2.0  # moving window of the forward speed (about two strides)
@@ -19,6 +20,16 @@ def speed_over_time(time: np.ndarray, com_x: np.ndarray, window_s: float = WINDO
     half = max(1, round(window_s / dt / 2))
     centre = np.arange(half, len(time) - half)
     return time[centre], (com_x[centre + half] - com_x[centre - half]) / (time[centre + half] - time[centre - half])
+
+
+def held_speed_command(points: Sequence[SupraspinalPoint], a: float, b: float) -> float | None:
+    """The speed command held from a to b (the schedule points at both ends ask the same speed), else None."""
+    at = {p.time_s: p.speed_m_s for p in points}
+    start = at.get(a)
+    if start is None and a == 0.0 and points and points[0].time_s > 0.0:
+        start = points[0].speed_m_s  # held before the first point
+    end = at.get(b, start if b >= max(at, default=0.0) else None)
+    return start if start is not None and end == start else None
 
 
 def run_transition(scenario_path: Path, out_dir: Path) -> int:
@@ -47,11 +58,16 @@ def run_transition(scenario_path: Path, out_dir: Path) -> int:
     for a, b in zip(points[:-1], points[1:], strict=True):
         sel = (t >= a + WINDOW_S) & (t <= b - WINDOW_S / 2)
         if sel.any():
-            plateaus.append({"from_s": a, "to_s": b, "mean_speed_m_s": float(v[sel].mean())})
+            plateau = {"from_s": a, "to_s": b, "mean_speed_m_s": float(v[sel].mean())}
+            command = held_speed_command(scenario.supraspinal, a, b)
+            if command is not None:  # a hold of a speed command: what was asked and how close the walk came
+                plateau.update(speed_command_m_s=command, speed_error_m_s=plateau["mean_speed_m_s"] - command)
+            plateaus.append(plateau)
     summary = {"fell": result.fell, "stop_reason": result.stop_reason, "plateaus": plateaus,
                "steady_speed_m_s": result.summary.get("steady_speed_m_s")}
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     for p in plateaus:
-        print(f"{p['from_s']:6.1f} .. {p['to_s']:6.1f} s: {p['mean_speed_m_s']:.3f} m/s")
+        asked = f" (command {p['speed_command_m_s']:.3f} m/s)" if "speed_command_m_s" in p else ""
+        print(f"{p['from_s']:6.1f} .. {p['to_s']:6.1f} s: {p['mean_speed_m_s']:.3f} m/s{asked}")
     print("fell: " + str(result.stop_reason) if result.fell else "walked the whole scenario")
     return 0 if not result.fell else 1

@@ -24,9 +24,10 @@ feedback part could widen it). This module turns that into an objective for `ref
 | 4 steady | -(largest within-hold speed spread, max - min of 1 s windows over the measured part) [m/s] | (last stage) |
 
 The monotone span is v_last - v_1 - 2 x (sum of the drops between neighbouring commands) over the commands
-held before a fall. Stage 2 rewards the span of steady speeds reached without falling (issue 17), also for a design that falls
-further along the path; it is only passed by a design that walks the whole path. A speed drop counts twice, so a path whose speed goes down and up again scores less than one whose
-speed only rises. Stage 3 rewards evenly spaced speeds (an invertible, nearly linear speed map along the path);
+held before a fall. Stage 2 rewards the span of steady speeds reached without falling (issue 17), also for a
+design that falls further along the path; only a design that walks the whole path passes it. A speed drop counts
+twice, so a path whose speed goes down and up again scores less than one whose speed only rises. Stage 3 rewards
+evenly spaced speeds (an invertible, nearly linear speed map along the path);
 stage 4 a gait that is steady at every command.
 """
 

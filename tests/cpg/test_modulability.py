@@ -10,8 +10,13 @@ import pytest
 
 from reflexwalk.optimize.config import FitnessConfig, OptimizeConfigError, load_config
 from reflexwalk.optimize.fitness import score, stage_fitness
-from reflexwalk.optimize.modulability import (STAGE_NAMES, PathSettings, modulability_fitness, plateau_speeds,
-                                              split_design)
+from reflexwalk.optimize.modulability import (
+    STAGE_NAMES,
+    PathSettings,
+    modulability_fitness,
+    plateau_speeds,
+    split_design,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 SETTINGS = PathSettings(((0.3, 1.0), (0.9, 1.6), (1.5, 2.2)), settle_s=8.0, ramp_s=1.0, hold_s=6.0, measure_s=3.0)
@@ -96,3 +101,27 @@ def test_the_shipped_study_config_loads(tmp_path: Path):
     bad.write_text('[fitness]\nobjective = "speed"\n[parameters]\n"reflex.G_SOL" = [0.5, 2.0]\n')
     with pytest.raises(OptimizeConfigError, match="objective"):
         load_config(bad)
+
+
+def test_the_open_loop_phase_is_the_fmus():
+    """The same identity the C unit test checks (docs/cpg.md): theta(1/omega) = p + (1 - p)(1 - 1/e)."""
+    from reflexwalk.cpg.push_off import phase
+
+    for omega in (0.5, 0.95, 2.0):
+        assert float(phase(np.array(1.0 / omega), omega)) == pytest.approx(0.9 + 0.1 * (1 - math.exp(-1)))
+        assert float(phase(np.array(0.45 / omega), omega)) == pytest.approx(0.45)
+
+
+def test_a_stretched_pattern_misses_its_push_off():
+    from scipy.interpolate import CubicSpline
+
+    from reflexwalk.cpg.push_off import stance_drive
+
+    theta = np.r_[np.arange(80) / 80, 1.0]
+    bump = np.exp(-((theta - 0.45) / 0.08) ** 2)  # a push-off burst at 45 % of the cycle
+    bump[-1] = bump[0]
+    g = CubicSpline(theta, bump, bc_type="periodic")
+    nominal = stance_drive(g, 0.95, 0.95, 0.625)
+    assert nominal["stance"] == pytest.approx(1.0) and nominal["peak_s"] == pytest.approx(0.45 / 0.95, abs=2e-3)
+    assert stance_drive(g, 0.43, 0.95, 0.625)["push_off"] < 0.2  # at 0.43 Hz the burst comes after take-off
+    assert stance_drive(g, 2.0, 0.95, 0.625)["peak_s"] < 0.25  # at 2 Hz it comes early

@@ -143,3 +143,16 @@ def test_speedmap_command_writes_the_table(tmp_path: Path, capsys: pytest.Captur
     assert load_params(params) == {"reflex.G_SOL": 1.2}
     assert cli_main(["cpg", "speedmap", "x", "--grid", str(tmp_path / "none.csv"), "--params", str(params)]) == 2
     assert "none.csv: grid study not found" in capsys.readouterr().err
+
+
+def test_the_sweep_summary_knows_which_speed_each_hold_asked():
+    from reflexwalk.cpg.transition import held_speed_command
+    from reflexwalk.scenario import SupraspinalPoint as P
+
+    points = (P(10.0, speed_m_s=0.8), P(18.0, speed_m_s=0.8), P(19.0, speed_m_s=1.2), P(27.0, speed_m_s=1.2),
+              P(28.0, 0.9, 1.0))
+    assert held_speed_command(points, 0.0, 10.0) == 0.8  # held before the first point
+    assert held_speed_command(points, 10.0, 18.0) == 0.8
+    assert held_speed_command(points, 18.0, 19.0) is None  # a ramp
+    assert held_speed_command(points, 19.0, 27.0) == 1.2
+    assert held_speed_command(points, 28.0, 40.0) is None  # omega and mu, no speed asked
