@@ -156,3 +156,24 @@ def test_the_sweep_summary_knows_which_speed_each_hold_asked():
     assert held_speed_command(points, 18.0, 19.0) is None  # a ramp
     assert held_speed_command(points, 19.0, 27.0) == 1.2
     assert held_speed_command(points, 28.0, 40.0) is None  # omega and mu, no speed asked
+
+
+def test_the_shipped_sweep_resolves_through_the_shipped_speed_map():
+    """scenarios/speed_sweep.toml asks speeds only inside params/3fbl_speed.toml's measured map."""
+    root = Path(__file__).resolve().parents[2]
+    scenario = load_scenario(root / "scenarios" / "speed_sweep.toml")
+    speed_map = load_speed_map(root / "params" / "3fbl_speed.toml")
+    asked = [p.speed_m_s for p in scenario.supraspinal if p.speed_m_s is not None]
+    assert min(asked) == speed_map.range_m_s[0] and max(asked) == speed_map.range_m_s[1]
+    resolved = scenario.resolved_supraspinal()
+    assert all(p.frequency is not None and p.amplitude is not None for p in resolved)
+    assert load_params(root / "params" / "3fbl_speed.toml")  # the map is not an FMU parameter
+
+
+@pytest.mark.slow
+def test_the_speed_sweep_walks(tmp_path: Path):
+    """Issue 17 target: scenarios/speed_sweep.toml walks without falling (about 100 s simulated)."""
+    from reflexwalk.cpg.transition import run_transition
+
+    root = Path(__file__).resolve().parents[2]
+    assert run_transition(root / "scenarios" / "speed_sweep.toml", tmp_path) == 0
