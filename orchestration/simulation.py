@@ -147,7 +147,8 @@ def simulate(
     schedule = None
     if scenario.supraspinal:  # 3FBL: omega and mu driven every exchange step (docs/cpg.md)
         inputs += ch.SUPRASPINAL_INPUTS
-        schedule = np.column_stack(supraspinal_series(scenario.supraspinal, np.arange(n_steps + 1) * h))
+        schedule = np.column_stack(supraspinal_series(scenario.resolved_supraspinal(), np.arange(n_steps + 1) * h))
+
     recorder = None
     if record:
         every = scenario.record.every_n_steps

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from reflexwalk.compare.gait import CycleTolerances, GaitComparison, compare_walks, is_walk
+from reflexwalk.compare.gait import CycleTolerances, GaitComparison, compare_walks, is_walk, symmetry_lines
 from reflexwalk.compare.golden import select_columns
 from reflexwalk.compare.tube import DEFAULT_TOLERANCE, TubeResult, compare_signal
 from reflexwalk.errors import UserError
@@ -205,6 +205,7 @@ def summary_lines(result: Comparison) -> list[str]:
         for e in g.events:
             lines.append(f"  {e.side} {e.kind}: {e.n_base} BASE / {e.n_new} NEW events, largest time difference "
                          f"{e.max_abs_difference:.4g} s {'ok' if e.passed else 'FAILED'}")
+        lines += symmetry_lines(g)
     if result.human_norm is not None:
         from reflexwalk.compare.norm import norm_lines
 

@@ -21,6 +21,7 @@ from ..errors import UserError
 from .atomic import write_json_atomic
 from ..gait.cycles import human_norm_scores, joint_angle_correlation
 from ..gait.norms import DEFAULT_NORM
+from ..gait.symmetry import gait_symmetry
 from .folder import OutputFolder
 from ..report import write_report
 from ..simulation import RunResult
@@ -71,6 +72,7 @@ def trace_summary(trace: Trace, summary: dict[str, Any], norm: str = DEFAULT_NOR
     summary = dict(summary)
     summary["joint_angle_correlation"] = joint_angle_correlation(trace, norm)
     summary["human_norm"] = human_norm_scores(trace, norm)
+    summary["gait_symmetry"] = gait_symmetry(trace)
     return summary
 
 
