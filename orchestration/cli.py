@@ -115,6 +115,10 @@ def _run_and_write(scenario_path: Path, out_dir: Path, args: argparse.Namespace)
     result = simulate(scenario, overrides=overrides, progress=sys.stderr.isatty() or scenario.duration_s > 5)
     summary = write_run(out_dir, result, title=scenario.name)
     _print_summary(summary, out_dir)
+    if getattr(args, "animate", False) and result.trace is not None and len(result.trace.time) > 1:
+        from .visual.cli import animate_run  # issue 14
+
+        print(f"  animation       {animate_run(out_dir, progress=sys.stderr.isatty())}")
     return 0
 
 
@@ -157,6 +161,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--seed", type=int, metavar="N", help="seed (selects the random terrain)")
         p.add_argument("--set", action="append", metavar="NAME=VALUE",
                        help="set one FMU parameter on top of the parameter file (repeatable)")
+        p.add_argument("--animate", action="store_true", help="also write DIR/walk.mp4 (reflexwalk animate)")
 
     p = sub.add_parser("run", help="run a scenario file", epilog=EXAMPLES,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -181,6 +186,10 @@ def build_parser() -> argparse.ArgumentParser:
         ("robustness", "reflexwalk.robustness", "push and initial-speed sweeps of a gait"),
     ):
         _add_module_command(sub, name, module, help_text)
+    # issue 14: animate, view, reproduce (their parsers live in reflexwalk.visual and reflexwalk.reproduce)
+    from .visual.cli import register as register_visual
+
+    register_visual(sub)
     return parser
 
 

@@ -1,0 +1,1 @@
+"""`reflexwalk reproduce`: every result of the seed paper beside this project's (docs/reproduction.md)."""

@@ -1,0 +1,1 @@
+"""Seeing a run: the walker as a video (animate) and as an interactive HTML page (view)."""

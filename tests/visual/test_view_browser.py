@@ -1,0 +1,70 @@
+"""view.html in a real browser (headless Chromium over the DevTools protocol): it renders, logs no error, and
+dragging the time slider moves the walker and the time cursors. The screenshots stay in build/test-artifacts/."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import pytest
+
+from reflexwalk.cli import main as cli_main
+
+from .chromium import Chromium, find_chromium
+from .conftest import ARTIFACTS
+
+BROWSER = find_chromium()
+pytestmark = pytest.mark.skipif(
+    BROWSER is None, reason="no Chromium on PATH (Debian: apt-get install -y chromium; .ci/run installs it)")
+
+WALKER_LEFT_LEG = """(() => { const gd = document.getElementById('run-view');
+  const tr = gd.data.find(d => d.name && d.name.endsWith(' left'));
+  return JSON.stringify({x: Array.from(tr.x), shapes: (gd.layout.shapes || []).map(s => s.x0),
+                         range: gd.layout.xaxis.range}); })()"""
+
+
+def _wait_for(browser: Chromium, expression: str, timeout_s: float = 60.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while not browser.evaluate(expression):
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out waiting for {expression}")
+        time.sleep(0.25)
+
+
+def test_view_renders_and_slider_moves_the_walker(short_runs: dict[str, Path]) -> None:
+    run_dir = short_runs["walk_flat"]
+    assert cli_main(["view", str(run_dir)]) == 0
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    browser = Chromium(BROWSER)
+    try:
+        browser.open((run_dir / "view.html").resolve().as_uri())
+        _wait_for(browser, "!!document.querySelector('#run-view .main-svg') && "
+                           "document.getElementById('run-view')._fullLayout !== undefined")
+        n_plots = browser.evaluate("document.querySelectorAll('#run-view .cartesianlayer .subplot').length")
+        assert n_plots >= 8  # walker, 3 joints, ground forces, 2 activation rows, chosen channel
+        n_lines = browser.evaluate("document.querySelectorAll('#run-view .scatterlayer .trace').length")
+        assert n_lines > 20
+        before = json.loads(browser.evaluate(WALKER_LEFT_LEG))
+        browser.screenshot(ARTIFACTS / "view_start.png")
+
+        rail = browser.evaluate("""(() => { const r = document.querySelector('#run-view .slider-rail-rect')
+            .getBoundingClientRect(); return [r.left, r.top, r.width, r.height]; })()""")
+        browser.click(rail[0] + 0.8 * rail[2], rail[1] + rail[3] / 2)  # 80 % along the slider
+        _wait_for(browser, f"JSON.stringify({WALKER_LEFT_LEG}) !== JSON.stringify({json.dumps(json.dumps(before))})"
+                           " && true", timeout_s=30)
+        after = json.loads(browser.evaluate(WALKER_LEFT_LEG))
+        shot = browser.screenshot(ARTIFACTS / "view_after_slider.png")
+
+        # the walker moved forward (it walks at ~1.3 m/s; 80 % of 1.5 s is ~1.2 s later), so did the camera
+        xs_before = [v for v in before["x"] if v is not None]
+        xs_after = [v for v in after["x"] if v is not None]
+        assert min(xs_after) > min(xs_before) + 0.5
+        assert after["range"][0] > before["range"][0] + 0.5
+        # the time cursors follow: all at the same time, ~80 % of the run
+        assert len(set(after["shapes"])) == 1 and 0.9 < after["shapes"][0] < 1.5
+        assert shot.stat().st_size > 20_000
+        errors = browser.console_errors()
+        assert errors == [], errors
+    finally:
+        browser.close()
