@@ -105,6 +105,11 @@ def write_report(result: Comparison, directory: Path) -> Path:
         parts += ["<h2>Gait cycles</h2>",
                   "<table><tr><th>channel</th><th>RMSE</th><th>max difference</th><th>correlation</th>"
                   "<th>points outside band</th><th>plot</th></tr>", *cycle_rows, "</table>"]
+    from reflexwalk.visual.compare_view import write_compare_view  # issue 14: the interactive page
+
+    interactive = write_compare_view(result, directory)
+    parts.insert(3, f"<p><a href='{interactive.name}'>interactive page</a>: both walkers and every signal, "
+                    "overlaid, failing signals first</p>")
     parts.append("</body></html>\n")
     index = directory / "index.html"
     write_text_atomic(index, "\n".join(parts))

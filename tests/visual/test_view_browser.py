@@ -68,3 +68,22 @@ def test_view_renders_and_slider_moves_the_walker(short_runs: dict[str, Path]) -
         assert errors == [], errors
     finally:
         browser.close()
+
+
+def test_compare_interactive_page_renders(short_runs: dict[str, Path], tmp_path: Path) -> None:
+    """compare --report: interactive.html overlays both runs; it loads in the browser without errors."""
+    report = tmp_path / "report"
+    status = cli_main(["compare", str(short_runs["walk_flat"]), str(short_runs["push"]), "--signals", "left.*",
+                       "--report", str(report)])
+    assert status in (0, 1)
+    assert "interactive.html" in (report / "index.html").read_text(encoding="utf-8")
+    browser = Chromium(BROWSER)
+    try:
+        browser.open((report / "interactive.html").resolve().as_uri())
+        _wait_for(browser, "document.getElementById('compare-view')._fullLayout !== undefined")
+        names = browser.evaluate("document.getElementById('compare-view').data.map(d => d.name).join('|')")
+        assert "BASE left" in names and "NEW left" in names  # both walkers are drawn
+        browser.screenshot(ARTIFACTS / "compare_interactive.png")
+        assert browser.console_errors() == []
+    finally:
+        browser.close()

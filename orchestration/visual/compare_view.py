@@ -1,0 +1,99 @@
+"""`reflexwalk compare --report DIR`: DIR/interactive.html, the two runs overlaid in one self-contained page.
+
+The walkers of BASE (grey, translucent) and NEW (with its muscles) play together under one time slider; below,
+every compared signal over time, failing signals first (at most `MAX_SIGNALS`), then the gait-cycle bands,
+failing channels first. The static report (index.html and its PNGs) is unchanged; it links this page.
+"""
+
+from __future__ import annotations
+
+import html
+from pathlib import Path
+
+import numpy as np
+import plotly.graph_objects as go
+import plotly.io as pio
+from plotly.subplots import make_subplots
+
+from ..compare.command import Comparison, summary_lines
+from ..runs.atomic import write_text_atomic
+from .geometry import missing_channels, walker_frames
+from .plotly_walker import WalkerStyle, add_animation
+
+MAX_SIGNALS = 40  # time plots in the page; failing ones first, so a long list loses only passing ones
+PLOT_RATE_HZ = 100.0
+WALKER_FPS = 20.0
+COLOURS = {"BASE": "#1f77b4", "NEW": "#ff7f0e"}
+
+
+def _ordered_signals(result: Comparison) -> list[str]:
+    return sorted(result.signals, key=lambda n: (result.signals[n].valid, n))[:MAX_SIGNALS]
+
+
+def build_compare_figure(result: Comparison) -> go.Figure:
+    base, new = result.base, result.new
+    signals = _ordered_signals(result)
+    channels = [] if result.gait is None else sorted(result.gait.channels,
+                                                     key=lambda n: (result.gait.channels[n].passed, n))
+    has_walker = not missing_channels(base) and not missing_channels(new)
+    titles = (["walkers: BASE grey, NEW with muscles"] if has_walker else [])
+    titles += [f"{n}: {'valid' if result.signals[n].valid else f'{result.signals[n].n_errors} errors'}"
+               for n in signals]
+    titles += [f"{n} over the gait cycle: {'inside' if result.gait.channels[n].passed else 'OUTSIDE'} the band"
+               for n in channels]
+    heights = ([3.0] if has_walker else []) + [1.0] * (len(signals) + len(channels))
+    fig = make_subplots(rows=len(titles), cols=1, row_heights=[h / sum(heights) for h in heights],
+                        vertical_spacing=min(0.3 / len(titles), 0.04), subplot_titles=titles)
+    first_time_row = 2 if has_walker else 1
+    t_end = min(float(base.time[-1]), float(new.time[-1]))
+    t = np.arange(max(float(base.time[0]), float(new.time[0])), t_end + 1e-9, 1.0 / PLOT_RATE_HZ)
+    row = first_time_row
+    for name in signals:
+        for label, trace in (("BASE", base), ("NEW", new)):
+            fig.add_trace(go.Scatter(x=t, y=np.interp(t, trace.time, trace[name]), mode="lines", name=label,
+                                     legendgroup=label, showlegend=row == first_time_row,
+                                     line=dict(color=COLOURS[label], width=1.2)), row=row, col=1)
+        if row > first_time_row:
+            fig.update_xaxes(matches=f"x{first_time_row}", row=row, col=1)
+        row += 1
+    for name in channels:
+        c = result.gait.channels[name]  # type: ignore[union-attr]
+        pct = np.linspace(0, 100, c.base_mean.size)
+        for label, mean, sd in (("BASE", c.base_mean, c.base_sd), ("NEW", c.new_mean, c.new_sd)):
+            fig.add_trace(go.Scatter(x=np.r_[pct, pct[::-1]], y=np.r_[mean + sd, (mean - sd)[::-1]], fill="toself",
+                                     mode="none", fillcolor=COLOURS[label], opacity=0.25, showlegend=False,
+                                     hoverinfo="skip"), row=row, col=1)
+            fig.add_trace(go.Scatter(x=pct, y=mean, mode="lines", line=dict(color=COLOURS[label]), name=label,
+                                     legendgroup=label, showlegend=False), row=row, col=1)
+        fig.update_xaxes(title_text="% gait cycle", row=row, col=1)
+        row += 1
+    if has_walker:
+        times = np.arange(t[0], t_end + 1e-9, 1.0 / WALKER_FPS)
+        walkers = [(walker_frames(new, times), WalkerStyle("NEW")),
+                   (walker_frames(base, times), WalkerStyle("BASE", near="#7f9fbf", far="#c7d5e3", opacity=0.55,
+                                                             muscles=False))]
+        cursor_axes = [f"x{r}" for r in range(first_time_row, first_time_row + len(signals))]
+        add_animation(fig, walkers, None, cursor_axes, frame_ms=1000.0 / WALKER_FPS)
+    fig.update_layout(height=int(230 * sum(heights)) + 150, template="plotly_white", margin=dict(t=110),
+                      title=dict(text="BASE vs NEW", x=0.5))
+    return fig
+
+
+def write_compare_view(result: Comparison, directory: Path) -> Path:
+    """Write directory/interactive.html and return its path."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    fig = build_compare_figure(result)
+    plot = pio.to_html(fig, include_plotlyjs=True, full_html=False, div_id="compare-view", auto_play=False,
+                       config={"displaylogo": False})
+    verdict = "PASSED" if result.passed else "DIFFERENCES FOUND"
+    omitted = len(result.signals) - len(_ordered_signals(result))
+    page = (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>reflexwalk compare</title></head>"
+            f"<body style='font-family:sans-serif'><h1>{verdict}</h1>"
+            f"<p>BASE: {html.escape(result.base.source)}<br>NEW: {html.escape(result.new.source)}</p>"
+            f"<pre>{html.escape(chr(10).join(summary_lines(result)))}</pre>"
+            + (f"<p>{omitted} passing signals are not plotted here (see index.html).</p>" if omitted else "")
+            + plot + "</body></html>\n")
+    out = directory / "interactive.html"
+    write_text_atomic(out, page)
+    return out
