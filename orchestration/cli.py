@@ -190,6 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
     from .visual.cli import register as register_visual
 
     register_visual(sub)
+    _add_module_command(sub, "reproduce", "reflexwalk.reproduce.cli", "the seed paper's results beside this project's")
     return parser
 
 

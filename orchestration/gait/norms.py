@@ -45,7 +45,11 @@ class NormBand:
 @lru_cache(maxsize=4)
 def joint_angle_band(joint: str, speed: str = SPEED_CLASS) -> NormBand:
     """Sagittal angle band of `joint` (deg), resampled from 2 % steps to 101 points."""
-    column = {"hip": "HipAngles.X", "knee": "KneeAngles.X", "ankle": "AnkleAngles.X"}[joint]
+    return _sagittal_band({"hip": "HipAngles.X", "knee": "KneeAngles.X", "ankle": "AnkleAngles.X"}[joint], speed)
+
+
+def _sagittal_band(column: str, speed: str) -> NormBand:
+    """One column's band of the Schwartz 2008 table, resampled from 2 % steps to 101 points."""
     with open(NORMS_DIR / "Schwartz2008_sagittal_bands.csv", newline="", encoding="utf-8") as fh:
         rows = list(csv.DictReader(fh))
     pct = np.array([float(r["pct_gait_cycle"]) for r in rows])
@@ -72,3 +76,10 @@ def correlation(a: np.ndarray, b: np.ndarray) -> float:
     b = np.asarray(b, float) - np.mean(b)
     denom = math.sqrt(float(np.dot(a, a) * np.dot(b, b)))
     return float(np.dot(a, b) / denom) if denom > 0 else math.nan
+
+
+@lru_cache(maxsize=4)
+def joint_moment_band(joint: str, speed: str = SPEED_CLASS) -> NormBand:
+    """Sagittal joint moment band (N mm/kg; hip and knee extension and ankle plantarflexion positive, which is the
+    sign of the model's joint torques: a positive torque increases the Geyer angle), resampled to 101 points."""
+    return _sagittal_band({"hip": "HipMoment.X", "knee": "KneeMoment.X", "ankle": "AnkleMoment.X"}[joint], speed)

@@ -1,0 +1,120 @@
+"""`reflexwalk reproduce`: the seed paper's results, each beside this project's (docs/reproduction.md).
+
+    reflexwalk reproduce --list                          the reproducible results
+    reflexwalk reproduce NAME --out DIR [--quick]        one result -> DIR/RESULT.md, figure (PNG, SVG), CSV
+    reflexwalk reproduce all --out DIR [--quick]         every result, and DIR/reproduction.md
+    reflexwalk reproduce all --docs                      ... and docs/reproduction.md
+
+Heavy results (Table 4, Figures 6 and 8) run on the Dask pool (`--scheduler ADDRESS`, or a local cluster of
+`--workers` processes) and resume after an interruption (cells.csv in the result folder). `all --resume` keeps
+results whose RESULT.md of the same mode is already there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from ..errors import UserError
+from ..simulation import REPO_ROOT
+from .core import Context, Outcome, Row
+from .registry import BY_NAME, RESULTS
+from .report import STATUS_JSON, Done, reproduction_markdown, write_result
+
+DOCS = REPO_ROOT / "docs" / "reproduction.md"
+
+
+def configure_parser(p: argparse.ArgumentParser) -> None:
+    p.description = __doc__
+    p.add_argument("name", nargs="?", metavar="NAME", help="a result (see --list) or 'all'")
+    p.add_argument("--list", action="store_true", help="name every reproducible result")
+    p.add_argument("--out", default="runs/reproduce", metavar="DIR", help="output folder (default runs/reproduce)")
+    p.add_argument("--quick", action="store_true", help="short walks, coarse grids (under a minute per result)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler for heavy results (default: local)")
+    p.add_argument("--workers", type=int, default=1, metavar="N", help="local Dask workers (default 1)")
+    p.add_argument("--resume", action="store_true", help="all: keep results already done in the same mode")
+    p.add_argument("--docs", action="store_true", help="all: also write docs/reproduction.md")
+
+
+def _git() -> str:
+    done = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO_ROOT, capture_output=True, text=True)
+    return done.stdout.strip() if done.returncode == 0 else "unknown"
+
+
+def reproduce(name: str, out: Path, *, quick: bool, scheduler: str | None = None, workers: int = 1) -> Done:
+    result = BY_NAME[name]
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.monotonic()
+    outcome = result.run(Context(out, quick, scheduler, workers))
+    done = Done(result, outcome, quick, time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), _git(),
+                time.monotonic() - start)
+    write_result(out, done)
+    return done
+
+
+def _load_done(name: str, out: Path, quick: bool) -> Done | None:
+    """A finished result of the same mode, rebuilt from its status.json (for `all --resume`)."""
+    path = out / STATUS_JSON
+    if not path.exists():
+        return None
+    status = json.loads(path.read_text(encoding="utf-8"))
+    if status.get("quick") != quick:
+        return None
+    rows = []
+    for r in status["rows"]:
+        row = Row.__new__(Row)
+        row.key, row.detail = r["key"], r["detail"]
+        from .core import paper_values
+
+        row.paper, row.verdict = paper_values()[r["key"]], r["verdict"]
+        row.project = _Text(r["project"])
+        rows.append(row)
+    return Done(BY_NAME[name], Outcome(rows), quick, status["when"], status["git"], status["wall_s"])
+
+
+class _Text(str):
+    """A project value read back from status.json (already formatted)."""
+
+
+def _print(done: Done) -> None:
+    for row in done.outcome.rows:
+        print(f"  {row.paper['quantity'][:70]:70s} paper {row.paper_text():>14s}  project {row.project_text():>14s}"
+              f"  {row.verdict}")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.list:
+        for r in RESULTS:
+            print(f"{r.name:11s} {r.source:34s} {r.title}")
+        return 0
+    if not args.name:
+        raise UserError("expected a result NAME or 'all' (see `reflexwalk reproduce --list`)")
+    if args.name != "all" and args.name not in BY_NAME:
+        raise UserError(f"{args.name!r}: not a reproducible result; expected one of {', '.join(BY_NAME)} or all")
+    if args.workers < 1:
+        raise UserError(f"--workers {args.workers}: expected at least 1")
+    out = Path(args.out)
+    names = list(BY_NAME) if args.name == "all" else [args.name]
+    done = []
+    for name in names:
+        folder = out / name if args.name == "all" else out
+        previous = _load_done(name, folder, args.quick) if args.resume else None
+        d = previous or reproduce(name, folder, quick=args.quick, scheduler=args.scheduler, workers=args.workers)
+        print(f"{name}: {folder / 'RESULT.md'}{' (kept)' if previous else ''}")
+        _print(d)
+        done.append(d)
+    if args.name == "all":
+        from ..runs.atomic import write_text_atomic
+
+        command = "reflexwalk reproduce " + shlex.join(sys.argv[2:] if len(sys.argv) > 2 else ["all"])
+        text = reproduction_markdown(done, command)
+        write_text_atomic(out / "reproduction.md", text)
+        if args.docs:
+            write_text_atomic(DOCS, text)
+            print(f"wrote {DOCS}")
+    return 0

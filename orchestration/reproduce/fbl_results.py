@@ -1,0 +1,201 @@
+"""The FBL results: Figure 4 (CoT of the optimized solutions), Figure 5 (correlations with human data, muscle
+activity) and the section 4 remark on 4 NMF synergies. They walk the committed optimized parameter files
+(`params/fbl_opt_seed*.toml`, made by `reflexwalk optimize`, docs/optimize.md) and the GH2010 gains; the
+optimization itself is not rerun here (hours of Dask time, see docs/optimize.md)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ..gait.cycles import CycleView, joint_angle_correlation
+from ..gait.norms import correlation, emg_on_periods, joint_moment_band
+from ..runs.channels import MUSCLES
+from ..runs.trace_io import Trace
+from .core import Context, Outcome, Row, params_file, save_figure, write_rows_csv
+from .nmf import nmf, row_correlations
+from .walks import recorded_walk
+
+OPTIMIZED = ("fbl_opt_seed1.toml", "fbl_opt_seed2.toml", "fbl_opt_seed3.toml", "fbl_opt_seed4.toml")
+GH2010 = "gh2010.toml"
+HUMAN_COT = 2.1  # J/(kg m), Weyand et al. 2010 as cited in paper 3.1.1
+
+
+def _plt() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _walk(ctx: Context, name: str) -> tuple[Trace | None, dict[str, Any]]:
+    result = recorded_walk(params_file(name), ctx.pick(8.0, 30.0))
+    return result.trace, dict(result.summary)
+
+
+def fig4(ctx: Context) -> Outcome:
+    rows = []
+    for name in OPTIMIZED:
+        _, s = _walk(ctx, name)
+        rows.append({"solution": name, "fell": s.get("fell"), "cot_j_per_kg_m": s.get("cot_j_per_kg_m"),
+                     "steady_speed_m_s": s.get("steady_speed_m_s"), "duration_s": s.get("duration_s")})
+    write_rows_csv(ctx.out / "cot.csv", rows)
+    walking = sorted((r for r in rows if not r["fell"] and r["cot_j_per_kg_m"] is not None),
+                     key=lambda r: r["cot_j_per_kg_m"])
+    cots = [float(r["cot_j_per_kg_m"]) for r in walking]
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
+    ax.axhspan(2.2, 3.5, color="0.85", label="paper: 10 solutions, 2.2 to 3.5")
+    ax.axhline(HUMAN_COT, color="k", ls="--", lw=1, label="human ~2.1 (Weyand 2010)")
+    ax.bar(range(len(cots)), cots, color="tab:blue", label="this project")
+    ax.set_xticks(range(len(cots)), [r["solution"].removesuffix(".toml") for r in walking], rotation=20)
+    ax.set_ylabel("CoT (J/(kg m))")
+    ax.set_title("Figure 4: cost of transport of optimized FBL solutions")
+    ax.legend(fontsize=8)
+    save_figure(fig, ctx.out, "figure4")
+    plt.close(fig)
+    span = [min(cots), max(cots)] if cots else [math.nan, math.nan]
+    detail = f"{len(walking)} of {len(rows)} optimized solutions walked {ctx.pick(8, 30)} s"
+    return Outcome([Row("fig4.cot_range", span, detail),
+                    Row("fig4.human_cot", min(cots) if cots else math.nan, "lowest CoT of the solutions")])
+
+
+def torque_correlation(trace: Trace) -> dict[str, float]:
+    """Mean left-leg joint torque cycle against the human moment band mean (Schwartz 2008, free speed)."""
+    view = CycleView.of(trace, "left")
+    out = {}
+    for joint in ("hip", "knee", "ankle"):
+        cycles = view.normalised(trace, f"left.{joint}.torque") if trace.has(f"left.{joint}.torque") else []
+        out[joint] = correlation(cycles.mean(axis=0), joint_moment_band(joint).mean) if len(cycles) else math.nan
+    return out
+
+
+def emg_agreement(trace: Trace) -> dict[str, float]:
+    """Per muscle: share of its mean left-leg activation cycle that falls inside the human EMG on-periods."""
+    view = CycleView.of(trace, "left")
+    pct = np.linspace(0.0, 100.0, 101)
+    out = {}
+    for muscle, periods in emg_on_periods().items():
+        cycles = view.normalised(trace, f"left.{muscle}.activation")
+        if not len(cycles):
+            out[muscle] = math.nan
+            continue
+        mean = cycles.mean(axis=0)
+        on = np.zeros_like(pct, dtype=bool)
+        for a, b in periods:
+            on |= (pct >= a) & (pct <= b)
+        out[muscle] = float(mean[on].sum() / max(mean.sum(), 1e-12))
+    return out
+
+
+def fig5(ctx: Context) -> Outcome:
+    rows = []
+    for name in (GH2010, *OPTIMIZED):
+        trace, s = _walk(ctx, name)
+        if trace is None or s.get("fell"):
+            rows.append({"solution": name, "fell": True})
+            continue
+        row: dict[str, Any] = {"solution": name, "fell": False, "steady_speed_m_s": s.get("steady_speed_m_s")}
+        row.update({f"angle_r_{j}": v for j, v in joint_angle_correlation(trace).items()})
+        row.update({f"torque_r_{j}": v for j, v in torque_correlation(trace).items()})
+        row.update({f"emg_share_{m}": v for m, v in emg_agreement(trace).items()})
+        rows.append(row)
+    write_rows_csv(ctx.out / "correlations.csv", rows)
+    ok = [r for r in rows if not r["fell"]]
+    plt = _plt()
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4), constrained_layout=True)
+    labels = [r["solution"].removesuffix(".toml") for r in ok]
+    for ax, prefix, title in ((axes[0], "angle_r_", "joint angle r (A)"), (axes[1], "torque_r_", "joint torque r (C)")):
+        for i, joint in enumerate(("hip", "knee", "ankle")):
+            ax.bar(np.arange(len(ok)) + 0.27 * (i - 1), [r[prefix + joint] for r in ok], 0.27, label=joint)
+        ax.set_xticks(range(len(ok)), labels, rotation=25, fontsize=7)
+        ax.set_ylim(-1, 1)
+        ax.set_title(f"Figure 5{title[-2]}: {title[:-4]} vs human")
+        ax.legend(fontsize=7)
+    if ok:
+        axes[2].bar(MUSCLES, [ok[0][f"emg_share_{m}"] for m in MUSCLES])
+    axes[2].set_title(f"Figure 5E: share of activation in human EMG-on ({labels[0] if labels else '-'})")
+    save_figure(fig, ctx.out, "figure5")
+    plt.close(fig)
+    gh = next((r for r in ok if r["solution"] == GH2010), {})
+    opt = [r for r in ok if r["solution"] != GH2010]
+    torque_order = [r["torque_r_ankle"] > max(r["torque_r_hip"], r["torque_r_knee"]) for r in opt]
+    ankle = [np.mean([r[f"emg_share_{m}"] for m in ("SOL", "GAS", "TA")]) for r in opt]
+    prox = [np.mean([r[f"emg_share_{m}"] for m in ("GLU", "VAS", "HAM")]) for r in opt]
+    muscles_claim = bool(opt) and sum(a > p for a, p in zip(ankle, prox, strict=True)) > len(opt) / 2
+    return Outcome([
+        Row("fig5.hip_angle_r", gh.get("angle_r_hip"), "GH2010 gains, mean left cycle vs Schwartz 2008 free speed"),
+        Row("fig5.knee_angle_r", gh.get("angle_r_knee"), "as above"),
+        Row("fig5.ankle_angle_r", gh.get("angle_r_ankle"), "as above"),
+        Row("fig5.gh2010_speed", gh.get("steady_speed_m_s"), "steady speed of the GH2010 walk"),
+        Row("fig5.ankle_torque_highest", bool(opt) and sum(torque_order) > len(opt) / 2,
+            f"ankle torque r above hip and knee in {sum(torque_order)} of {len(opt)} optimized solutions"),
+        Row("fig5.ankle_muscles_match", muscles_claim,
+            "share of activation inside human EMG-on periods, SOL/GAS/TA mean vs GLU/VAS/HAM mean, "
+            f"higher in {sum(a > p for a, p in zip(ankle, prox, strict=True))} of {len(opt)} solutions"),
+    ])
+
+
+def feedback_matrix(trace: Trace, t_from: float = 5.0, rate_hz: float = 100.0) -> tuple[list[str], np.ndarray]:
+    """The gated activity |X_in| of every feedback pathway of both legs (rows), resampled from t_from on."""
+    from reflexwalk.fmu_build.variables import INTERNEURONS
+
+    t = np.arange(t_from, float(trace.time[-1]), 1.0 / rate_hz)
+    names, rows = [], []
+    for leg in ("left", "right"):
+        state = np.interp(t, trace.time, trace[f"{leg}.limb_state"]).round()
+        gates = {"stance": state >= 1, "swing": state == 0, "cycle": np.ones_like(state, bool),
+                 "stance end": state == 2}
+        for _enum, suffix, effect, _law in INTERNEURONS:
+            channel = f"{leg}.interneuron.{suffix}"
+            if not trace.has(channel):
+                continue
+            gate = "stance end" if "stance end" in effect else effect.split()[1].rstrip(",")
+            x = np.abs(np.interp(t, trace.time, trace[channel])) * gates[gate]
+            if x.max() > 0:
+                names.append(channel)
+                rows.append(x / x.max())
+    return names, np.array(rows)
+
+
+def synergies(ctx: Context) -> Outcome:
+    ks = range(1, 7)
+    table = []
+    worst_at_4 = []
+    for name in OPTIMIZED:
+        trace, s = _walk(ctx, name)
+        if trace is None or s.get("fell"):
+            continue
+        names, v = feedback_matrix(trace)
+        for k in ks:
+            f = nmf(v, k, iterations=ctx.pick(400, 2000), restarts=ctx.pick(2, 5))
+            r = row_correlations(v, f.reconstruct())
+            table.append({"solution": name, "k": k, "n_pathways": len(names), "min_r": float(np.nanmin(r)),
+                          "mean_r": float(np.nanmean(r)), "worst_pathway": names[int(np.nanargmin(r))],
+                          "residual": f.residual})
+            if k == 4:
+                worst_at_4.append(float(np.nanmin(r)))
+    write_rows_csv(ctx.out / "nmf.csv", table)
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
+    for name in dict.fromkeys(r["solution"] for r in table):
+        mine = [r for r in table if r["solution"] == name]
+        ax.plot([r["k"] for r in mine], [r["min_r"] for r in mine], "o-", label=f"{name} (worst pathway)")
+        ax.plot([r["k"] for r in mine], [r["mean_r"] for r in mine], "x--", alpha=0.6)
+    ax.axhline(0.98, color="k", lw=1, ls=":", label="paper: 0.98 at k = 4")
+    ax.set_xlabel("synergies k")
+    ax.set_ylabel("correlation, rebuilt vs original")
+    ax.set_title("Section 4: feedback pathways from k NMF synergies")
+    ax.legend(fontsize=6)
+    save_figure(fig, ctx.out, "synergies")
+    plt.close(fig)
+    mean4 = [r["mean_r"] for r in table if r["k"] == 4]
+    return Outcome([Row("nmf.four_synergies", min(worst_at_4) if worst_at_4 else math.nan,
+                        f"{len(worst_at_4)} optimized solutions, both legs' gated |X_in| from 5 s, each row scaled to "
+                        f"max 1; mean r at k = 4: {np.mean(mean4):.3f}" if mean4 else "no walk")])
+
+
