@@ -7,7 +7,7 @@
 
 Heavy results (Table 4, Figures 6 and 8) run on the Dask pool (`--scheduler ADDRESS`, or a local cluster of
 `--workers` processes) and resume after an interruption (cells.csv in the result folder). `all --resume` keeps
-results whose RESULT.md of the same mode is already there.
+results already done in their folder, in whichever mode they were run (the table says which).
 """
 
 from __future__ import annotations
@@ -37,7 +37,8 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true", help="short walks, coarse grids (under a minute per result)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler for heavy results (default: local)")
     p.add_argument("--workers", type=int, default=1, metavar="N", help="local Dask workers (default 1)")
-    p.add_argument("--resume", action="store_true", help="all: keep results already done in the same mode")
+    p.add_argument("--resume", action="store_true",
+                   help="all: keep results already done in their folder (full or quick; the table says which)")
     p.add_argument("--docs", action="store_true", help="all: also write docs/reproduction.md")
 
 
@@ -58,12 +59,12 @@ def reproduce(name: str, out: Path, *, quick: bool, scheduler: str | None = None
 
 
 def _load_done(name: str, out: Path, quick: bool) -> Done | None:
-    """A finished result of the same mode, rebuilt from its status.json (for `all --resume`)."""
+    """A finished result rebuilt from its status.json (for `all --resume`); with --quick only a quick one."""
     path = out / STATUS_JSON
     if not path.exists():
         return None
     status = json.loads(path.read_text(encoding="utf-8"))
-    if status.get("quick") != quick:
+    if quick and not status.get("quick"):
         return None
     rows = []
     for r in status["rows"]:
@@ -74,7 +75,7 @@ def _load_done(name: str, out: Path, quick: bool) -> Done | None:
         row.paper, row.verdict = paper_values()[r["key"]], r["verdict"]
         row.project = _Text(r["project"])
         rows.append(row)
-    return Done(BY_NAME[name], Outcome(rows), quick, status["when"], status["git"], status["wall_s"])
+    return Done(BY_NAME[name], Outcome(rows), bool(status["quick"]), status["when"], status["git"], status["wall_s"])
 
 
 class _Text(str):

@@ -126,13 +126,13 @@ def fig5(ctx: Context) -> Outcome:
     torque_order = [r["torque_r_ankle"] > max(r["torque_r_hip"], r["torque_r_knee"]) for r in opt]
     ankle = [np.mean([r[f"emg_share_{m}"] for m in ("SOL", "GAS", "TA")]) for r in opt]
     prox = [np.mean([r[f"emg_share_{m}"] for m in ("GLU", "VAS", "HAM")]) for r in opt]
-    muscles_claim = bool(opt) and sum(a > p for a, p in zip(ankle, prox, strict=True)) > len(opt) / 2
+    muscles_claim = bool(opt) and bool(sum(a > p for a, p in zip(ankle, prox, strict=True)) > len(opt) / 2)
     return Outcome([
         Row("fig5.hip_angle_r", gh.get("angle_r_hip"), "GH2010 gains, mean left cycle vs Schwartz 2008 free speed"),
         Row("fig5.knee_angle_r", gh.get("angle_r_knee"), "as above"),
         Row("fig5.ankle_angle_r", gh.get("angle_r_ankle"), "as above"),
         Row("fig5.gh2010_speed", gh.get("steady_speed_m_s"), "steady speed of the GH2010 walk"),
-        Row("fig5.ankle_torque_highest", bool(opt) and sum(torque_order) > len(opt) / 2,
+        Row("fig5.ankle_torque_highest", bool(opt) and bool(sum(torque_order) > len(opt) / 2),
             f"ankle torque r above hip and knee in {sum(torque_order)} of {len(opt)} optimized solutions"),
         Row("fig5.ankle_muscles_match", muscles_claim,
             "share of activation inside human EMG-on periods, SOL/GAS/TA mean vs GLU/VAS/HAM mean, "
