@@ -37,6 +37,8 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true", help="short walks, coarse grids (under a minute per result)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler for heavy results (default: local)")
     p.add_argument("--workers", type=int, default=1, metavar="N", help="local Dask workers (default 1)")
+    p.add_argument("--from-studies", action="store_true",
+                   help="table4, fig6, fig8: read the committed full studies (studies/cpg_*) instead of walking")
     p.add_argument("--resume", action="store_true",
                    help="all: keep results already done in their folder (full or quick; the table says which)")
     p.add_argument("--docs", action="store_true", help="all: also write docs/reproduction.md")
@@ -47,12 +49,15 @@ def _git() -> str:
     return done.stdout.strip() if done.returncode == 0 else "unknown"
 
 
-def reproduce(name: str, out: Path, *, quick: bool, scheduler: str | None = None, workers: int = 1) -> Done:
+def reproduce(name: str, out: Path, *, quick: bool, scheduler: str | None = None, workers: int = 1,
+              studies: bool = False) -> Done:
     result = BY_NAME[name]
     out.mkdir(parents=True, exist_ok=True)
     start = time.monotonic()
-    outcome = result.run(Context(out, quick, scheduler, workers))
-    done = Done(result, outcome, quick, time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), _git(),
+    ctx = Context(out, quick and not studies, scheduler, workers, studies=studies)
+    outcome = result.run(ctx)
+    outcome.notes += ctx.notes
+    done = Done(result, outcome, ctx.mode, time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), _git(),
                 time.monotonic() - start)
     write_result(out, done)
     return done
@@ -64,7 +69,8 @@ def _load_done(name: str, out: Path, quick: bool) -> Done | None:
     if not path.exists():
         return None
     status = json.loads(path.read_text(encoding="utf-8"))
-    if quick and not status.get("quick"):
+    mode = status.get("mode", "quick" if status.get("quick") else "full")
+    if quick and mode != "quick":
         return None
     rows = []
     for r in status["rows"]:
@@ -75,7 +81,8 @@ def _load_done(name: str, out: Path, quick: bool) -> Done | None:
         row.paper, row.verdict = paper_values()[r["key"]], r["verdict"]
         row.project = _Text(r["project"])
         rows.append(row)
-    return Done(BY_NAME[name], Outcome(rows), bool(status["quick"]), status["when"], status["git"], status["wall_s"])
+    return Done(BY_NAME[name], Outcome(rows, list(status.get("notes", []))), mode, status["when"], status["git"],
+                status["wall_s"])
 
 
 class _Text(str):
@@ -105,7 +112,11 @@ def run(args: argparse.Namespace) -> int:
     for name in names:
         folder = out / name if args.name == "all" else out
         previous = _load_done(name, folder, args.quick) if args.resume else None
-        d = previous or reproduce(name, folder, quick=args.quick, scheduler=args.scheduler, workers=args.workers)
+        studies = args.from_studies and BY_NAME[name].heavy
+        if args.from_studies and not studies and args.name != "all":
+            raise UserError(f"--from-studies: {name} has no committed study; run it without --from-studies")
+        d = previous or reproduce(name, folder, quick=args.quick, scheduler=args.scheduler, workers=args.workers,
+                                  studies=studies)
         print(f"{name}: {folder / 'RESULT.md'}{' (kept)' if previous else ''}")
         _print(d)
         done.append(d)

@@ -112,6 +112,12 @@ class Context:
     quick: bool
     scheduler: str | None = None
     workers: int = 1
+    studies: bool = False  # read the committed study CSVs (studies/cpg_*) instead of walking the cells
+    notes: list[str] = field(default_factory=list)  # provenance lines gathered while running
+
+    @property
+    def mode(self) -> str:
+        return "committed" if self.studies else "quick" if self.quick else "full"
 
     def pick(self, quick: Any, full: Any) -> Any:
         return quick if self.quick else full

@@ -27,6 +27,7 @@ from .core import Context, Outcome, Row, params_file, save_figure, write_rows_cs
 from .walks import recorded_walk, walk_cells
 
 QUICK_S = 8.0
+STUDIES = REPO_ROOT / "studies"
 ANKLE_PATHWAYS = ("SOL_from_SOL_force", "TA_from_SOL_force", "TA_from_TA_length", "GAS_from_GAS_force")
 GRID_MODELS = ("hipA", "hipB", "biArt", "ankle")
 N_FEEDBACKS = 15  # paper Table 1 (docs/cpg.md, "Feedback activity")
@@ -92,7 +93,8 @@ def table4(ctx: Context) -> Outcome:
     pathways = ctx.pick(["HF_from_HAM_length", "SOL_from_SOL_force", "GAS_from_GAS_force"],
                         [p.name for p in PATHWAYS if p.muscle_sensor])
     cells = sweep_cells(["osc"], steps=ctx.pick(3, 11), pathways=pathways)
-    rows = walk_cells(ctx, cells, params_file("3fbl_passive.toml"), ctx.pick(QUICK_S, STUDY_DURATION_S))
+    rows = walk_cells(ctx, cells, params_file("3fbl_passive.toml"), ctx.pick(QUICK_S, STUDY_DURATION_S),
+                      study_csv=STUDIES / "cpg_replacement" / "replacement.csv")
     write_rows_csv(ctx.out / "replacement.csv", rows)
     table = sensitivity(rows)
     write_rows_csv(ctx.out / "sensitivity.csv", table)
@@ -125,7 +127,8 @@ def slope(x: Sequence[float], y: Sequence[float]) -> float:
 def fig6(ctx: Context) -> Outcome:
     pathways = ctx.pick(["SOL_from_SOL_force", "HF_from_HF_length"], [p.name for p in PATHWAYS if p.muscle_sensor])
     cells = sweep_cells(["cst", "osc"], steps=ctx.pick(3, 11), pathways=pathways)
-    rows = walk_cells(ctx, cells, params_file("3fbl_passive.toml"), ctx.pick(QUICK_S, STUDY_DURATION_S))
+    rows = walk_cells(ctx, cells, params_file("3fbl_passive.toml"), ctx.pick(QUICK_S, STUDY_DURATION_S),
+                      study_csv=STUDIES / "cpg_alpha" / "alpha.csv")
     write_rows_csv(ctx.out / "alpha.csv", rows)
 
     def trend(kind: str, name: str, key: str) -> float:
@@ -211,7 +214,7 @@ def fig8(ctx: Context) -> Outcome:
     fig, axes = plt.subplots(1, len(GRID_MODELS), figsize=(4 * len(GRID_MODELS), 3.6), constrained_layout=True)
     for ax, model in zip(axes, GRID_MODELS, strict=True):
         rows = walk_cells(ctx, grid_cells(n), params_file(f"3fbl_{model}.toml"), duration,
-                          checkpoint=f"grid_{model}.csv")
+                          checkpoint=f"grid_{model}.csv", study_csv=STUDIES / f"cpg_grid_{model}" / "grid.csv")
         ok = [r for r in rows if _walked(r)]
         all_rows += [{"model": model, **r} for r in rows]
         if len(ok) >= 3 and np.ptp([float(r["omega"]) for r in ok]) > 0 and np.ptp([float(r["mu"]) for r in ok]) > 0:

@@ -140,32 +140,36 @@ def fig5(ctx: Context) -> Outcome:
     ])
 
 
-def feedback_matrix(trace: Trace, t_from: float = 5.0, rate_hz: float = 100.0) -> tuple[list[str], np.ndarray]:
-    """The gated activity |X_in| of every feedback pathway of both legs (rows), resampled from t_from on."""
+def feedback_matrix(trace: Trace, leg: str = "left") -> tuple[list[str], np.ndarray]:
+    """The mean gait cycle (101 points, touchdown to touchdown of `leg`, steady window) of the gated activity |X_in|
+    of every feedback pathway of that leg (rows, each scaled to max 1; pathways silent over the cycle dropped)."""
     from reflexwalk.fmu_build.variables import INTERNEURONS
 
-    t = np.arange(t_from, float(trace.time[-1]), 1.0 / rate_hz)
+    from ..gait.events import normalise_cycles
+
+    view = CycleView.of(trace, leg)
+    state = trace[f"{leg}.limb_state"].round()
+    gates = {"stance": state >= 1, "swing": state == 0, "cycle": np.ones_like(state, bool), "stance end": state == 2}
     names, rows = [], []
-    for leg in ("left", "right"):
-        state = np.interp(t, trace.time, trace[f"{leg}.limb_state"]).round()
-        gates = {"stance": state >= 1, "swing": state == 0, "cycle": np.ones_like(state, bool),
-                 "stance end": state == 2}
-        for _enum, suffix, effect, _law in INTERNEURONS:
-            channel = f"{leg}.interneuron.{suffix}"
-            if not trace.has(channel):
-                continue
-            gate = "stance end" if "stance end" in effect else effect.split()[1].rstrip(",")
-            x = np.abs(np.interp(t, trace.time, trace[channel])) * gates[gate]
-            if x.max() > 0:
-                names.append(channel)
-                rows.append(x / x.max())
+    if view.n == 0:
+        return names, np.zeros((0, 101))
+    for _enum, suffix, effect, _law in INTERNEURONS:
+        channel = f"{leg}.interneuron.{suffix}"
+        if not trace.has(channel):
+            continue
+        gate = "stance end" if "stance end" in effect else effect.split()[1].rstrip(",")
+        mean = normalise_cycles(trace.time, np.abs(trace[channel]) * gates[gate], view.bounds, 101).mean(axis=0)
+        if mean.max() > 0:
+            names.append(channel)
+            rows.append(mean / mean.max())
     return names, np.array(rows)
 
 
 def synergies(ctx: Context) -> Outcome:
     ks = range(1, 7)
     table = []
-    worst_at_4 = []
+    worst_at_4: list[float] = []
+    mean_at_4: list[float] = []
     for name in OPTIMIZED:
         trace, s = _walk(ctx, name)
         if trace is None or s.get("fell"):
@@ -178,14 +182,15 @@ def synergies(ctx: Context) -> Outcome:
                           "mean_r": float(np.nanmean(r)), "worst_pathway": names[int(np.nanargmin(r))],
                           "residual": f.residual})
             if k == 4:
+                mean_at_4.append(float(np.nanmean(r)))
                 worst_at_4.append(float(np.nanmin(r)))
     write_rows_csv(ctx.out / "nmf.csv", table)
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
     for name in dict.fromkeys(r["solution"] for r in table):
         mine = [r for r in table if r["solution"] == name]
-        ax.plot([r["k"] for r in mine], [r["min_r"] for r in mine], "o-", label=f"{name} (worst pathway)")
-        ax.plot([r["k"] for r in mine], [r["mean_r"] for r in mine], "x--", alpha=0.6)
+        ax.plot([r["k"] for r in mine], [r["mean_r"] for r in mine], "o-", label=f"{name} (mean)")
+        ax.plot([r["k"] for r in mine], [r["min_r"] for r in mine], "x--", alpha=0.6, label=f"{name} (worst)")
     ax.axhline(0.98, color="k", lw=1, ls=":", label="paper: 0.98 at k = 4")
     ax.set_xlabel("synergies k")
     ax.set_ylabel("correlation, rebuilt vs original")
@@ -193,9 +198,7 @@ def synergies(ctx: Context) -> Outcome:
     ax.legend(fontsize=6)
     save_figure(fig, ctx.out, "synergies")
     plt.close(fig)
-    mean4 = [r["mean_r"] for r in table if r["k"] == 4]
-    return Outcome([Row("nmf.four_synergies", min(worst_at_4) if worst_at_4 else math.nan,
-                        f"{len(worst_at_4)} optimized solutions, both legs' gated |X_in| from 5 s, each row scaled to "
-                        f"max 1; mean r at k = 4: {np.mean(mean4):.3f}" if mean4 else "no walk")])
-
-
+    return Outcome([Row("nmf.four_synergies", min(mean_at_4) if mean_at_4 else math.nan,
+                        f"{len(mean_at_4)} optimized solutions, left leg, mean gait cycle of each gated |X_in| "
+                        f"(rows scaled to max 1); lowest over the solutions of the mean r; the worst single pathway "
+                        f"reaches r = {min(worst_at_4):.3f}" if mean_at_4 else "no walk")])

@@ -11,13 +11,17 @@ from ..runs.atomic import write_text_atomic
 from .core import Outcome, Result, Row
 
 STATUS_JSON = "status.json"
+MODE_TEXT = {"full": "full (fresh run)",
+             "quick": "quick (short walks, coarse grids: a smoke check, not the cited numbers)",
+             "committed": "committed study (numbers read from studies/, not rerun here; provenance below)"}
+MODE_LABEL = {"full": "full", "quick": "QUICK", "committed": "committed study (not rerun)"}
 
 
 @dataclass
 class Done:
     result: Result
     outcome: Outcome
-    quick: bool
+    mode: str  # "full", "quick" or "committed" (numbers read from a committed study, not rerun)
     when: str  # UTC time stamp
     git: str  # commit the run was made on
     wall_s: float
@@ -41,7 +45,7 @@ def table_lines(rows: Sequence[Row], result: str | None = None) -> list[str]:
 
 def result_markdown(done: Done) -> str:
     r = done.result
-    mode = "quick (short walks, coarse grids: a smoke check, not the cited numbers)" if done.quick else "full"
+    mode = MODE_TEXT[done.mode]
     lines = [f"# {r.name}: {r.title}", "",
              f"Paper: {r.source}. Study command: `{r.command}`.",
              f"Run: **{mode}**, {done.when}, commit {done.git}, {done.wall_s:.0f} s wall time.", "",
@@ -55,7 +59,8 @@ def result_markdown(done: Done) -> str:
 
 def write_result(out: Path, done: Done) -> None:
     write_text_atomic(out / "RESULT.md", result_markdown(done))
-    status = {"name": done.result.name, "quick": done.quick, "when": done.when, "git": done.git,
+    status = {"name": done.result.name, "mode": done.mode, "quick": done.mode == "quick", "notes": done.outcome.notes,
+              "when": done.when, "git": done.git,
               "wall_s": done.wall_s,
               "rows": [{"key": row.key, "project": row.project_text(), "verdict": row.verdict, "detail": row.detail}
                        for row in done.outcome.rows]}
@@ -72,12 +77,15 @@ def reproduction_markdown(done: Sequence[Done], command: str) -> str:
              f"**{matches} of {n} rows match the paper.**", "",
              "| result | run | when | commit |", "|---|---|---|---|"]
     for d in done:
-        lines.append(f"| {d.result.name} ({d.result.source}) | {'QUICK' if d.quick else 'full'} | {d.when} | {d.git} |")
+        lines.append(f"| {d.result.name} ({d.result.source}) | {MODE_LABEL[d.mode]} | {d.when} | {d.git} |")
     lines += ["", "A QUICK row comes from short walks and coarse grids (`--quick`): it checks that the pipeline runs",
-              "and shows the trend, but is not the full study; only full rows are the project's numbers.", ""]
+              "and shows the trend, but is not the full study. A *committed study* row reads the full study's CSV",
+              "committed under `studies/` (`--from-studies`; its command and commit are given), without rerunning it.",
+              "Only full and committed-study rows are the project's numbers.", ""]
     for d in done:
-        lines += [f"## {d.result.name}: {d.result.title} ({'quick' if d.quick else 'full'} run)", "",
+        lines += [f"## {d.result.name}: {d.result.title} ({MODE_TEXT[d.mode]})", "",
                   *table_lines(d.outcome.rows), ""]
         lines += [f"- {row.paper['quantity']}: {row.detail}" for row in d.outcome.rows if row.detail]
+        lines += [f"- {note}" for note in d.outcome.notes]
         lines.append("")
     return "\n".join(lines)

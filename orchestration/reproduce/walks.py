@@ -15,7 +15,8 @@ from typing import Any
 
 from ..cpg.runs import run, scenario_with
 from ..cpg.studies import KEEP, Cell
-from ..simulation import RunResult
+from ..errors import UserError
+from ..simulation import REPO_ROOT, RunResult
 from .core import WALK, Context, read_rows_csv, write_rows_csv
 
 CHUNK = 4  # cells per Dask batch between two checkpoints of cells.csv
@@ -31,7 +32,7 @@ def recorded_walk(params: Path, duration_s: float, scenario: Path = WALK) -> Run
 
 
 def _label_key(label: Mapping[str, Any]) -> str:
-    return json.dumps({k: str(v) for k, v in label.items()}, sort_keys=True)
+    return json.dumps({k: f"{v:.6g}" if isinstance(v, float) else str(v) for k, v in label.items()}, sort_keys=True)
 
 
 def _parse(value: str) -> Any:
@@ -43,9 +44,35 @@ def _parse(value: str) -> Any:
         return value if value != "" else None
 
 
+def study_rows(ctx: Context, cells: Sequence[Cell], study_csv: Path) -> list[dict[str, Any]]:
+    """The rows of a committed study (`reflexwalk cpg grid|replacement|alpha` output) for these cells; the study's
+    provenance (command, commit) goes into ctx.notes, so the result says where its numbers come from."""
+    if not study_csv.is_file():
+        raise UserError(f"{study_csv}: no committed study here (run its command, see docs/cpg.md)")
+    by_key = {}
+    for r in read_rows_csv(study_csv):
+        parsed = {k: _parse(v) for k, v in r.items()}
+        label = {k: parsed[k] for k in cells[0].label}
+        by_key[_label_key(label)] = parsed
+    missing = [c.label for c in cells if _label_key(c.label) not in by_key]
+    if missing:
+        raise UserError(f"{study_csv}: has no row for {missing[0]} ({len(missing)} cells missing)")
+    provenance = study_csv.parent / "provenance.json"
+    info = json.loads(provenance.read_text(encoding="utf-8")) if provenance.exists() else {}
+    ctx.notes.append(f"numbers read from the committed study {study_csv.relative_to(REPO_ROOT)} (not rerun): "
+                     f"`{info.get('command', '?')}` at commit {str(info.get('git_head', '?'))[:10]}"
+                     f"{' with local changes' if info.get('local_changes') else ''}")
+    return [by_key[_label_key(c.label)] for c in cells]
+
+
 def walk_cells(ctx: Context, cells: Sequence[Cell], params: Path, duration_s: float,
-               checkpoint: str = "cells.csv") -> list[dict[str, Any]]:
-    """Rows (label + summary metrics) of every cell, in cell order; resumes from ctx.out/checkpoint."""
+               checkpoint: str = "cells.csv", study_csv: Path | None = None) -> list[dict[str, Any]]:
+    """Rows (label + summary metrics) of every cell, in cell order; resumes from ctx.out/checkpoint.
+    With ctx.studies, the rows of `study_csv` instead (nothing is walked)."""
+    if ctx.studies:
+        if study_csv is None:
+            raise UserError("--from-studies: this result has no committed study; run it without --from-studies")
+        return study_rows(ctx, cells, study_csv)
     path = ctx.out / checkpoint
     done: dict[str, dict[str, Any]] = {}
     if path.exists():
