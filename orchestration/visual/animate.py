@@ -47,8 +47,12 @@ class WalkerFigure:
         self.norm = Normalize(0.0, 1.0)
         sm = plt.cm.ScalarMappable(norm=self.norm, cmap=self.cmap)
         self.fig.colorbar(sm, ax=ax, fraction=0.03, pad=0.02, label="muscle activation")
-        (self.ground,) = ax.plot([], [], color="0.35", lw=1.5)
-        self.ground_fill = None
+        # the ground of the whole walk, drawn once (the camera only moves the axis limits)
+        gx = np.linspace(float(frames.segments[..., 0].min()) - 3.0, float(frames.segments[..., 0].max()) + 3.0,
+                         max(400, int(40 * (float(np.ptp(frames.segments[..., 0])) + 6.0))))
+        gy = terrain.height(gx) if terrain is not None else np.zeros_like(gx)
+        ax.plot(gx, gy, color="0.35", lw=1.5)
+        ax.fill_between(gx, gy, float(gy.min()) - 3.0, color="0.88", zorder=0)
         self.segments = {}
         for seg in SEGMENTS:  # right leg (far side) first, so the left leg is drawn over it
             side = "right" if seg.startswith("right") else "left"
@@ -71,12 +75,6 @@ class WalkerFigure:
         y0 = min(cy - VIEW_BELOW_HIP_M, ground_here - 0.15)
         self.ax.set_xlim(x0, x1)
         self.ax.set_ylim(y0, y0 + VIEW_BELOW_HIP_M + VIEW_ABOVE_HIP_M)
-        gx = np.linspace(x0 - 0.5, x1 + 0.5, 200)
-        gy = self.terrain.height(gx) if self.terrain is not None else np.zeros_like(gx)
-        self.ground.set_data(gx, gy)
-        if self.ground_fill is not None:
-            self.ground_fill.remove()
-        self.ground_fill = self.ax.fill_between(gx, gy, y0 - 1.0, color="0.88", zorder=0)
         for b, seg in enumerate(SEGMENTS):
             self.segments[seg].set_data(f.segments[k, b, :, 0], f.segments[k, b, :, 1])
         for name, line in self.muscles.items():

@@ -69,3 +69,14 @@ def test_cells_checkpoint_resumes(tmp_path: Path, monkeypatch: pytest.MonkeyPatc
     assert len(walked) == 1  # only the new cell; the first came from cells.csv
     assert [r["beta"] for r in rows] == [0.0, 1.0]
     assert rows[0]["distance_m"] == pytest.approx(first[0]["distance_m"])
+
+
+def test_from_studies_reads_the_committed_grids_and_says_so(tmp_path: Path) -> None:
+    assert cli_main(["reproduce", "fig8", "--from-studies", "--out", str(tmp_path)]) == 0
+    status = json.loads((tmp_path / "status.json").read_text(encoding="utf-8"))
+    assert status["mode"] == "committed" and status["quick"] is False
+    assert len(status["notes"]) == 4 and all("not rerun" in n and "commit" in n for n in status["notes"])
+    assert "committed study" in (tmp_path / "RESULT.md").read_text(encoding="utf-8")
+    grids = (tmp_path / "grids.csv").read_text(encoding="utf-8").splitlines()
+    assert len(grids) == 1 + 4 * 121  # the full 11 x 11 grids of the four models
+    assert cli_main(["reproduce", "fig7", "--from-studies", "--out", str(tmp_path / "x")]) == 2
