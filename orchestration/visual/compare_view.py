@@ -67,14 +67,16 @@ def build_compare_figure(result: Comparison) -> go.Figure:
                                      legendgroup=label, showlegend=False), row=row, col=1)
         fig.update_xaxes(title_text="% gait cycle", row=row, col=1)
         row += 1
+    height = int(230 * sum(heights)) + 150
     if has_walker:
         times = np.arange(t[0], t_end + 1e-9, 1.0 / WALKER_FPS)
         walkers = [(walker_frames(new, times), WalkerStyle("NEW")),
                    (walker_frames(base, times), WalkerStyle("BASE", near="#7f9fbf", far="#c7d5e3", opacity=0.55,
                                                              muscles=False))]
         cursor_axes = [f"x{r}" for r in range(first_time_row, first_time_row + len(signals))]
-        add_animation(fig, walkers, None, cursor_axes, frame_ms=1000.0 / WALKER_FPS)
-    fig.update_layout(height=int(230 * sum(heights)) + 150, template="plotly_white", margin=dict(t=110),
+        add_animation(fig, walkers, None, cursor_axes, frame_ms=1000.0 / WALKER_FPS, plot_height_px=height - 190)
+    fig.update_layout(height=height, template="plotly_white", margin=dict(t=110, b=80),
+                      legend=dict(orientation="h", x=0.0, y=1.0, yanchor="bottom", xanchor="left"),
                       title=dict(text="BASE vs NEW", x=0.5))
     return fig
 

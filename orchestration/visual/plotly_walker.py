@@ -104,12 +104,15 @@ def colourbar_trace(axes: tuple[str, str]) -> go.Scatter:
 
 
 def add_animation(fig: go.Figure, walkers: Sequence[tuple[WalkerFrames, WalkerStyle]], terrain: Terrain | None,
-                  cursor_axes: Sequence[str], axes: tuple[str, str] = ("x", "y"), frame_ms: float = 50.0) -> None:
+                  cursor_axes: Sequence[str], axes: tuple[str, str] = ("x", "y"), frame_ms: float = 50.0,
+                  plot_height_px: float = 1000.0) -> None:
     """Add the walker traces, frames, play/pause buttons and the time slider to `fig`.
 
     The first walker's frames set the times; `cursor_axes` are the x axes ("x2", ...) of the time plots, each
-    getting a vertical cursor (a layout shape over that axis' domain) that follows the slider.
+    getting a vertical cursor (a layout shape over that axis' domain) that follows the slider. The controls sit
+    30 px above the plot area (`plot_height_px`: the figure height less its top and bottom margins).
     """
+    y_controls = 1.0 + 30.0 / plot_height_px
     main = walkers[0][0]
     fig.add_trace(ground_trace(main, terrain, axes))
     fig.add_trace(colourbar_trace(axes))
@@ -146,12 +149,12 @@ def add_animation(fig: go.Figure, walkers: Sequence[tuple[WalkerFrames, WalkerSt
     play = {"frame": {"duration": frame_ms, "redraw": True}, "transition": {"duration": 0}, "fromcurrent": True,
             "mode": "immediate"}
     fig.update_layout(
-        updatemenus=[dict(type="buttons", direction="left", x=0.0, y=1.06, xanchor="left", yanchor="bottom",
+        updatemenus=[dict(type="buttons", direction="left", x=0.0, y=y_controls, xanchor="left", yanchor="bottom",
                           showactive=False, buttons=[
                               dict(label="play", method="animate", args=[None, play]),
                               dict(label="pause", method="animate", args=[[None], animate]),
                           ])],
-        sliders=[dict(active=0, x=0.12, y=1.06, len=0.86, xanchor="left", yanchor="bottom", pad=dict(t=0, b=0),
+        sliders=[dict(active=0, x=0.12, y=y_controls, len=0.86, xanchor="left", yanchor="bottom", pad=dict(t=0, b=0),
                       currentvalue=dict(prefix="t = ", suffix=" s", font=dict(size=13)),
                       font=dict(color="rgba(0,0,0,0)", size=1), ticklen=0, tickwidth=0,
                       steps=[dict(method="animate", label=fr.name, args=[[fr.name], animate]) for fr in frames])],

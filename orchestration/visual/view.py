@@ -139,9 +139,11 @@ def build_figure(run: RunFolder, channels: Sequence[str] = (), fps: float = 20.0
 
     frames = walker_frames(trace, np.arange(float(trace.time[0]), float(trace.time[-1]) + 1e-9, 1.0 / fps))
     cursor_axes = [f"x{r}" for r in range(2, len(rows) + 1)]
-    add_animation(fig, [(frames, WalkerStyle(run.title))], run.terrain, cursor_axes, frame_ms=1000.0 / fps)
+    height = int(260 * sum(heights))
+    add_animation(fig, [(frames, WalkerStyle(run.title))], run.terrain, cursor_axes, frame_ms=1000.0 / fps,
+                  plot_height_px=height - 130)
     fig.update_layout(updatemenus=[*fig.layout.updatemenus, menu])
-    fig.update_layout(height=int(260 * sum(heights)), margin=dict(l=60, r=30, t=90, b=40), template="plotly_white",
+    fig.update_layout(height=height, margin=dict(l=60, r=30, t=90, b=40), template="plotly_white",
                       legend=dict(orientation="h", y=-0.02, yanchor="top"), title=dict(text=run.title, x=0.5))
     return fig
 
