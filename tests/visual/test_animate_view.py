@@ -80,3 +80,9 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, short_runs: dict[str, 
     assert "empty time window" in capsys.readouterr().err
     assert cli_main(["view", str(short_runs["push"]), "--channel", "left.nothing"]) == 2
     assert "not recorded" in capsys.readouterr().err
+
+
+def test_run_animate_writes_the_video_with_the_run(tmp_path: Path) -> None:
+    scenario = SCENARIOS[0].parent / "walk_flat.toml"
+    assert cli_main(["run", str(scenario), "--out", str(tmp_path), "--duration", "0.2", "--animate"]) == 0
+    assert (tmp_path / "walk.mp4").read_bytes()[4:8] == b"ftyp"
