@@ -170,6 +170,7 @@ def synergies(ctx: Context) -> Outcome:
     table = []
     worst_at_4: list[float] = []
     mean_at_4: list[float] = []
+    overall_at_4: list[float] = []
     for name in OPTIMIZED:
         trace, s = _walk(ctx, name)
         if trace is None or s.get("fell"):
@@ -180,8 +181,10 @@ def synergies(ctx: Context) -> Outcome:
             r = row_correlations(v, f.reconstruct())
             table.append({"solution": name, "k": k, "n_pathways": len(names), "min_r": float(np.nanmin(r)),
                           "mean_r": float(np.nanmean(r)), "worst_pathway": names[int(np.nanargmin(r))],
+                          "overall_r": float(np.corrcoef(v.ravel(), f.reconstruct().ravel())[0, 1]),
                           "residual": f.residual})
             if k == 4:
+                overall_at_4.append(table[-1]["overall_r"])
                 mean_at_4.append(float(np.nanmean(r)))
                 worst_at_4.append(float(np.nanmin(r)))
     write_rows_csv(ctx.out / "nmf.csv", table)
@@ -201,4 +204,5 @@ def synergies(ctx: Context) -> Outcome:
     return Outcome([Row("nmf.four_synergies", min(mean_at_4) if mean_at_4 else math.nan,
                         f"{len(mean_at_4)} optimized solutions, left leg, mean gait cycle of each gated |X_in| "
                         f"(rows scaled to max 1); lowest over the solutions of the mean r; the worst single pathway "
-                        f"reaches r = {min(worst_at_4):.3f}" if mean_at_4 else "no walk")])
+                        f"reaches r = {min(worst_at_4):.3f}; all pathways together (flattened) r = "
+                        f"{min(overall_at_4):.3f} to {max(overall_at_4):.3f}" if mean_at_4 else "no walk")])
