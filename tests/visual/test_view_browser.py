@@ -45,14 +45,17 @@ def test_view_renders_and_slider_moves_the_walker(short_runs: dict[str, Path]) -
         assert n_plots >= 8  # walker, 3 joints, ground forces, 2 activation rows, chosen channel
         n_lines = browser.evaluate("document.querySelectorAll('#run-view .scatterlayer .trace').length")
         assert n_lines > 20
-        before = json.loads(browser.evaluate(WALKER_LEFT_LEG))
+        before_text = browser.evaluate(WALKER_LEFT_LEG)  # compared as the browser's own JSON text
+        before = json.loads(before_text)
         browser.screenshot(ARTIFACTS / "view_start.png")
 
         rail = browser.evaluate("""(() => { const r = document.querySelector('#run-view .slider-rail-rect')
             .getBoundingClientRect(); return [r.left, r.top, r.width, r.height]; })()""")
         browser.click(rail[0] + 0.8 * rail[2], rail[1] + rail[3] / 2)  # 80 % along the slider
-        _wait_for(browser, f"JSON.stringify({WALKER_LEFT_LEG}) !== JSON.stringify({json.dumps(json.dumps(before))})"
-                           " && true", timeout_s=30)
+        # wait until the frame is applied: walker data, camera and cursors (the asserts below then say what moved)
+        _wait_for(browser, f"{WALKER_LEFT_LEG} !== {json.dumps(before_text)} && "
+                           f"(s => s.shapes.length > 0 && s.shapes[0] > 0.9)(JSON.parse({WALKER_LEFT_LEG}))",
+                  timeout_s=30)
         after = json.loads(browser.evaluate(WALKER_LEFT_LEG))
         shot = browser.screenshot(ARTIFACTS / "view_after_slider.png")
 
