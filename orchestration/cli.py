@@ -176,6 +176,10 @@ def _run_and_write(scenario_path: str, out_dir: str, args: argparse.Namespace) -
         return interrupt.exit_status()
     summary = write_run_folder(folder, result, title=scenario.name, norm=args.norm)
     _print_summary(summary, Path(out_dir))
+    if getattr(args, "animate", False) and result.trace is not None and len(result.trace.time) > 1:
+        from .visual.cli import animate_run  # issue 14
+
+        print(f"  animation       {animate_run(Path(out_dir), progress=sys.stderr.isatty())}")
     return 0
 
 
@@ -223,6 +227,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--keep-partial", action="store_true",
                        help="on Ctrl-C, write the partial run to DIR marked complete = false "
                             "(default: DIR is left as it was)")
+        p.add_argument("--animate", action="store_true", help="also write DIR/walk.mp4 (reflexwalk animate)")
         norm_option(p)
 
     def norm_option(p: argparse.ArgumentParser) -> None:
@@ -262,6 +267,11 @@ def build_parser() -> argparse.ArgumentParser:
         ("robustness", "reflexwalk.robustness", "push and initial-speed sweeps of a gait"),
     ):
         _add_module_command(sub, name, module, help_text)
+    # issue 14: animate, view, reproduce (their parsers live in reflexwalk.visual and reflexwalk.reproduce)
+    from .visual.cli import register as register_visual
+
+    register_visual(sub)
+    _add_module_command(sub, "reproduce", "reflexwalk.reproduce.cli", "the seed paper's results beside this project's")
     return parser
 
 

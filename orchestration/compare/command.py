@@ -133,7 +133,9 @@ def overlap(base: Trace, new: Trace) -> tuple[Trace, Trace]:
 
 def is_report_file(name: str) -> bool:
     """What `compare --report DIR` writes (and may therefore replace)."""
-    return name == "index.html" or (name.endswith(".png") and name.startswith(("tube_", "cycle_")))
+    if name in ("index.html", "interactive.html"):
+        return True
+    return name.endswith(".png") and name.startswith(("tube_", "cycle_"))
 
 
 def compare_traces(base: Trace, new: Trace, *, tolerance: float = DEFAULT_TOLERANCE,

@@ -205,7 +205,7 @@ def test_compare_report_replaces_its_folder_whole(tmp_path: Path, capsys: pytest
     report.mkdir()
     (report / "tube_old_signal.png").write_bytes(b"stale")
     assert main(["compare", str(a), str(b), "--report", str(report)]) == 0
-    assert sorted(p.name for p in report.iterdir()) == ["index.html", "tube_a.png", "tube_b.png"]
+    assert sorted(p.name for p in report.iterdir()) == ["index.html", "interactive.html", "tube_a.png", "tube_b.png"]
     (report / "mine.txt").write_text("user file")
     _refused(capsys, ["compare", str(a), str(b), "--report", str(report)], "'mine.txt'")
 
