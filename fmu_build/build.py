@@ -108,10 +108,12 @@ def cmake_build_dir(build_dir: Path = Path("build")) -> Path:
     return Path(build_dir).resolve() / "fmu" / "cmake"
 
 
-def _package(fmu_path: Path, generated: dict[str, Path], binary: Path) -> None:
+def _package(fmu_path: Path, generated: dict[str, Path], binaries: dict[str, Path]) -> None:
+    """Zip the FMU: modelDescription.xml, binaries/<platform>/<library> for each entry, sources/, docs."""
     with zipfile.ZipFile(fmu_path, "w", zipfile.ZIP_DEFLATED) as z:
         z.write(generated["xml"], "modelDescription.xml")
-        z.write(binary, f"binaries/linux64/{MODEL_IDENTIFIER}.so")
+        for platform_name, binary in binaries.items():
+            z.write(binary, f"binaries/{platform_name}/{binary.name}")
         for path in sorted(SOURCE_DIR.iterdir()):
             if path.suffix in {".c", ".h"}:
                 z.write(path, f"sources/{path.name}")
@@ -130,7 +132,8 @@ def build_fmu(build_dir: Path = Path("build"), force: bool = False) -> Path:
     stamp = build_dir / (FMU_NAME + ".sha256")
     with _locked(build_dir / ".fmu_build.lock"):
         digest = inputs_hash()
-        if not force and fmu_path.exists() and stamp.exists() and stamp.read_text().strip() == digest:
+        # the first word: an FMU built with more platforms (platforms.py) from the same inputs is current too
+        if not force and fmu_path.exists() and stamp.exists() and stamp.read_text().split()[:1] == [digest]:
             return fmu_path
         work = build_dir / "fmu"
         generated = write_generated(work / "generated")
@@ -147,7 +150,7 @@ def build_fmu(build_dir: Path = Path("build"), force: bool = False) -> Path:
         if not binary.exists():
             raise FmuBuildError(f"CMake build produced no {binary}")
         partial = build_dir / (FMU_NAME + f".partial-{os.getpid()}")
-        _package(partial, generated, binary)
+        _package(partial, generated, {"linux64": binary})
         os.replace(partial, fmu_path)
         stamp.write_text(digest + "\n")
         return fmu_path

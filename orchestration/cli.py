@@ -28,6 +28,7 @@ examples:
   reflexwalk report runs/push                       redraw report.png from trace.csv
   reflexwalk compare runs/a runs/b --json cmp.json  regression-compare two traces
   reflexwalk build                                  (re)build build/NeuromuscularController.fmu
+  reflexwalk build --platforms all                  the same FMU with Windows, macOS and Linux binaries
   reflexwalk optimize studies/optimize/quick_fbl.toml --out runs/opt
   reflexwalk cpg models                             regenerate params/3fbl_*.toml from the FBL walk
   reflexwalk cpg grid hipA                          the omega x mu grid of 3FBL_hipA (Figure 8)
@@ -80,9 +81,18 @@ def _print_summary(summary: dict[str, Any], out_dir: Path) -> None:
 
 
 def cmd_build(args: argparse.Namespace) -> int:
-    from reflexwalk.fmu_build import build_fmu
+    from reflexwalk.fmu_build import FmuBuildError, build_fmu
 
-    print(build_fmu(REPO_ROOT / "build", force=args.force))
+    if args.platforms == "native":
+        print(build_fmu(REPO_ROOT / "build", force=args.force))
+        return 0
+    from reflexwalk.fmu_build.platforms import build_fmu_platforms, parse_platforms
+
+    try:
+        chosen = parse_platforms(args.platforms)
+    except FmuBuildError as exc:
+        raise UserError(f"--platforms: {exc}") from None
+    print(build_fmu_platforms(REPO_ROOT / "build", chosen, force=args.force))
     return 0
 
 
@@ -149,6 +159,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("build", help="build the controller FMU (build/NeuromuscularController.fmu)")
     p.add_argument("--force", action="store_true", help="rebuild even if nothing changed")
+    p.add_argument("--platforms", default="native", metavar="LIST",
+                   help="'native' (default, CMake with the system compiler), 'all' (linux64, aarch64-linux, "
+                        "win64, darwin64, aarch64-darwin, cross-compiled with zig) or a comma-separated list")
     p.set_defaults(func=cmd_build)
 
     def run_options(p: argparse.ArgumentParser) -> None:
