@@ -74,8 +74,8 @@ PLATFORMS: tuple[Platform, ...] = (
     Platform("linux64", "x86_64-linux-gnu.2.17", ".so"),
     Platform("aarch64-linux", "aarch64-linux-gnu.2.17", ".so"),
     Platform("win64", "x86_64-windows-gnu", ".dll"),
-    Platform("darwin64", "x86_64-macos", ".dylib"),
-    Platform("aarch64-darwin", "aarch64-macos", ".dylib"),
+    Platform("darwin64", "x86_64-macos.11.0", ".dylib"),
+    Platform("aarch64-darwin", "aarch64-macos.11.0", ".dylib"),
 )
 PLATFORM_NAMES: tuple[str, ...] = tuple(p.name for p in PLATFORMS)
 

@@ -233,3 +233,13 @@ def _header_kind_exe(path: Path) -> tuple[str, str]:
     cputype, _, filetype = struct.unpack_from("<iiI", data, 4)
     assert filetype == 2  # MH_EXECUTE
     return "macho", {0x01000007: "x86_64", 0x0100000C: "aarch64"}[cputype]
+
+
+@pytest.mark.parametrize("name", ["darwin64", "aarch64-darwin"])
+def test_darwin_binary_loads_on_macos_11(platform_fmu: Path, name: str) -> None:
+    objdump = _tool("llvm-objdump", "llvm-objdump-16", "llvm-objdump-14")
+    out = subprocess.run([objdump, "--macho", "--private-headers", str(_binary(platform(name)))],
+                         capture_output=True, text=True, check=True).stdout
+    minos = re.findall(r"^\s*minos\s+([0-9.]+)", out, re.MULTILINE)
+    assert minos, out
+    assert tuple(int(x) for x in minos[0].split(".")) <= (11, 0)
