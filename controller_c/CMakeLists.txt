@@ -60,3 +60,21 @@ add_executable(rw_state_fuzz tests/fuzz_states.c ${RW_FMU_SOURCES})
 target_include_directories(rw_state_fuzz PRIVATE src ${RW_GENERATED_DIR} ${RW_FMI2_HEADERS_DIR})
 target_link_libraries(rw_state_fuzz PRIVATE m)
 rw_warnings(rw_state_fuzz)
+
+# The FMI 3.0 Co-Simulation twin (reflexwalk.fmu_build.fmi3 configures with -DRW_FMI3=ON and builds only
+# this target): the same sources with fmi3_glue.c and the generated FMI 3 value-reference table.
+option(RW_FMI3 "add the FMI 3.0 target (needs rw_fmi3_variables.c in RW_GENERATED_DIR)" OFF)
+if(RW_FMI3)
+  add_library(NeuromuscularController_fmi3 SHARED
+    ${RW_CORE_SOURCES} src/model.c src/validate.c src/fmi3_glue.c
+    ${RW_GENERATED_DIR}/rw_variables.c ${RW_GENERATED_DIR}/rw_fmi3_variables.c)
+  set_target_properties(NeuromuscularController_fmi3 PROPERTIES PREFIX "" OUTPUT_NAME NeuromuscularController
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fmi3 C_VISIBILITY_PRESET hidden)
+  target_include_directories(NeuromuscularController_fmi3 PRIVATE src ${RW_GENERATED_DIR} ${RW_FMI2_HEADERS_DIR})
+  target_link_options(NeuromuscularController_fmi3 PRIVATE -static-libgcc)
+  target_link_libraries(NeuromuscularController_fmi3 PRIVATE m)
+  rw_warnings(NeuromuscularController_fmi3)
+  if(RW_IPO_SUPPORTED)
+    set_property(TARGET NeuromuscularController_fmi3 PROPERTY INTERPROCEDURAL_OPTIMIZATION TRUE)
+  endif()
+endif()

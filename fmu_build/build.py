@@ -115,7 +115,7 @@ def _package(fmu_path: Path, generated: dict[str, Path], binaries: dict[str, Pat
         for platform_name, binary in binaries.items():
             z.write(binary, f"binaries/{platform_name}/{binary.name}")
         for path in sorted(SOURCE_DIR.iterdir()):
-            if path.suffix in {".c", ".h"}:
+            if path.suffix in {".c", ".h"} and path.name != "fmi3_glue.c":  # fmi3.py packages the FMI 3 twin
                 z.write(path, f"sources/{path.name}")
         z.write(generated["header"], "sources/rw_variables.h")
         z.write(generated["table"], "sources/rw_variables.c")

@@ -29,6 +29,7 @@ examples:
   reflexwalk compare runs/a runs/b --json cmp.json  regression-compare two traces
   reflexwalk build                                  (re)build build/NeuromuscularController.fmu
   reflexwalk build --platforms all                  the same FMU with Windows, macOS and Linux binaries
+  reflexwalk build --fmi3                           also build/NeuromuscularController_fmi3.fmu (FMI 3.0)
   reflexwalk optimize studies/optimize/quick_fbl.toml --out runs/opt
   reflexwalk cpg models                             regenerate params/3fbl_*.toml from the FBL walk
   reflexwalk cpg grid hipA                          the omega x mu grid of 3FBL_hipA (Figure 8)
@@ -83,6 +84,10 @@ def _print_summary(summary: dict[str, Any], out_dir: Path) -> None:
 def cmd_build(args: argparse.Namespace) -> int:
     from reflexwalk.fmu_build import FmuBuildError, build_fmu
 
+    if args.fmi3:
+        from reflexwalk.fmu_build.fmi3 import build_fmu3
+
+        print(build_fmu3(REPO_ROOT / "build", force=args.force))
     if args.platforms == "native":
         print(build_fmu(REPO_ROOT / "build", force=args.force))
         return 0
@@ -162,6 +167,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--platforms", default="native", metavar="LIST",
                    help="'native' (default, CMake with the system compiler), 'all' (linux64, aarch64-linux, "
                         "win64, darwin64, aarch64-darwin, cross-compiled with zig) or a comma-separated list")
+    p.add_argument("--fmi3", action="store_true",
+                   help="also build the FMI 3.0 twin build/NeuromuscularController_fmi3.fmu")
     p.set_defaults(func=cmd_build)
 
     def run_options(p: argparse.ArgumentParser) -> None:
