@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import os
 import zipfile
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from . import generate, generate_fmi3
 from .build import (
@@ -25,6 +27,9 @@ from .build import (
     inputs_hash,
 )
 from .variables import MODEL_IDENTIFIER
+
+if TYPE_CHECKING:
+    from .platforms import Platform
 
 FMU3_NAME = f"{MODEL_IDENTIFIER}_fmi3.fmu"
 #: C files of the FMI 3 binary, in the order of sources/buildDescription.xml.
@@ -56,10 +61,12 @@ def write_generated_fmi3(directory: Path) -> dict[str, Path]:
     return files
 
 
-def _package(fmu_path: Path, generated: dict[str, Path], binary: Path) -> None:
+def _package(fmu_path: Path, generated: dict[str, Path], binaries: dict[str, Path]) -> None:
+    """Zip the FMI 3 FMU: binaries/<platform tuple>/<library> for each entry, sources/, docs."""
     with zipfile.ZipFile(fmu_path, "w", zipfile.ZIP_DEFLATED) as z:
         z.write(generated["xml"], "modelDescription.xml")
-        z.write(binary, f"binaries/{PLATFORM_TUPLE}/{MODEL_IDENTIFIER}.so")
+        for platform_tuple, binary in binaries.items():
+            z.write(binary, f"binaries/{platform_tuple}/{binary.name}")
         for path in sorted(SOURCE_DIR.iterdir()):
             if path.suffix in {".c", ".h"} and path.name != "fmi2_glue.c":
                 z.write(path, f"sources/{path.name}")
@@ -76,7 +83,8 @@ def build_fmu3(build_dir: Path = Path("build"), force: bool = False) -> Path:
     stamp = build_dir / (FMU3_NAME + ".sha256")
     with _locked(build_dir / ".fmu_build.lock"):
         digest = inputs_hash()
-        if not force and fmu_path.exists() and stamp.exists() and stamp.read_text().strip() == digest:
+        # the first word: an FMU built with more platforms from the same inputs is current too
+        if not force and fmu_path.exists() and stamp.exists() and stamp.read_text().split()[:1] == [digest]:
             return fmu_path
         work = build_dir / "fmu3"
         generated = write_generated_fmi3(work / "generated")
@@ -91,7 +99,31 @@ def build_fmu3(build_dir: Path = Path("build"), force: bool = False) -> Path:
         if not binary.exists():
             raise FmuBuildError(f"CMake build produced no {binary}")
         partial = build_dir / (FMU3_NAME + f".partial-{os.getpid()}")
-        _package(partial, generated, binary)
+        _package(partial, generated, {PLATFORM_TUPLE: binary})
+        os.replace(partial, fmu_path)
+        stamp.write_text(digest + "\n")
+        return fmu_path
+
+
+def build_fmu3_platforms(build_dir: Path = Path("build"), platforms: Sequence[Platform] | None = None,
+                         force: bool = False) -> Path:
+    """The FMI 3 twin with a binary per desktop platform, cross-compiled as platforms.py does for FMI 2."""
+    from .platforms import PLATFORMS, compile_library, platforms_stamp
+
+    chosen = PLATFORMS if platforms is None else tuple(platforms)
+    build_dir = Path(build_dir).resolve()
+    fmu_path = build_dir / FMU3_NAME
+    stamp = build_dir / (FMU3_NAME + ".sha256")
+    with _locked(build_dir / ".fmu_build.lock"):
+        digest = platforms_stamp(chosen)
+        if not force and fmu_path.exists() and stamp.exists() and stamp.read_text().strip() == digest:
+            return fmu_path
+        generated = write_generated_fmi3(build_dir / "fmu3" / "generated")
+        directory = generated["table3"].parent
+        binaries = {p.fmi3_name: compile_library(p, directory, build_dir / "fmu3" / "platforms" / p.fmi3_name
+                                                 / p.library_name, FMU3_C_SOURCES) for p in chosen}
+        partial = build_dir / (FMU3_NAME + f".partial-{os.getpid()}")
+        _package(partial, generated, binaries)
         os.replace(partial, fmu_path)
         stamp.write_text(digest + "\n")
         return fmu_path

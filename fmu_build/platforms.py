@@ -57,6 +57,7 @@ class Platform:
     name: str
     zig_target: str
     suffix: str
+    fmi3_name: str  # FMI 3.0 platform tuple (section 2.5.1.4.1), the binaries/ folder of the FMI 3 twin
 
     @property
     def library_name(self) -> str:
@@ -71,11 +72,11 @@ class Platform:
 #: win64, linux64 and darwin64 for 64-bit x86 and, for any other platform, the FMI 3.0 platform tuples
 #: (FMI 3.0, section 2.5.1.4.1), hence aarch64-linux and aarch64-darwin.
 PLATFORMS: tuple[Platform, ...] = (
-    Platform("linux64", "x86_64-linux-gnu.2.17", ".so"),
-    Platform("aarch64-linux", "aarch64-linux-gnu.2.17", ".so"),
-    Platform("win64", "x86_64-windows-gnu", ".dll"),
-    Platform("darwin64", "x86_64-macos.11.0", ".dylib"),
-    Platform("aarch64-darwin", "aarch64-macos.11.0", ".dylib"),
+    Platform("linux64", "x86_64-linux-gnu.2.17", ".so", "x86_64-linux"),
+    Platform("aarch64-linux", "aarch64-linux-gnu.2.17", ".so", "aarch64-linux"),
+    Platform("win64", "x86_64-windows-gnu", ".dll", "x86_64-windows"),
+    Platform("darwin64", "x86_64-macos.11.0", ".dylib", "x86_64-darwin"),
+    Platform("aarch64-darwin", "aarch64-macos.11.0", ".dylib", "aarch64-darwin"),
 )
 PLATFORM_NAMES: tuple[str, ...] = tuple(p.name for p in PLATFORMS)
 
@@ -122,12 +123,17 @@ def _zig_cc(args: list[str], what: str) -> None:
 
 
 def _includes(generated_dir: Path) -> list[str]:
-    return [f"-I{SOURCE_DIR}", f"-I{generated_dir}", f"-I{fmi2_headers_dir()}"]
+    # the FMI standard headers as system headers: clang flags their `()` callback prototypes (fmi3)
+    return [f"-I{SOURCE_DIR}", f"-I{generated_dir}", "-isystem", str(fmi2_headers_dir())]
 
 
-def compile_library(p: Platform, generated_dir: Path, out: Path) -> Path:
-    """The FMU binary for platform p from FMU_C_SOURCES (rw_variables.c from generated_dir)."""
-    sources = [str(generated_dir / s if s == "rw_variables.c" else SOURCE_DIR / s) for s in FMU_C_SOURCES]
+#: Generated C files (in the generated directory, not in controller_c/src).
+GENERATED_C = frozenset({"rw_variables.c", "rw_fmi3_variables.c"})
+
+
+def compile_library(p: Platform, generated_dir: Path, out: Path, c_sources: Sequence[str] = FMU_C_SOURCES) -> Path:
+    """The FMU binary for platform p from c_sources (FMI 2 by default; generated files from generated_dir)."""
+    sources = [str(generated_dir / s if s in GENERATED_C else SOURCE_DIR / s) for s in c_sources]
     out.parent.mkdir(parents=True, exist_ok=True)
     linux = "linux" in p.zig_target
     # LTO as in CMakeLists.txt where zig's linker supports it (ELF); it changes no result, only speed:
@@ -148,7 +154,7 @@ def compile_driver(p: Platform, generated_dir: Path, out: Path) -> Path:
     return out
 
 
-def _stamp(platforms: Sequence[Platform], drivers: bool) -> str:
+def platforms_stamp(platforms: Sequence[Platform], drivers: bool = False) -> str:
     """The inputs hash of build.py (so the native build counts this FMU as current), then the platforms."""
     h = hashlib.sha256(" ".join(p.zig_target for p in platforms).encode())
     h.update(str(zig_command()).encode())
@@ -168,7 +174,7 @@ def build_fmu_platforms(build_dir: Path = Path("build"), platforms: Sequence[Pla
     stamp = build_dir / (FMU_NAME + ".sha256")
     work = build_dir / "platforms"
     with _locked(build_dir / ".fmu_build.lock"):
-        digest = _stamp(platforms, drivers)
+        digest = platforms_stamp(platforms, drivers)
         if not force and fmu_path.exists() and stamp.exists() and stamp.read_text().strip() == digest:
             return fmu_path
         generated = write_generated(build_dir / "fmu" / "generated")

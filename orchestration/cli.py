@@ -84,12 +84,12 @@ def _print_summary(summary: dict[str, Any], out_dir: Path) -> None:
 def cmd_build(args: argparse.Namespace) -> int:
     from reflexwalk.fmu_build import FmuBuildError, build_fmu
 
-    if args.fmi3:
-        from reflexwalk.fmu_build.fmi3 import build_fmu3
-
-        print(build_fmu3(REPO_ROOT / "build", force=args.force))
     if args.platforms == "native":
         print(build_fmu(REPO_ROOT / "build", force=args.force))
+        if args.fmi3:
+            from reflexwalk.fmu_build.fmi3 import build_fmu3
+
+            print(build_fmu3(REPO_ROOT / "build", force=args.force))
         return 0
     from reflexwalk.fmu_build.platforms import build_fmu_platforms, parse_platforms
 
@@ -98,6 +98,10 @@ def cmd_build(args: argparse.Namespace) -> int:
     except FmuBuildError as exc:
         raise UserError(f"--platforms: {exc}") from None
     print(build_fmu_platforms(REPO_ROOT / "build", chosen, force=args.force))
+    if args.fmi3:
+        from reflexwalk.fmu_build.fmi3 import build_fmu3_platforms
+
+        print(build_fmu3_platforms(REPO_ROOT / "build", chosen, force=args.force))
     return 0
 
 

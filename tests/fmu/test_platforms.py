@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 
 from reflexwalk.fmu_build.build import cmake_build_dir, fmi2_headers_dir
+from reflexwalk.fmu_build.fmi3 import build_fmu3, build_fmu3_platforms
 from reflexwalk.fmu_build.platforms import (
     PLATFORMS,
     Platform,
@@ -34,6 +35,7 @@ from reflexwalk.fmu_build.variables import MODEL_IDENTIFIER
 
 ROOT = Path(__file__).resolve().parents[2]
 BUILD = ROOT / "build" / "platforms"
+NATIVE = BUILD / "native"  # the CMake builds (system compiler) that the cross builds are compared with
 STEPS = 3000  # three cycles of the driver's 1 s input script
 AARCH64_SYSROOT = Path("/usr/aarch64-linux-gnu")  # Debian libc6-arm64-cross, for qemu-aarch64 -L
 
@@ -62,11 +64,11 @@ def _tool(*names: str) -> str:
     pytest.skip(f"none of {', '.join(names)} on PATH (.ci/run installs the Debian package llvm)")
 
 
-def _expected_exports() -> set[str]:
-    """Every function the FMI 2.0 header fmi2Functions.h declares with FMI2_Export."""
-    header = (fmi2_headers_dir() / "fmi2Functions.h").read_text()
-    names = set(re.findall(r"FMI2_Export\s+fmi2\w+TYPE\s+(fmi2\w+)\s*;", header))
-    assert len(names) > 40, "could not parse fmi2Functions.h"
+def _expected_exports(version: int = 2) -> set[str]:
+    """Every function the FMI header fmi<version>Functions.h declares with FMI<version>_Export."""
+    header = (fmi2_headers_dir() / f"fmi{version}Functions.h").read_text()
+    names = set(re.findall(rf"FMI{version}_Export\s+fmi{version}\w+TYPE\s+(fmi{version}\w+)\s*;", header))
+    assert len(names) > 40, f"could not parse fmi{version}Functions.h"
     return names
 
 
@@ -99,8 +101,8 @@ EXPECTED_KIND = {
 }
 
 
-def _exports(p: Platform) -> set[str]:
-    path = _binary(p)
+def _exports(p: Platform, path: Path | None = None) -> set[str]:
+    path = _binary(p) if path is None else path
     kind = _header_kind(path)[0]
     if kind == "pe":
         out = subprocess.run([_tool("llvm-objdump", "llvm-objdump-16", "llvm-objdump-14"), "-p", str(path)],
@@ -136,12 +138,16 @@ def test_binary_format_and_architecture(platform_fmu: Path, name: str) -> None:
 
 @pytest.mark.parametrize("name", [p.name for p in PLATFORMS])
 def test_binary_exports_exactly_the_fmi2_functions(platform_fmu: Path, name: str) -> None:
-    exports = _exports(platform(name))
-    if "darwin" in name:
+    _assert_exports(platform(name), _binary(platform(name)), 2)
+
+
+def _assert_exports(p: Platform, path: Path, version: int) -> None:
+    exports = _exports(p, path)
+    if "darwin" in p.name:
         # zig's Mach-O linker puts the two symbols it defines for every dylib (the Mach-O header and the
         # DSO handle, no code) into the export trie; nothing else besides the FMI functions is exported
         exports -= {"_mh_dylib_header", "__dso_handle"}
-    assert exports == _expected_exports()
+    assert exports == _expected_exports(version)
 
 
 @pytest.mark.parametrize("name", ["linux64", "aarch64-linux"])
@@ -167,8 +173,9 @@ def native_torques(platform_fmu: Path) -> list[str]:
     """The native CMake build (system compiler, native glibc) stepped by the linux64 driver."""
     from reflexwalk.fmu_build import build_fmu
 
-    build_fmu(ROOT / "build")
-    native_so = cmake_build_dir(ROOT / "build") / f"{MODEL_IDENTIFIER}.so"
+    # a build directory of its own: build/NeuromuscularController.fmu may be a --platforms build
+    build_fmu(NATIVE)
+    native_so = cmake_build_dir(NATIVE) / f"{MODEL_IDENTIFIER}.so"
     return _drive([str(_driver(platform("linux64"))), str(native_so), str(STEPS)])
 
 
@@ -243,3 +250,43 @@ def test_darwin_binary_loads_on_macos_11(platform_fmu: Path, name: str) -> None:
     minos = re.findall(r"^\s*minos\s+([0-9.]+)", out, re.MULTILINE)
     assert minos, out
     assert tuple(int(x) for x in minos[0].split(".")) <= (11, 0)
+
+
+# ---- the FMI 3.0 twin, cross-compiled the same way (binaries/<platform tuple>/)
+
+
+@pytest.fixture(scope="module")
+def platform_fmu3() -> Path:
+    return build_fmu3_platforms(BUILD, PLATFORMS)
+
+
+def _binary3(p: Platform) -> Path:
+    return BUILD / "fmu3" / "platforms" / p.fmi3_name / p.library_name
+
+
+def test_fmi3_fmu_holds_every_platform_tuple(platform_fmu3: Path) -> None:
+    names = set(zipfile.ZipFile(platform_fmu3).namelist())
+    assert {f"binaries/{p.fmi3_name}/{p.library_name}" for p in PLATFORMS} <= names
+    assert "sources/buildDescription.xml" in names
+
+
+@pytest.mark.parametrize("name", [p.name for p in PLATFORMS])
+def test_fmi3_binary_format_and_exports(platform_fmu3: Path, name: str) -> None:
+    p = platform(name)
+    assert _header_kind(_binary3(p)) == EXPECTED_KIND[name]
+    _assert_exports(p, _binary3(p), 3)
+
+
+def test_fmi3_linux64_cross_build_gives_the_native_outputs_bitwise(platform_fmu3: Path) -> None:
+    # the FMI 3 glue runs on linux64 through fmpy; the other platforms run the same core (checked above
+    # through the FMI 2 driver under wine and qemu)
+    from fmu_driver import scripted_inputs
+    from test_fmi3 import Controller3
+
+    u = scripted_inputs(300)
+    cross, native = Controller3(platform_fmu3, "cross"), Controller3(build_fmu3(NATIVE), "native")
+    cross.start(u[0])
+    native.start(u[0])
+    np.testing.assert_array_equal(cross.run(u), native.run(u))
+    cross.close()
+    native.close()
