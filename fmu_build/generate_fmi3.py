@@ -14,9 +14,14 @@ import re
 from dataclasses import dataclass
 from xml.sax.saxutils import quoteattr
 
-from .generate import GENERATION_TOOL, _number, guid
+from .generate import DISPLAY_UNITS, GENERATION_TOOL, _number, generation_time, guid, package_version
 from .variables import (
+    AUTHOR,
+    COPYRIGHT,
     DEFAULT_STEP,
+    DEFAULT_STOP_TIME,
+    ENUMERATIONS,
+    LICENSE,
     MODEL_DESCRIPTION,
     MODEL_IDENTIFIER,
     MODEL_NAME,
@@ -26,8 +31,9 @@ from .variables import (
     variables,
 )
 
-FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
-_C_TYPES = {"Real": "RW3_FLOAT64", "Integer": "RW3_INT32", "Boolean": "RW3_BOOLEAN"}
+FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "Enumeration": "Enumeration"}
+#: C type codes; an FMI 3 Enumeration is read and written with fmi3GetInt64 / fmi3SetInt64 (FMI 3.0, 2.4.7.4)
+_C_TYPES = {"Real": "RW3_FLOAT64", "Integer": "RW3_INT32", "Boolean": "RW3_BOOLEAN", "Enumeration": "RW3_ENUMERATION"}
 _ARRAY_ELEMENT = re.compile(r"^(?P<base>.+\.shape)\.k(?P<k>\d+)$")
 LOG_CATEGORIES = (
     ("logEvents", "limb-state transitions and initialisation results"),
@@ -72,8 +78,8 @@ def fmi3_variables(vs: list[Variable] | None = None) -> list[Fmi3Variable]:
             if mw is None or mw.group("base") != m.group("base") or int(mw.group("k")) != len(group):
                 break
             group.append(w)
-        same = all((w.type, w.causality, w.variability, w.unit, w.min, w.max)
-                   == (v.type, v.causality, v.variability, v.unit, v.min, v.max) for w in group)
+        same = all((w.fmi_type, w.causality, w.variability, w.unit, w.min, w.max)
+                   == (v.fmi_type, v.causality, v.variability, v.unit, v.min, v.max) for w in group)
         consecutive = all(refs[w.name] == refs[v.name] + k for k, w in enumerate(group))
         if not (same and consecutive):
             raise ValueError(f"{m.group('base')}: array elements differ in type/range or are not consecutive")
@@ -98,8 +104,10 @@ def model_description(source_files: list[str], vs: list[Variable] | None = None)
     out = ['<?xml version="1.0" encoding="UTF-8"?>']
     out.append(
         f'<fmiModelDescription fmiVersion="3.0" modelName={quoteattr(MODEL_NAME)} '
-        f'instantiationToken="{guid(vs)}" description={quoteattr(MODEL_DESCRIPTION)} '
-        f'generationTool="{GENERATION_TOOL}" variableNamingConvention="structured">')
+        f'instantiationToken="{guid(vs)}" description={quoteattr(MODEL_DESCRIPTION)} author={quoteattr(AUTHOR)} '
+        f'version={quoteattr(package_version())} copyright={quoteattr(COPYRIGHT)} license={quoteattr(LICENSE)} '
+        f'generationTool="{GENERATION_TOOL}" generationDateAndTime="{generation_time()}" '
+        'variableNamingConvention="structured">')
     out.append(
         f'  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" '
         'canGetAndSetFMUState="true" canSerializeFMUState="true" hasEventMode="false" '
@@ -108,13 +116,29 @@ def model_description(source_files: list[str], vs: list[Variable] | None = None)
     out.append("  <UnitDefinitions>")
     for unit in sorted({v.unit for v in vs if v.unit is not None}):
         base = " ".join(f'{k}="{e}"' for k, e in UNITS[unit].items())
-        out.append(f'    <Unit name="{unit}"><BaseUnit {base}/></Unit>' if base else f'    <Unit name="{unit}"/>')
+        display = ""
+        if unit in DISPLAY_UNITS:
+            name, factor = DISPLAY_UNITS[unit]
+            display = f'<DisplayUnit name="{name}" factor="{_number(factor)}"/>'
+        unit_xml = f'<Unit name="{unit}"><BaseUnit {base}/>{display}</Unit>' if base else f'<Unit name="{unit}"/>'
+        out.append("    " + unit_xml)
     out.append("  </UnitDefinitions>")
+    used = sorted({v.enumeration for v in vs if v.enumeration is not None})
+    if used:
+        out.append("  <TypeDefinitions>")
+        for type_name in used:
+            text, items = ENUMERATIONS[type_name]
+            out.append(f'    <EnumerationType name="{type_name}" description={quoteattr(text)}>')
+            for item, value, item_text in items:
+                out.append(f'      <Item name="{item}" value="{value}" description={quoteattr(item_text)}/>')
+            out.append("    </EnumerationType>")
+        out.append("  </TypeDefinitions>")
     out.append("  <LogCategories>")
     for name, text in LOG_CATEGORIES:
         out.append(f'    <Category name="{name}" description={quoteattr(text)}/>')
     out.append("  </LogCategories>")
-    out.append(f'  <DefaultExperiment startTime="0" stepSize="{_number(DEFAULT_STEP)}"/>')
+    out.append(f'  <DefaultExperiment startTime="0" stopTime="{_number(DEFAULT_STOP_TIME)}" '
+               f'stepSize="{_number(DEFAULT_STEP)}"/>')
     out.append("  <ModelVariables>")
     out.append('    <Float64 name="time" valueReference="0" causality="independent" variability="continuous" '
                'unit="s" description="simulation time"/>')
@@ -124,15 +148,19 @@ def model_description(source_files: list[str], vs: list[Variable] | None = None)
                  f'causality="{v.causality}"', f'variability="{v.variability}"']
         if v.causality == "output":
             attrs.append('initial="calculated"')
+        if v.enumeration is not None:
+            attrs.append(f'declaredType="{v.enumeration}"')
         if v.unit is not None and v.type == "Real":
             attrs.append(f'unit="{v.unit}"')
+            if v.unit in DISPLAY_UNITS:
+                attrs.append(f'displayUnit="{DISPLAY_UNITS[v.unit][0]}"')
         if v.min is not None and v.type != "Boolean":
             attrs.append(f'min="{_number(v.min)}"')
         if v.max is not None and v.type != "Boolean":
             attrs.append(f'max="{_number(v.max)}"')
         if v.start is not None:
             attrs.append(f'start="{" ".join(_number(w.start) for w in fv.elements)}"')
-        tag = FMI3_TYPES[v.type]
+        tag = FMI3_TYPES[v.fmi_type]
         if fv.is_array:
             out.append(f"    <{tag} {' '.join(attrs)}>")
             out.append(f'      <Dimension start="{len(fv.elements)}"/>')
@@ -179,10 +207,12 @@ def c_header(vs: list[Variable] | None = None) -> str:
 /* FMI 3 value references 1 .. RW3_N_VARIABLES (0 is the independent variable time). */
 #define RW3_N_VARIABLES {len(fvs)}
 
-enum {{ RW3_FLOAT64 = 0, RW3_INT32, RW3_BOOLEAN }};
+/* RW3_ENUMERATION: an Integer of the FMI 2 table declared as an FMI 3 Enumeration (fmi3Get/SetInt64) */
+enum {{ RW3_FLOAT64 = 0, RW3_INT32, RW3_BOOLEAN, RW3_ENUMERATION }};
 
 typedef struct {{
-    int type;    /* RW3_FLOAT64 -> rw_real_variables, RW3_INT32 -> rw_integer_variables, RW3_BOOLEAN -> ... */
+    int type;    /* RW3_FLOAT64 -> rw_real_variables, RW3_INT32 and RW3_ENUMERATION -> rw_integer_variables,
+                  * RW3_BOOLEAN -> rw_boolean_variables */
     int first;   /* index of the first element in that table */
     int count;   /* number of elements: 1 for a scalar */
 }} Rw3Variable;
@@ -200,7 +230,8 @@ def c_table(vs: list[Variable] | None = None) -> str:
     fvs = fmi3_variables(vs)
     rows = ["    {RW3_FLOAT64, -1, 1}, /* 0: time (the instance's communication time) */"]
     for vr, fv in enumerate(fvs, start=1):
-        rows.append(f"    {{{_C_TYPES[fv.head.type]}, {fv.first_index}, {len(fv.elements)}}}, /* {vr}: {fv.name} */")
+        entry = f"{{{_C_TYPES[fv.head.fmi_type]}, {fv.first_index}, {len(fv.elements)}}}"
+        rows.append(f"    {entry}, /* {vr}: {fv.name} */")
     body = "\n".join(rows)
     return f"""/* Generated by reflexwalk.fmu_build.generate_fmi3 from fmu_build/variables.py; do not edit. */
 #include "rw_fmi3_variables.h"

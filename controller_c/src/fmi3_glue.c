@@ -128,12 +128,13 @@ static void *rw_slot(RwModel *m, const RwVariable *v)
 
 static const RwVariable *rw_table(int type)
 {
-    return type == RW3_FLOAT64 ? rw_real_variables : type == RW3_INT32 ? rw_integer_variables : rw_boolean_variables;
+    return type == RW3_FLOAT64 ? rw_real_variables : type == RW3_BOOLEAN ? rw_boolean_variables : rw_integer_variables;
 }
 
 static const char *rw_type_name(int type)
 {
-    return type == RW3_FLOAT64 ? "Float64" : type == RW3_INT32 ? "Int32" : "Boolean";
+    return type == RW3_FLOAT64 ? "Float64" : type == RW3_INT32 ? "Int32" : type == RW3_BOOLEAN ? "Boolean"
+                                                                                     : "Enumeration (Int64)";
 }
 
 /* Start values of the variable table, as fmi2_glue.c sets them (same table, same order). */
@@ -522,6 +523,28 @@ fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
     return fmi3OK;
 }
 
+/* Enumerations (limb states, CPG types, moment-arm models) travel as Int64 in FMI 3. */
+fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                        fmi3Int64 values[], size_t nValues)
+{
+    size_t i;
+    size_t n = 0;
+    int k;
+    RW_BEGIN("fmi3GetInt64", RW_MASK_GET)
+    if (rw_check_vrs(c, "fmi3GetInt64", RW3_ENUMERATION, valueReferences, nValueReferences, values, nValues, 0)
+            != fmi3OK
+        || rw_refresh_outputs(c, "fmi3GetInt64") != fmi3OK) {
+        return fmi3Error;
+    }
+    for (i = 0; i < nValueReferences; i++) {
+        const Rw3Variable *w = &rw3_variables[valueReferences[i]];
+        for (k = 0; k < w->count; k++) {
+            values[n++] = *(const int *)rw_slot(&c->model, &rw_integer_variables[w->first + k]);
+        }
+    }
+    return fmi3OK;
+}
+
 fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           fmi3Boolean values[], size_t nValues)
 {
@@ -588,6 +611,13 @@ fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
     RW_SET_BODY("fmi3SetInt32", RW3_INT32, int, RW_AS_DOUBLE)
 }
 
+/* An Int64 beyond the double's exact range fails the range check anyway (declared max 2). */
+fmi3Status fmi3SetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                        const fmi3Int64 values[], size_t nValues)
+{
+    RW_SET_BODY("fmi3SetInt64", RW3_ENUMERATION, int, RW_AS_DOUBLE)
+}
+
 fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           const fmi3Boolean values[], size_t nValues)
 {
@@ -632,7 +662,6 @@ RW_GETTER(fmi3GetUInt8, fmi3UInt8)
 RW_GETTER(fmi3GetInt16, fmi3Int16)
 RW_GETTER(fmi3GetUInt16, fmi3UInt16)
 RW_GETTER(fmi3GetUInt32, fmi3UInt32)
-RW_GETTER(fmi3GetInt64, fmi3Int64)
 RW_GETTER(fmi3GetUInt64, fmi3UInt64)
 RW_GETTER(fmi3GetString, fmi3String)
 RW_SETTER(fmi3SetFloat32, fmi3Float32)
@@ -641,7 +670,6 @@ RW_SETTER(fmi3SetUInt8, fmi3UInt8)
 RW_SETTER(fmi3SetInt16, fmi3Int16)
 RW_SETTER(fmi3SetUInt16, fmi3UInt16)
 RW_SETTER(fmi3SetUInt32, fmi3UInt32)
-RW_SETTER(fmi3SetInt64, fmi3Int64)
 RW_SETTER(fmi3SetUInt64, fmi3UInt64)
 RW_SETTER(fmi3SetString, fmi3String)
 

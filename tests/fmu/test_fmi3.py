@@ -44,7 +44,8 @@ class Controller3:
         self.vars = {v.name: v for v in self.md.modelVariables}
         outputs = [v for v in self.md.modelVariables if v.causality == "output"]
         self.outputs_real = [v.name for v in outputs if v.type == "Float64"]
-        self.outputs_int = [v.name for v in outputs if v.type == "Int32"]
+        # Int32 and Enumeration (limb states; Int64 on the FMI 3 API), in table order as in the FMI 2 driver
+        self.outputs_int = [v.name for v in outputs if v.type in ("Int32", "Enumeration")]
         self.messages: list[str] = []
         self.fmu = FMU3Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
@@ -52,8 +53,11 @@ class Controller3:
         self.fmu.instantiate(logMessage=self._logger)
         self.in_vrs = [self.vr[n] for n in INPUTS]
         self.out_vrs = [self.vr[n] for n in self.outputs_real]
-        self.int_vrs = [self.vr[n] for n in self.outputs_int]
         self.n = 0
+
+    def _integer(self, name: str) -> int:
+        getter = self.fmu.getInt64 if self.vars[name].type == "Enumeration" else self.fmu.getInt32
+        return int(getter([self.vr[name]])[0])
 
     def _log(self, env, status, category, message) -> None:  # noqa: ANN001
         self.messages.append(f"{category.decode()}: {message.decode()}")
@@ -64,6 +68,8 @@ class Controller3:
             if self.vars[name].type == "Float64":
                 values = [float(x) for x in np.atleast_1d(value)]
                 self.fmu.setFloat64([self.vr[name]], values)
+            elif self.vars[name].type == "Enumeration":
+                self.fmu.setInt64([self.vr[name]], [int(value)])
             else:
                 self.fmu.setInt32([self.vr[name]], [int(value)])
         self.fmu.setFloat64(self.in_vrs, list(map(float, first_inputs)))
@@ -77,7 +83,7 @@ class Controller3:
         return self.outputs()
 
     def outputs(self) -> np.ndarray:
-        return np.array(self.fmu.getFloat64(self.out_vrs) + [float(x) for x in self.fmu.getInt32(self.int_vrs)])
+        return np.array(self.fmu.getFloat64(self.out_vrs) + [float(self._integer(n)) for n in self.outputs_int])
 
     def run(self, inputs: np.ndarray) -> np.ndarray:
         return np.array([self.step(row) for row in inputs])
@@ -114,7 +120,12 @@ def test_model_description_has_the_fmi2_variables_with_cpg_shapes_as_arrays(fmu_
         base = re.sub(r"\.k\d+$", "", v.name) if ".shape.k" in v.name else v.name
         w = names3[base]
         assert (w.causality, w.variability) == (v.causality, v.variability), v.name
-        assert w.type == {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}[v.type]
+        assert w.type == {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "Enumeration": "Enumeration"}[
+            v.type], v.name
+        if v.type == "Enumeration":
+            assert w.declaredType.name == v.declaredType.name
+    assert md3.defaultExperiment.stopTime == md2.defaultExperiment.stopTime
+    assert (md3.version, md3.author, md3.license) == (md2.version, md2.author, md2.license)
     assert len({v.valueReference for v in md3.modelVariables}) == len(md3.modelVariables)
 
 
@@ -222,6 +233,7 @@ def test_bad_input_is_refused_with_a_message_and_changes_nothing(fmu_path: Path,
         (lambda: c3.fmu.setFloat64([c3.vr[SHAPE]], [0.0] * (CPG_KNOTS - 1)), "nValues"),
         (lambda: c3.fmu.setFloat64([c3.vr["cpg.gamma"]], [50.0]), "fixed parameter"),
         (lambda: c3.fmu.setInt32([vr_hip], [1]), "not Int32"),
+        (lambda: c3.fmu.setInt64([c3.vr["cpg.SOL_from_SOL_force.type"]], [7]), "cpg.SOL_from_SOL_force.type"),
         (lambda: c3.fmu.getFloat64([99999]), "unknown value reference"),
         (lambda: c3.fmu.doStep(currentCommunicationPoint=0.5, communicationStepSize=H), "fmi3DoStep"),
         (lambda: c3.fmu.doStep(currentCommunicationPoint=10 * H, communicationStepSize=-H), "fmi3DoStep"),
