@@ -30,6 +30,8 @@ examples:
   reflexwalk report runs/push                       redraw report.png from trace.csv
   reflexwalk compare runs/a runs/b --json cmp.json  regression-compare two traces
   reflexwalk build                                  (re)build the controller FMU and print where it is
+  reflexwalk build --platforms all                  the same FMU with Windows, macOS and Linux binaries
+  reflexwalk build --fmi3                           also build/NeuromuscularController_fmi3.fmu (FMI 3.0)
   reflexwalk optimize studies/optimize/quick_fbl.toml --out runs/opt
   reflexwalk cpg models                             regenerate params/3fbl_*.toml from the FBL walk
   reflexwalk cpg grid hipA                          the omega x mu grid of 3FBL_hipA (Figure 8)
@@ -98,12 +100,29 @@ def _print_summary(summary: dict[str, Any], out_dir: Path) -> None:
 
 
 def cmd_build(args: argparse.Namespace) -> int:
-    from reflexwalk.fmu_build import build_fmu
+    from reflexwalk.fmu_build import FmuBuildError, build_fmu
 
     from .resources import checkout_root, default_fmu_path, fmu_build_dir, shipped_fmu
 
+    if args.platforms != "native":
+        from reflexwalk.fmu_build.platforms import build_fmu_platforms, parse_platforms
+
+        try:
+            chosen = parse_platforms(args.platforms)
+        except FmuBuildError as exc:
+            raise UserError(f"--platforms: {exc}") from None
+        print(build_fmu_platforms(fmu_build_dir(), chosen, force=args.force))
+        if args.fmi3:
+            from reflexwalk.fmu_build.fmi3 import build_fmu3_platforms
+
+            print(build_fmu3_platforms(fmu_build_dir(), chosen, force=args.force))
+        return 0
     path = build_fmu(fmu_build_dir(), force=True) if args.force else default_fmu_path()
     print(path)
+    if args.fmi3:
+        from reflexwalk.fmu_build.fmi3 import build_fmu3
+
+        print(build_fmu3(fmu_build_dir(), force=args.force))
     if checkout_root() is None:
         how = "shipped in the wheel" if path == shipped_fmu() else "compiled from the shipped C sources"
         print(f"(the FMU every run uses: {how}; `reflexwalk build --force` compiles into {fmu_build_dir()})",
@@ -215,6 +234,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("build", help="build the controller FMU if needed and print where it is")
     p.add_argument("--force", action="store_true", help="rebuild even if nothing changed")
+    p.add_argument("--platforms", default="native", metavar="LIST",
+                   help="'native' (default, CMake with the system compiler), 'all' (linux64, aarch64-linux, "
+                        "win64, darwin64, aarch64-darwin, cross-compiled with zig) or a comma-separated list")
+    p.add_argument("--fmi3", action="store_true",
+                   help="also build the FMI 3.0 twin build/NeuromuscularController_fmi3.fmu")
     p.set_defaults(func=cmd_build)
 
     def run_options(p: argparse.ArgumentParser) -> None:
