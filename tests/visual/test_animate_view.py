@@ -12,10 +12,10 @@ from PIL import Image
 from reflexwalk.cli import main as cli_main
 from reflexwalk.mechanics import BodyParameters
 from reflexwalk.runs.channels import SEGMENTS
-from reflexwalk.runs.trace_io import read_trace
+from reflexwalk.runs.trace_io import read_trace, write_trace
 from reflexwalk.visual.geometry import frame_times, walker_frames
 
-from .conftest import ALL_SCENARIOS, ARTIFACTS, SCENARIOS
+from .conftest import ARTIFACTS, SCENARIOS
 
 STEMS = [s.stem for s in SCENARIOS]
 
@@ -36,14 +36,6 @@ def test_animate_gif_of_every_scenario(short_runs: dict[str, Path], stem: str) -
     if stem == "walk_flat":
         ARTIFACTS.mkdir(parents=True, exist_ok=True)
         Image.fromarray(pixels).save(ARTIFACTS / "animate_frame.png")
-
-
-@pytest.mark.parametrize("stem", sorted({s.stem for s in ALL_SCENARIOS} - set(STEMS)))
-def test_animate_refuses_a_run_without_the_pose_channels(short_runs: dict[str, Path], stem: str,
-                                                         capsys: pytest.CaptureFixture[str]) -> None:
-    assert cli_main(["animate", str(short_runs[stem])]) == 2
-    assert "the walker needs the pose channels" in capsys.readouterr().err
-    assert not (short_runs[stem] / "walk.mp4").exists()
 
 
 def test_animate_mp4(short_runs: dict[str, Path]) -> None:
@@ -86,6 +78,15 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, short_runs: dict[str, 
     assert ".mp4 or .gif" in capsys.readouterr().err
     assert cli_main(["animate", str(short_runs["push"]), "--from", "5", "--to", "6"]) == 2
     assert "empty time window" in capsys.readouterr().err
+    # a run recorded without the pose channels (a [record] channels selection) cannot be drawn: one line
+    trace = read_trace(short_runs["push"] / "trace.csv")
+    keep = [i for i, n in enumerate(trace.names) if not n.startswith("pose.")]
+    no_pose = tmp_path / "no_pose"
+    no_pose.mkdir()
+    write_trace(no_pose / "trace.csv", trace.time, [trace.names[i] for i in keep], trace.values[:, keep])
+    assert cli_main(["animate", str(no_pose)]) == 2
+    assert "the walker needs the pose channels" in capsys.readouterr().err
+    assert not (no_pose / "walk.mp4").exists()
     assert cli_main(["view", str(short_runs["push"]), "--channel", "left.nothing"]) == 2
     assert "not recorded" in capsys.readouterr().err
 
