@@ -12,6 +12,7 @@ from reflexwalk.cpg.fdb_min_search import MIN_SPEED_M_S
 from reflexwalk.cpg.passive import correlations
 from reflexwalk.cpg.runs import run, scenario_with
 from reflexwalk.errors import ScenarioError
+from reflexwalk.gait.symmetry import gait_symmetry
 from reflexwalk.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -64,7 +65,7 @@ def test_bad_schedules_are_refused(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("model", ["ankle", "biArt", "hipA", "hipB", "fdb_min_limping", "fdb_min_sol_first",
+@pytest.mark.parametrize("model", ["ankle", "biArt", "hipA", "hipB", "fdb_min", "fdb_min_limping", "fdb_min_sol_first",
                                    "fdb_min_table3", "hipB_SOLcst", "speed"])
 def test_every_table3_model_walks_60_s_at_nominal_omega_and_mu(model: str) -> None:
     """Issue 7 target (about 12 s of CPU per model). fdb_min walks slower than the FBL (docs/cpg.md): it is held
@@ -72,3 +73,15 @@ def test_every_table3_model_walks_60_s_at_nominal_omega_and_mu(model: str) -> No
     result = run(scenario_with(params_file=ROOT / "params" / f"3fbl_{model}.toml", duration_s=60.0), record=False)
     assert not result.fell, result.stop_reason
     assert result.summary["steady_speed_m_s"] > (MIN_SPEED_M_S if model.startswith("fdb_min") else 0.9)
+
+
+@pytest.mark.slow
+def test_fdb_min_keeps_the_fbl_gait() -> None:
+    """Issue 17 targets for params/3fbl_fdb_min.toml (docs/cpg.md "fdb_min that keeps the gait"): 60 s walk,
+    left/right cycle correlation >= 0.95 per joint, speed >= 90 % of the FBL's (the share target is not met)."""
+    fdb = run(scenario_with(params_file=ROOT / "params" / "3fbl_fdb_min.toml", duration_s=60.0))
+    fbl = run(scenario_with(params_file=ROOT / "params" / "gh2010.toml", duration_s=60.0), record=False)
+    assert not fdb.fell and not fbl.fell, (fdb.stop_reason, fbl.stop_reason)
+    symmetry = gait_symmetry(fdb.trace)  # as in its summary.json
+    assert min(symmetry["left_right_correlation"].values()) >= 0.95
+    assert fdb.summary["steady_speed_m_s"] >= 0.9 * fbl.summary["steady_speed_m_s"]
