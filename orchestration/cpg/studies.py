@@ -235,6 +235,16 @@ def configure_study_parsers(sub: Any) -> None:
     q.add_argument("--out", default="studies/cpg_transition", metavar="DIR")
 
 
+def _relative(value: Any) -> Any:
+    """A path argument inside the checkout as a checkout-relative path (provenance reads the same anywhere)."""
+    if isinstance(value, (str, Path)) and Path(value).is_absolute():
+        try:
+            return str(Path(value).relative_to(project_dir()))
+        except ValueError:
+            return str(value)
+    return value
+
+
 def write_provenance(out: Path, args: argparse.Namespace) -> None:
     """The command and the code it ran on (git HEAD, and whether the tree had local changes)."""
     import json
@@ -247,7 +257,7 @@ def write_provenance(out: Path, args: argparse.Namespace) -> None:
 
     out.mkdir(parents=True, exist_ok=True)
     info = {"command": "reflexwalk cpg " + shlex.join(sys.argv[1:] if sys.argv[0].endswith("cli.py") else sys.argv[2:]),
-            "arguments": {k: v for k, v in vars(args).items() if k != "func"},
+            "arguments": {k: _relative(v) for k, v in vars(args).items() if k != "func"},
             "git_head": git("rev-parse", "HEAD"), "local_changes": bool(git("status", "--porcelain", "--",
                                                                               "controller_c", "fmu_build",
                                                                               "mechanics", "orchestration",
