@@ -264,7 +264,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("run", help="run a scenario file", epilog=EXAMPLES,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file, or the name of a shipped one "
-                   "(walk_flat, walk_slopes, push, speed_transition)")
+                   "(e.g. walk_flat, walk_slopes, push; an unknown name lists them all)")
     p.add_argument("--out", metavar="DIR", help="output folder, replaced whole when the run is written "
                    "(docs/outputs.md; default runs/<scenario name>)")
     run_options(p)

@@ -103,11 +103,6 @@ def norm_band(channel: str, norm: str = DEFAULT_NORM) -> NormBand:
     return _schwartz_band(channel, SPEED_CLASS)
 
 
-def joint_angle_band(joint: str, speed: str = SPEED_CLASS) -> NormBand:
-    """Schwartz 2008 (children) sagittal angle band of `joint` (deg) at a speed class, 101 points."""
-    return _schwartz_band(joint, speed)
-
-
 @lru_cache(maxsize=1)
 def emg_on_periods() -> dict[str, list[tuple[float, float]]]:
     """Normal EMG on-periods (% cycle) for the model's muscles."""
