@@ -24,6 +24,34 @@ int rw_check_variable_value(const RwVariable *v, int type_is_boolean, double val
     return 0;
 }
 
+void rw_set_start_values(RwModel *m)
+{
+    int i;
+    int leg;
+    memset(m, 0, sizeof *m);
+    for (i = 0; i < RW_N_REAL; i++) {
+        if (rw_real_variables[i].has_start) {
+            *(double *)(void *)((char *)m + rw_real_variables[i].offset) = rw_real_variables[i].start;
+        }
+    }
+    for (i = 0; i < RW_N_INTEGER; i++) {
+        if (rw_integer_variables[i].has_start) {
+            *(int *)(void *)((char *)m + rw_integer_variables[i].offset) = (int)rw_integer_variables[i].start;
+        }
+    }
+    for (i = 0; i < RW_N_BOOLEAN; i++) {
+        if (rw_boolean_variables[i].has_start) {
+            *(int *)(void *)((char *)m + rw_boolean_variables[i].offset) = rw_boolean_variables[i].start != 0.0;
+        }
+    }
+    for (leg = 0; leg < RW_N_LEGS; leg++) { /* eq. 9 with alpha = 1: pure feedback */
+        for (i = 0; i < RW_N_INTERNEURONS; i++) {
+            m->st.alpha[leg][i] = 1.0;
+            m->st.x_cpg[leg][i] = 0.0;
+        }
+    }
+}
+
 static const void *rw_field(const RwModel *m, const RwVariable *v)
 {
     return (const char *)m + v->offset;

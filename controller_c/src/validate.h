@@ -1,5 +1,6 @@
-/* Checks of everything that enters the model from outside, independent of FMI: a value for one
- * variable of the generated table, all parameters and inputs at once, a whole model state (as restored
+/* The generated variable table applied to a model, independent of FMI (shared by the FMI 2 and FMI 3
+ * glue): the start values, and checks of everything that enters the model from outside: a value for one
+ * variable of the table, all parameters and inputs at once, a whole model state (as restored
  * from an FMU state), and the checksum that serialized states carry. */
 #ifndef RW_VALIDATE_H
 #define RW_VALIDATE_H
@@ -10,6 +11,9 @@
 #include "rw_variables.h"
 
 RW_HIDDEN_BEGIN
+
+/* m zeroed, then every variable with a start value set to it, and every CPG mixing alpha = 1 (pure feedback). */
+void rw_set_start_values(RwModel *m);
 
 /* value is finite and inside [v->min, v->max] (Boolean: 0 or 1); returns 0, or -1 with
  * "name = value ..." in msg. */
