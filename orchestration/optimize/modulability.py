@@ -10,9 +10,11 @@ feedback part could widen it). This module turns that into an objective for `ref
   a constant, FMU `type` 1 or 2), and for the co-optimization any reflex gain (`reflex.G_*`).
 - **One evaluation** is one walk on flat ground through a command path (`commands`, slowest intended first):
   the nominal omega and mu until `settle_s` (the CPGs engage at `cpg.engage_time`), then for each command a
-  linear ramp of `ramp_s` to it and a hold of `hold_s`. The steady speed of a command is the CoM displacement
-  over the last `measure_s` of its hold divided by `measure_s`. The walk thereby also tests the transitions
-  between neighbouring commands.
+  linear ramp of `ramp_s` to it and a hold of `hold_s`; the last command is then held `tail_s` longer. The
+  steady speed of a command is the CoM displacement over the last `measure_s` of its hold divided by
+  `measure_s`. The walk thereby also tests the transitions between neighbouring commands, and the tail that the
+  gait at the last command lasts (a fall in the tail counts as a fall in the last command: without a tail, a
+  design that falls just after the walk ends looks as fit as one that keeps walking).
 - **Staged fitness** (the optimizer's lexicographic order, `fitness.py`): the evaluator computes (stage, value)
   itself and returns them as `objective_stage` / `objective_value` in its summary.
 
@@ -63,6 +65,7 @@ class PathSettings:
     measure_s: float = 3.0
     target_span_m_s: float = 1.0
     smooth_limit: float = 0.5
+    tail_s: float = 0.0
 
     def __post_init__(self) -> None:
         if len(self.commands) < 2:
@@ -72,10 +75,12 @@ class PathSettings:
                 raise ValueError(f"command [{omega}, {mu}]; expected omega in [0.05, 10] Hz, mu in (0, 10]")
         if not 0.0 < self.measure_s <= self.hold_s:
             raise ValueError(f"measure_s = {self.measure_s}; expected 0 < measure_s <= hold_s = {self.hold_s}")
+        if not self.tail_s >= 0.0:
+            raise ValueError(f"tail_s = {self.tail_s}; expected a duration >= 0 s")
 
     @property
     def duration_s(self) -> float:
-        return self.settle_s + len(self.commands) * (self.ramp_s + self.hold_s)
+        return self.settle_s + len(self.commands) * (self.ramp_s + self.hold_s) + self.tail_s
 
     def segments(self) -> list[tuple[float, float, float]]:
         """(start of the ramp, start of the measuring window, end of the hold) of each command."""
@@ -94,6 +99,8 @@ class PathSettings:
             points.append((t + self.ramp_s, omega, mu))
             t += self.ramp_s + self.hold_s
             points.append((t, omega, mu))
+        if self.tail_s > 0.0:
+            points.append((t + self.tail_s, *self.commands[-1]))
         return points
 
 
@@ -109,15 +116,17 @@ def split_design(values: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def plateau_speeds(time: np.ndarray, com_x: np.ndarray, segments: Sequence[tuple[float, float, float]],
-                   fall_time_s: float | None) -> tuple[list[float], list[float], float]:
+                   fall_time_s: float | None, tail_s: float = 0.0) -> tuple[list[float], list[float], float]:
     """Per command segment (`PathSettings.segments`): mean speed over its measuring window and spread (max - min
     of the 1 s window speeds in it), and the number of commands walked (whole segments before the fall, plus the
-    fraction of the segment the fall happened in)."""
+    fraction of the segment the fall happened in). The last segment lasts `tail_s` beyond its hold: a fall there
+    leaves the last command unwalked."""
     speeds, spreads = [], []
     walked = 0.0
-    for start, a, b in segments:
-        if fall_time_s is not None and fall_time_s < b:
-            walked += max(0.0, min(1.0, (fall_time_s - start) / (b - start)))
+    for k, (start, a, b) in enumerate(segments):
+        end = b + (tail_s if k == len(segments) - 1 else 0.0)
+        if fall_time_s is not None and fall_time_s < end:
+            walked += max(0.0, min(1.0, (fall_time_s - start) / (end - start)))
             break
         sel = (time >= a - 1e-9) & (time <= b + 1e-9)
         t, x = time[sel], com_x[sel]
@@ -148,13 +157,13 @@ def modulability_fitness(speeds: Sequence[float], spreads: Sequence[float], walk
 
 def evaluate(request: EvaluationRequest, *, commands: Sequence[Sequence[float]], settle_s: float = 8.0,
              ramp_s: float = 1.0, hold_s: float = 6.0, measure_s: float = 3.0, target_span_m_s: float = 1.0,
-             smooth_limit: float = 0.5) -> dict[str, Any]:
+             smooth_limit: float = 0.5, tail_s: float = 0.0) -> dict[str, Any]:
     """Walk the command path with the request's design; summary with the objective's stage and value."""
     from reflexwalk.scenario import RecordConfig, SupraspinalPoint, load_scenario
     from reflexwalk.simulation import simulate
 
     settings = PathSettings(tuple((float(o), float(m)) for o, m in commands), settle_s, ramp_s, hold_s,
-                            measure_s, target_span_m_s, smooth_limit)
+                            measure_s, target_span_m_s, smooth_limit, tail_s)
     if request.scenario is None:
         raise ValueError("the modulability evaluator needs a scenario (CONFIG key 'scenario'): the flat walk")
     overrides = split_design(request.overrides)
@@ -169,7 +178,7 @@ def evaluate(request: EvaluationRequest, *, commands: Sequence[Sequence[float]],
     fall_time = summary.get("fall_time_s") if summary.get("fell") else None
     trace = result.trace
     speeds, spreads, walked = plateau_speeds(trace.time, trace["body.com.x"], settings.segments(),
-                                             None if fall_time is None else float(fall_time))
+                                             None if fall_time is None else float(fall_time), settings.tail_s)
     stage, value = modulability_fitness(speeds, spreads, walked, len(settings.commands), settings)
     summary.update({"objective_stage": stage, "objective_value": value, "command_speeds_m_s": speeds,
                     "command_spreads_m_s": spreads, "commands_walked": walked})

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -53,6 +54,23 @@ def test_a_fall_counts_the_commands_walked_before_it():
     # two commands held before the fall: ranked by the span they reached, but stage 2 is not passed
     speeds, _, walked = plateau_speeds(t, x, SETTINGS.segments(), fall_time_s=25.0)
     assert modulability_fitness(speeds, [0.0] * 2, walked, 3, SETTINGS) == (2, pytest.approx(0.5, abs=1e-3))
+
+
+def test_a_fall_in_the_tail_leaves_the_last_command_unwalked():
+    tailed = dataclasses.replace(SETTINGS, tail_s=10.0)
+    assert tailed.duration_s == SETTINGS.duration_s + 10.0
+    assert tailed.schedule((0.95, 1.0))[-1] == (tailed.duration_s, 1.5, 2.2)  # the last command is held on
+    t, x = _walk([0.6, 1.1, 1.6])
+    segments = tailed.segments()
+    assert segments == SETTINGS.segments()  # the measuring windows do not move
+    # falls 0.04 s after the hold: without a tail all three commands count, with it the last does not
+    fall = segments[-1][2] + 0.04
+    assert plateau_speeds(t, x, segments, fall)[2] == 3.0
+    speeds, _, walked = plateau_speeds(t, x, segments, fall, tail_s=10.0)
+    assert len(speeds) == 2 and walked == pytest.approx(2.0 + 7.04 / 17.0)
+    assert plateau_speeds(t, x, segments, None, tail_s=10.0)[2] == 3.0
+    with pytest.raises(ValueError, match="tail_s"):
+        dataclasses.replace(SETTINGS, tail_s=-1.0)
 
 
 def test_the_stages_reward_span_then_even_steps_then_steadiness():
