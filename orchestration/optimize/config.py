@@ -75,10 +75,17 @@ class FitnessConfig:
     stance_min_pct: float = 60.0  # issue 13 target 60-64 % (adults about 62 %)
     stance_max_pct: float = 64.0
     trunk_weight: float = 0.2  # per deg of trunk-pitch standard deviation in the steady window
+    # Optional energy term of the human stage: cot_weight per J/(kg m) of CoT above cot_target. With it, the gate
+    # cot_limit can be looser than the target (a gait with TA pre-activation, which removes the foot slap, costs
+    # more than the paper's gaits; issue 13), and stage 5 trades energy against the other terms.
+    cot_weight: float = 0.0
+    cot_target_j_per_kg_m: float = 3.0
 
 
 HUMAN_STAGE_KEYS = ("humanlike", "cot_limit_j_per_kg_m", "grf_weight", "band_weight", "stance_weight",
                     "stance_min_pct", "stance_max_pct", "trunk_weight")
+#: Human-stage keys added later: left out of the digest while cot_weight is 0, so earlier runs keep theirs.
+COT_TERM_KEYS = ("cot_weight", "cot_target_j_per_kg_m")
 
 
 @dataclass(frozen=True)
@@ -155,6 +162,9 @@ class OptimizeConfig:
         if not self.fitness.humanlike:  # the human stage's settings (issue 13) do not matter then, and runs
             # made before it existed keep their digest
             for key in HUMAN_STAGE_KEYS:
+                data["fitness"].pop(key)
+        if not (self.fitness.humanlike and self.fitness.cot_weight > 0.0):
+            for key in COT_TERM_KEYS:
                 data["fitness"].pop(key)
         if self.fitness.objective == "walk":  # the default objective: runs made before it existed keep their digest
             data["fitness"].pop("objective")
@@ -243,6 +253,8 @@ _FITNESS: dict[str, Checker] = {
     "stance_min_pct": lambda w, k, v: _number(w, k, v, low=0.0, high=100.0),
     "stance_max_pct": lambda w, k, v: _number(w, k, v, low=0.0, high=100.0),
     "trunk_weight": lambda w, k, v: _number(w, k, v, low=0.0),
+    "cot_weight": lambda w, k, v: _number(w, k, v, low=0.0),
+    "cot_target_j_per_kg_m": lambda w, k, v: _number(w, k, v, low=0.0, low_open=True),
     "objective": lambda w, k, v: _string(w, k, v, FITNESS_OBJECTIVES),
 }
 _PSO: dict[str, Checker] = {

@@ -10,7 +10,7 @@ decides (larger is fitter). The stages, with the constraint that moves a gait on
 | 2     | -abs(v_target - v_steady) [m/s]        | abs(v_target - v_steady) < speed tolerance       |
 | 3     | -knee overextension integral [rad s]   | knee overextension <= knee limit                 |
 | 4     | -cost of transport E/(m d) [J/(kg m)]  | (last stage) or, with `humanlike`, CoT <= cot_limit |
-| 5     | -human_cost (humanlike only)           | (last stage)                                     |
+| 5     | -human_cost (humanlike only; optionally + CoT above a target) | (last stage)                     |
 
 Stage 4 is the paper's "metabolic energy per distance"; dividing by the fixed body mass does not change the
 order. Stage 5 (issue 13, off by default) is this project's addition: once a gait is cheap enough it is made
@@ -93,19 +93,22 @@ def stage_fitness(summary: Mapping[str, Any], config: FitnessConfig) -> Fitness:
     cot = _finite_or(summary["cot_j_per_kg_m"], math.inf)
     if not config.humanlike or not cot <= config.cot_limit_j_per_kg_m:
         return Fitness(4, -cot)
-    return Fitness(5, -human_cost(summary.get("human"), config))
+    return Fitness(5, -human_cost(summary.get("human"), config, cot))
 
 
-def human_cost(measures: Any, config: FitnessConfig) -> float:
+def human_cost(measures: Any, config: FitnessConfig, cot: float = math.nan) -> float:
     """Weighted sum of the human-likeness penalties (>= 0, zero for a gait inside every band and limit); inf
-    when a measure is missing or not finite. Units and weights: FitnessConfig (docs/optimize.md)."""
+    when a measure is missing or not finite. Units and weights: FitnessConfig (docs/optimize.md). The energy
+    term (CoT above cot_target) counts only when cot_weight > 0."""
+    energy = config.cot_weight * max(cot - config.cot_target_j_per_kg_m, 0.0) if config.cot_weight > 0 else 0.0
     try:
         deviation = measures["band_deviation_deg"]
         stance = float(measures["stance_pct"])
         terms = [config.grf_weight * float(measures["grf_excess_bw"]),
                  config.band_weight * sum(float(deviation[j]) for j in ("hip", "knee", "ankle")),
                  config.stance_weight * max(config.stance_min_pct - stance, stance - config.stance_max_pct, 0.0),
-                 config.trunk_weight * float(measures["trunk_pitch_sd_deg"])]
+                 config.trunk_weight * float(measures["trunk_pitch_sd_deg"]),
+                 energy]
     except (KeyError, TypeError, ValueError):
         return math.inf
     total = float(sum(terms))

@@ -50,6 +50,15 @@ def test_each_penalty_with_its_weight() -> None:
     assert human_cost(measures(grf=math.nan), c) == math.inf
 
 
+def test_the_optional_energy_term_trades_cot_above_its_target() -> None:
+    c = dataclasses.replace(HUMAN, cot_limit_j_per_kg_m=4.2, cot_weight=2.0, cot_target_j_per_kg_m=3.0)
+    assert stage_fitness(summary(cot=3.5), c) == Fitness(5, pytest.approx(-1.0))  # 2.0 x (3.5 - 3.0)
+    assert stage_fitness(summary(cot=2.9, human=measures(grf=0.3)), c) == Fitness(5, pytest.approx(-0.3))
+    assert stage_fitness(summary(cot=4.3), c) == Fitness(4, -4.3)  # the gate still holds
+    assert human_cost(measures(), c) == math.inf  # the term is on, so a missing CoT is the worst value
+    assert human_cost(measures(), HUMAN) == 0.0  # off by default
+
+
 def test_old_configs_keep_their_digest_and_the_human_settings_count_when_on(tmp_path: Path) -> None:
     base = load_config(write_config(tmp_path))
     tweaked = dataclasses.replace(base, fitness=dataclasses.replace(base.fitness, grf_weight=99.0))
@@ -57,6 +66,10 @@ def test_old_configs_keep_their_digest_and_the_human_settings_count_when_on(tmp_
     on = dataclasses.replace(base, fitness=dataclasses.replace(base.fitness, humanlike=True))
     on_tweaked = dataclasses.replace(on, fitness=dataclasses.replace(on.fitness, grf_weight=99.0))
     assert len({base.digest(), on.digest(), on_tweaked.digest()}) == 3
+    # the energy term (added later) leaves the digest of human-stage runs without it unchanged
+    target_only = dataclasses.replace(on, fitness=dataclasses.replace(on.fitness, cot_target_j_per_kg_m=2.5))
+    weighted = dataclasses.replace(on, fitness=dataclasses.replace(on.fitness, cot_weight=1.0))
+    assert target_only.digest() == on.digest() and weighted.digest() != on.digest()
 
 
 def test_band_deviation_is_the_mean_distance_outside() -> None:
