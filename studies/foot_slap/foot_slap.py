@@ -45,6 +45,9 @@ VARIANTS: list[tuple[str, dict[str, float], dict[str, float]]] = [
     ("TA stance basal 0.1 (was 0.01)", {"basal.stance.TA": 0.1}, {}),
     ("G_TA x2 (2.2): stronger TA length reflex", {"reflex.G_TA": 2.2}, {}),
     ("G_SOL_TA 0 (no SOL->TA inhibition)", {"reflex.G_SOL_TA": 0.0}, {}),
+    ("TA swing basal 0.1: TA on before touchdown", {"basal.swing.TA": 0.1}, {}),
+    ("TA basal 0.2 in swing and stance: TA on before and after touchdown",
+     {"basal.swing.TA": 0.2, "basal.stance.TA": 0.2}, {}),
 ]
 
 

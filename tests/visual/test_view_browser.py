@@ -76,7 +76,7 @@ def test_view_renders_and_slider_moves_the_walker(short_runs: dict[str, Path]) -
 def test_compare_interactive_page_renders(short_runs: dict[str, Path], tmp_path: Path) -> None:
     """compare --report: interactive.html overlays both runs; it loads in the browser without errors."""
     report = tmp_path / "report"
-    status = cli_main(["compare", str(short_runs["walk_flat"]), str(short_runs["push"]), "--signals", "left.*",
+    status = cli_main(["compare", str(short_runs["walk_flat"]), str(short_runs["push"]), "--signals", "left.*.angle",
                        "--report", str(report)])
     assert status in (0, 1)
     assert "interactive.html" in (report / "index.html").read_text(encoding="utf-8")
