@@ -106,18 +106,19 @@ def main() -> int:
         m = heel_strikes(result.trace) if not s["fell"] else {"n": 0}
         results.append((label, s, m))
         traces.append(result.trace)
-    lines = ["| variant | walks 12 s | steady speed (m/s) | foot pitch at touchdown (deg, toe up +) | "
+    lines = ["| variant | walks 12 s | steady speed (m/s) | CoT (J/(kg m)) | foot pitch at touchdown (deg, toe up +) | "
              "heel alone (ms) | heel-alone load (BW) | ball speed at contact (m/s) | peak force (BW) | "
              "peak after touchdown (ms) | TA activation, heel alone | ankle at touchdown (deg dorsiflexion) | "
              "strikes |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for label, s, m in results:
         def f(key: str, fmt: str, m: dict[str, Any] = m) -> str:
             v = m.get(key)
             return format(v, fmt) if isinstance(v, float) and math.isfinite(v) else "-"
 
         walked = f"no, fell at {s['fall_time_s']:.1f} s" if s["fell"] else "yes"
-        lines.append(f"| {label} | {walked} | {s['steady_speed_m_s']:.3f} | {f('foot_pitch_deg', '.1f')} | "
+        lines.append(f"| {label} | {walked} | {s['steady_speed_m_s']:.3f} | {s['cot_j_per_kg_m']:.2f} | "
+                     f"{f('foot_pitch_deg', '.1f')} | "
                      f"{f('heel_only_ms', '.0f')} | {f('heel_only_load_bw', '.2f')} | {f('ball_speed_m_s', '.2f')} | "
                      f"{f('peak_bw', '.2f')} | {f('peak_after_ms', '.0f')} | {f('ta_activation', '.3f')} | "
                      f"{f('ankle_at_td_deg', '.1f')} | {m['n']} |")
