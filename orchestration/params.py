@@ -47,7 +47,7 @@ def nest(values: Mapping[str, Any]) -> dict[str, Any]:
 
 
 #: Tables of a parameter file that are not FMU parameters: a 3FBL model's measured speed map
-#: (`reflexwalk.cpg.speed_map`, read by the master for `[[supraspinal]] speed_m_s`).
+#: (`reflexwalk.cpg.speed.speed_map`, read by the master for `[[supraspinal]] speed_m_s`).
 NON_FMU_TABLES = ("speed_map",)
 
 

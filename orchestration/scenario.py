@@ -58,7 +58,7 @@ class RecordConfig:
 class SupraspinalPoint:
     """One point of the supraspinal schedule at time_s: CPG frequency omega [Hz] and activity mu, or instead a
     speed command `speed_m_s` [m/s] that the master turns into (omega, mu) through the parameter file's measured
-    speed map (`reflexwalk.cpg.speed_map`, docs/cpg.md). The FMU only ever receives omega and mu."""
+    speed map (`reflexwalk.cpg.speed.speed_map`, docs/cpg.md). The FMU only ever receives omega and mu."""
 
     time_s: float
     frequency: float | None = None
@@ -89,7 +89,7 @@ def resolve_speed_commands(points: tuple[SupraspinalPoint, ...], params_file: Pa
     ScenarioError (one line, naming `where`, the point and the file) without a map or outside it."""
     if not any(p.speed_m_s is not None for p in points):
         return points
-    from .cpg.speed_map import load_speed_map
+    from .cpg.speed.speed_map import load_speed_map
 
     speed_map = load_speed_map(params_file)
     resolved = []

@@ -39,7 +39,7 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
     q.add_argument("--grid", metavar="CSV", help="grid study (default studies/cpg_grid_<MODEL>/grid.csv)")
     q.add_argument("--params", metavar="FILE", help="parameter file to update (default params/3fbl_<MODEL>.toml)")
 
-    from . import fdb_min_search
+    from .fdb_min import fdb_min_search
     from .studies import configure_study_parsers
 
     configure_study_parsers(sub)
@@ -73,7 +73,7 @@ def _passive(args: argparse.Namespace) -> int:
 def _speedmap(args: argparse.Namespace) -> int:
     from ..errors import UserError
     from ..runs.atomic import write_text_atomic
-    from .speed_map import from_grid, with_speed_map
+    from .speed.speed_map import from_grid, with_speed_map
 
     grid = Path(args.grid) if args.grid else project_dir() / "studies" / f"cpg_grid_{args.model}" / "grid.csv"
     params = Path(args.params) if args.params else PARAMS_DIR / f"3fbl_{args.model}.toml"
@@ -103,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
     if args.cpg_command == "passive":
         return _passive(args)
     if args.cpg_command == "fdbmin":
-        from .fdb_min_search import run as run_fdb_min
+        from .fdb_min.fdb_min_search import run as run_fdb_min
 
         return run_fdb_min(args)
     from .studies import run_study

@@ -325,7 +325,7 @@ def run_study(args: argparse.Namespace) -> int:
         for r in table:
             print(f"{r['pathway']:30s} FDB_sen {r['fdb_sen']:.1f}")
         return 0
-    from .transition import run_transition
+    from .speed.transition import run_transition
 
     return run_transition(Path(args.scenario), Path(args.out))
 

@@ -15,8 +15,8 @@ import numpy as np
 
 from ..cpg.passive import correlations
 from ..cpg.pathways import PATHWAYS
+from ..cpg.speed.transition import WINDOW_S, speed_over_time
 from ..cpg.studies import STUDY_DURATION_S, grid_cells, sensitivity, sweep_cells
-from ..cpg.transition import WINDOW_S, speed_over_time
 from ..gait.cycles import CycleView
 from ..gait.norms import correlation, geyer_to_clinical_deg
 from ..params import load_params

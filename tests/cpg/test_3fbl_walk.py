@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reflexwalk.cpg.fdb_min_search import MIN_SPEED_M_S
+from reflexwalk.cpg.fdb_min.fdb_min_search import MIN_SPEED_M_S
 from reflexwalk.cpg.passive import correlations
 from reflexwalk.cpg.runs import run, scenario_with
 from reflexwalk.errors import ScenarioError

@@ -6,7 +6,7 @@ from typing import Any
 
 import pytest
 
-from reflexwalk.cpg.fdb_min_search import BETAS, ORDER, ORDERS, greedy_search, walks
+from reflexwalk.cpg.fdb_min.fdb_min_search import BETAS, ORDER, ORDERS, greedy_search, walks
 from reflexwalk.cpg.models import N_FEEDBACKS, CpgSetting
 from reflexwalk.cpg.pathways import PATHWAYS, TYPE_CODE
 
@@ -110,7 +110,7 @@ def test_a_distal_pathway_no_cst_share_replaces_tries_the_oscillator() -> None:
 
 
 def test_trials_written_and_read_back_keep_their_types(tmp_path) -> None:  # noqa: ANN001 - pytest fixture
-    from reflexwalk.cpg.fdb_min_search import TRIAL_COLUMNS, read_trials
+    from reflexwalk.cpg.fdb_min.fdb_min_search import TRIAL_COLUMNS, read_trials
     from reflexwalk.cpg.studies import write_csv
 
     rows = [{"pass": 1, "step": 0, "pathway": "SOL_from_SOL_force", "kind": "cst", "beta": 1.0, "alpha": 0.0,
@@ -143,7 +143,7 @@ def test_fine_passes_add_small_shares_while_they_walk() -> None:
 
 # -- the gait criterion (issue 17): a share is kept only if the gait stays the FBL's ---------------------------
 
-from reflexwalk.cpg.gait_criterion import MEASURES, GaitCriterion, gait_measures, reference_cycles  # noqa: E402
+from reflexwalk.cpg.fdb_min.gait_criterion import MEASURES, GaitCriterion, gait_measures, reference_cycles  # noqa: E402
 
 FBL_SPEED = 1.4
 

@@ -123,7 +123,7 @@ def test_the_shipped_study_config_loads(tmp_path: Path):
 
 def test_the_open_loop_phase_is_the_fmus():
     """The same identity the C unit test checks (docs/cpg.md): theta(1/omega) = p + (1 - p)(1 - 1/e)."""
-    from reflexwalk.cpg.push_off import phase
+    from reflexwalk.cpg.speed.push_off import phase
 
     for omega in (0.5, 0.95, 2.0):
         assert float(phase(np.array(1.0 / omega), omega)) == pytest.approx(0.9 + 0.1 * (1 - math.exp(-1)))
@@ -133,7 +133,7 @@ def test_the_open_loop_phase_is_the_fmus():
 def test_a_stretched_pattern_misses_its_push_off():
     from scipy.interpolate import CubicSpline
 
-    from reflexwalk.cpg.push_off import stance_drive
+    from reflexwalk.cpg.speed.push_off import stance_drive
 
     theta = np.r_[np.arange(80) / 80, 1.0]
     bump = np.exp(-((theta - 0.45) / 0.08) ** 2)  # a push-off burst at 45 % of the cycle

@@ -1,4 +1,4 @@
-"""The speed command: a model's measured speed map (reflexwalk.cpg.speed_map) and `[[supraspinal]] speed_m_s`."""
+"""The speed command: a model's measured speed map (reflexwalk.cpg.speed.speed_map) and `[[supraspinal]] speed_m_s`."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from reflexwalk.cli import main as cli_main
-from reflexwalk.cpg.speed_map import (
+from reflexwalk.cpg.speed.speed_map import (
     GridCell,
     SpeedMap,
     from_grid,
@@ -146,7 +146,7 @@ def test_speedmap_command_writes_the_table(tmp_path: Path, capsys: pytest.Captur
 
 
 def test_the_sweep_summary_knows_which_speed_each_hold_asked():
-    from reflexwalk.cpg.transition import held_speed_command
+    from reflexwalk.cpg.speed.transition import held_speed_command
     from reflexwalk.scenario import SupraspinalPoint as P
 
     points = (P(10.0, speed_m_s=0.8), P(18.0, speed_m_s=0.8), P(19.0, speed_m_s=1.2), P(27.0, speed_m_s=1.2),
@@ -173,7 +173,7 @@ def test_the_shipped_sweep_resolves_through_the_shipped_speed_map():
 @pytest.mark.slow
 def test_the_speed_sweep_walks(tmp_path: Path):
     """Issue 17 target: scenarios/speed_sweep.toml walks without falling (about 100 s simulated)."""
-    from reflexwalk.cpg.transition import run_transition
+    from reflexwalk.cpg.speed.transition import run_transition
 
     root = Path(__file__).resolve().parents[2]
     assert run_transition(root / "scenarios" / "speed_sweep.toml", tmp_path) == 0

@@ -9,10 +9,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..runs.atomic import write_bytes_atomic, write_text_atomic
-from ..runs.folder import OutputFolder
-from ..scenario import SupraspinalPoint, load_scenario
-from .runs import run
+from ...runs.atomic import write_bytes_atomic, write_text_atomic
+from ...runs.folder import OutputFolder
+from ...scenario import SupraspinalPoint, load_scenario
+from ..runs import run
 
 TRANSITION_FILES = ("speed.png", "summary.json")
 WINDOW_S = 2.0  # moving window of the forward speed (about two strides)

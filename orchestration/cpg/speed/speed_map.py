@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParamsError
+from ...errors import ParamsError
 
 TABLE = "speed_map"
 #: Consecutive map points differ in speed by at least this: two grid cells closer than that are within the
@@ -91,7 +91,7 @@ def from_table(table: Any, where: str) -> SpeedMap:
 
 def load_speed_map(params_file: Path) -> SpeedMap | None:
     """The speed map of a parameter file, or None if it has none."""
-    from ..config_tables import read_toml
+    from ...config_tables import read_toml
 
     table = read_toml(Path(params_file), "parameter file", ParamsError)
     return None if TABLE not in table else from_table(table[TABLE], str(params_file))

@@ -34,10 +34,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..params import ParamValue, load_params, write_params
+from ...params import ParamValue, load_params, write_params
+from ..models import CpgSetting, cpg_parameters, feedback_activity
+from ..studies import Cell
 from .gait_criterion import MEASURES, GaitCriterion
-from .models import CpgSetting, cpg_parameters, feedback_activity
-from .studies import Cell
 
 _KIND = {"SOL_from_SOL_force": "cst", "TA_from_SOL_force": "cst", "TA_from_TA_length": "cst",
          "GAS_from_GAS_force": "cst", "VAS_from_VAS_force": "cst", "VAS_from_contralateral_load": "cst",
@@ -96,7 +96,7 @@ def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_spee
     reference walk of `base_params` with no CPG acting (the FBL)."""
     from reflexwalk.optimize.dask_pool import dask_client
 
-    from .studies import reproduce_command, run_cells
+    from ..studies import reproduce_command, run_cells
 
     known = {k: r for k, r in (reuse or {}).items() if not keep_gait or all(r.get(m) is not None for m in MEASURES)}
     criterion = None
@@ -121,14 +121,14 @@ def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_spee
                              criterion=criterion)
 
 
-GAIT_EVALUATOR = "reflexwalk.cpg.gait_criterion:evaluate"
+GAIT_EVALUATOR = "reflexwalk.cpg.fdb_min.gait_criterion:evaluate"
 
 
 def reference_criterion(base_params: Path, duration_s: float) -> GaitCriterion:
     """The gait criterion against the FBL: `base_params` walked with no CPG acting, recorded."""
-    from ..resources import scenarios_dir
+    from ...resources import scenarios_dir
+    from ..studies import WALK
     from .gait_criterion import recorded_walk, reference_cycles
-    from .studies import WALK
 
     result = recorded_walk(scenarios_dir() / Path(WALK).name, base_params, duration_s, cpg_parameters({}))
     if result.fell or result.trace is None:
@@ -249,7 +249,7 @@ def write_result(path: Path, base_params: Path, result: SearchResult, command: s
 
 
 def configure_parser(sub: Any) -> None:
-    from ..resources import params_dir, project_dir
+    from ...resources import params_dir, project_dir
 
     q = sub.add_parser("fdbmin", help="rerun the paper's fdb_min procedure -> params/3fbl_fdb_min.toml")
     q.add_argument("--base", default=str(params_dir() / "3fbl_passive.toml"), metavar="FILE",
@@ -275,9 +275,9 @@ def run(args: argparse.Namespace) -> int:
     import shlex
     import sys
 
-    from .runs import run as run_walk
-    from .runs import scenario_with
-    from .studies import write_csv, write_provenance
+    from ..runs import run as run_walk
+    from ..runs import scenario_with
+    from ..studies import write_csv, write_provenance
 
     base = Path(args.base)
     trials_dir = Path(args.trials)

@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from ..gait.norms import correlation
-from ..gait.symmetry import JOINTS, SIDES, left_right_correlation, mean_cycles
+from ...gait.norms import correlation
+from ...gait.symmetry import JOINTS, SIDES, left_right_correlation, mean_cycles
 
 #: What a trial walk records for the criterion (10 ms is plenty for cycle-mean joint angles).
 CHANNELS = ["body.com.x", "*.ground_force", "*.hip.angle", "*.knee.angle", "*.ankle.angle"]
@@ -94,8 +94,8 @@ def recorded_walk(scenario_path: Path, params_file: Path, duration_s: float, ove
     """One walk recording the criterion's channels (RunResult)."""
     import dataclasses
 
-    from ..scenario import RecordConfig
-    from .runs import run, scenario_with
+    from ...scenario import RecordConfig
+    from ..runs import run, scenario_with
 
     scenario = scenario_with(scenario_path, params_file=params_file, duration_s=duration_s)
     scenario = dataclasses.replace(scenario, record=RecordConfig(interval_s=RECORD_INTERVAL_S, channels=CHANNELS))
@@ -104,7 +104,7 @@ def recorded_walk(scenario_path: Path, params_file: Path, duration_s: float, ove
 
 def evaluate(request: Any, params_file: str, reference: Mapping[str, list[float]]) -> dict[str, Any]:
     """Dask evaluator of the fdb_min search with the criterion: the study summary plus the gait measures."""
-    from .studies import KEEP
+    from ..studies import KEEP
 
     result = recorded_walk(Path(request.scenario), Path(params_file), request.duration_s, request.overrides,
                            request.fmu_path)

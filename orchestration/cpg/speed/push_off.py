@@ -1,6 +1,6 @@
 """How much of a stance pathway's CPG pattern lands in the stance at another omega (issue 17, the ankle model).
 
-    python -m reflexwalk.cpg.push_off [--params params/3fbl_ankle.toml] [--stance-fraction 0.594]
+    python -m reflexwalk.cpg.speed.push_off [--params params/3fbl_ankle.toml] [--stance-fraction 0.594]
 
 A touchdown-synchronised oscillator restarts at every touchdown and runs at omega whatever the gait does
 (Dzeladini et al. 2014, eqs. 11, 14, 15). With a stance of fixed length T_st, a lower omega stretches the
@@ -23,9 +23,9 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from ..params import load_params
-from ..resources import params_dir
-from .pathways import KNOTS, shape_key
+from ...params import load_params
+from ...resources import params_dir
+from ..pathways import KNOTS, shape_key
 
 SLOWDOWN_ONSET = 0.9  # cpg.slowdown_onset, the FMU's default (fmu_build/variables.py)
 GRID_OMEGAS = (0.2, 0.43, 0.66, 0.89, 1.12, 1.35, 1.58, 2.04, 2.5)  # Hz, columns of the 11 x 11 grid
@@ -57,7 +57,7 @@ def stance_drive(g: CubicSpline, omega: float, nominal: float, stance_s: float) 
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m reflexwalk.cpg.push_off", description=__doc__,
+    ap = argparse.ArgumentParser(prog="python -m reflexwalk.cpg.speed.push_off", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--params", type=Path, default=params_dir() / "3fbl_ankle.toml")
     ap.add_argument("--stance-fraction", type=float, default=FBL_STANCE_FRACTION)
