@@ -275,7 +275,7 @@ class Optimization:
     def write_plot(self) -> None:
         if not self.scores:
             return
-        from .convergence_plot import plot_convergence
+        from .figures.convergence_plot import plot_convergence
 
         title = (f"{self.config.source.name}: {self.config.algorithm}, population {self.config.population}, "
                  f"seed {self.config.seed}, {self.generations_done} generations")

@@ -1,9 +1,9 @@
-"""Final selection of an optimization's candidate on fresh terrains (reflexwalk.optimize.reselect)."""
+"""Final selection of an optimization's candidate on fresh terrains (reflexwalk.optimize.selection.reselect)."""
 
 from __future__ import annotations
 
-from reflexwalk.optimize.reselect import SELECTION_SEEDS, top_candidates
-from reflexwalk.optimize.validate import VALIDATION_SEEDS
+from reflexwalk.optimize.selection.reselect import SELECTION_SEEDS, top_candidates
+from reflexwalk.optimize.selection.validate import VALIDATION_SEEDS
 
 
 def _record(generation: int, index: int, stage: int, value: float | None, point: tuple[float, ...]) -> dict:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from reflexwalk.optimize import validate
+from reflexwalk.optimize.selection import validate
 
 
 def test_seed_ranges_and_lists() -> None:
@@ -50,7 +50,7 @@ def test_selection_seeds_are_refused(capsys: pytest.CaptureFixture, tmp_path: Pa
 
 
 def test_figures_table_row_and_norm_row() -> None:
-    from reflexwalk.optimize.gait_figures import to_markdown
+    from reflexwalk.optimize.figures.gait_figures import to_markdown
 
     joint = {"r": 0.95, "rmse_deg": 5.0, "rom_ratio": 1.25, "mean_offset_deg": 3.0, "in_band": 0.8}
     grf = {"first_peak_bw": 1.0, "second_peak_bw": 1.1, "trough_bw": 0.7, "impact_bw": 3.3, "stance_pct": 59.5}

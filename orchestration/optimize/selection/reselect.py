@@ -1,6 +1,7 @@
 """Pick the final parameter set of an optimization on longer walks over fresh terrains (a selection set).
 
-    python -m reflexwalk.optimize.reselect CONFIG RUN_DIR --out params/fbl_opt_seedN.toml [--top 5] [--duration 60]
+    python -m reflexwalk.optimize.selection.reselect CONFIG RUN_DIR --out params/fbl_opt_seedN.toml \
+        [--top 5] [--duration 60]
 
 Why: an optimization scores each candidate on a few short terrains (quick_fbl: 3 x 15 s), so its best candidate
 can be the one that was luckiest there; the quick seed-2 and seed-3 bests fell on an unseen terrain after 54 s
@@ -23,12 +24,12 @@ from typing import Any
 
 import numpy as np
 
-from .config import OptimizeConfig, OptimizeConfigError, load_config
-from .evaluation import EvaluationRequest
-from .fitness import Fitness, stage_fitness, worst
-from .run import candidate_overrides, load_start
-from .run_folder import RunFolder
-from .simulation_evaluator import evaluate
+from ..config import OptimizeConfig, OptimizeConfigError, load_config
+from ..evaluation import EvaluationRequest
+from ..fitness import Fitness, stage_fitness, worst
+from ..run import candidate_overrides, load_start
+from ..run_folder import RunFolder
+from ..simulation_evaluator import evaluate
 from .validate import VALIDATION_SEEDS
 
 SELECTION_SEEDS = (101, 102, 103)
@@ -105,7 +106,8 @@ def write_selected(out: Path, config: OptimizeConfig, run_dir: Path, chosen: Can
              f"{[w['fell'] for w in r['walks']]}" for r in rows]
     header = (f"Optimized FBL parameters: `reflexwalk optimize {config.source}` (seed {config.seed}, "
               f"{config.algorithm}) in {run_dir},\n"
-              f"then `python -m reflexwalk.optimize.reselect`: the {len(rows)} fittest distinct candidates re-walked "
+              f"then `python -m reflexwalk.optimize.selection.reselect`: "
+              f"the {len(rows)} fittest distinct candidates re-walked "
               f"{duration_s:g} s on the selection terrains {list(SELECTION_SEEDS)} (worst counts):\n"
               + "\n".join(lines) + "\n"
               f"Chosen: generation {chosen.generation}, candidate {chosen.index}.")
@@ -113,7 +115,7 @@ def write_selected(out: Path, config: OptimizeConfig, run_dir: Path, chosen: Can
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m reflexwalk.optimize.reselect", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m reflexwalk.optimize.selection.reselect", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("config", type=Path, help="the optimization's CONFIG")
     parser.add_argument("run_dir", type=Path, help="its run folder (history.jsonl, checkpoint.json)")

@@ -1,6 +1,6 @@
 """The human-likeness figures of parameter sets side by side (issue 13), for params/README.md.
 
-    python -m reflexwalk.optimize.gait_figures params/gh2010.toml params/fbl_opt_seed1.toml ... \
+    python -m reflexwalk.optimize.figures.gait_figures params/gh2010.toml params/fbl_opt_seed1.toml ... \
         [--duration 20] [--survival runs/validate20/walks.jsonl]
 
 Each file walks `scenarios/walk_flat.toml` for `--duration` seconds (recorded at 1 kHz) and is scored
@@ -24,10 +24,10 @@ from reflexwalk.runs.output import write_run
 from reflexwalk.scenario import load_scenario
 from reflexwalk.simulation import simulate
 
-from ..resources import scenarios_dir
-from .config import FitnessConfig
-from .fitness import human_cost
-from .validate import read_jsonl, survival
+from ...resources import scenarios_dir
+from ..config import FitnessConfig
+from ..fitness import human_cost
+from ..selection.validate import read_jsonl, survival
 
 
 def figures(params_file: Path, duration: float, norm: str = DEFAULT_NORM, out_dir: Path | None = None,
@@ -86,7 +86,7 @@ def to_markdown(rows: list[tuple[str, dict[str, Any]]], surv: dict[str, dict[str
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m reflexwalk.optimize.gait_figures", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m reflexwalk.optimize.figures.gait_figures", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("files", nargs="+", type=Path)
     parser.add_argument("--duration", type=float, default=20.0)

@@ -1,7 +1,7 @@
 """Validate parameter sets on terrains an optimization never saw (issues 5 and 13).
 
-    python -m reflexwalk.optimize.validate params/fbl_opt_seed1.toml [...] [--duration 60] [--workers 2]
-    python -m reflexwalk.optimize.validate params/*.toml --seeds 1001-1020 --no-flat --jsonl runs/v20.jsonl
+    python -m reflexwalk.optimize.selection.validate params/fbl_opt_seed1.toml [...] [--duration 60] [--workers 2]
+    python -m reflexwalk.optimize.selection.validate params/*.toml --seeds 1001-1020 --no-flat --jsonl runs/v20.jsonl
 
 Each file walks `scenarios/walk_flat.toml` (unless `--no-flat`) and `scenarios/walk_slopes.toml` with the
 terrain seeds `--seeds` (default VALIDATION_SEEDS), for `--duration` seconds each. The optimizer's own terrain
@@ -169,7 +169,7 @@ def survival_markdown(rows: list[dict[str, Any]], duration: float) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m reflexwalk.optimize.validate", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m reflexwalk.optimize.selection.validate", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("files", nargs="+", type=Path, help="parameter files")
     parser.add_argument("--duration", type=float, default=60.0)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .fitness import STAGE_NAMES
+from ..fitness import STAGE_NAMES
 
 
 def plot_convergence(path: Path, scores: Sequence[float], population: int, title: str) -> None:
