@@ -75,22 +75,17 @@ def test_the_link_checker_finds_a_broken_link(tmp_path: Path) -> None:
 
 #: Past a dozen modules a folder is grouped by concept into subpackages (docs/architecture.md, "Folders").
 MAX_MODULES = 12
-#: Folders over the limit when this check came, held at that count: the package root (the master, scenarios,
-#: parameter files, the CLI) has 13 modules; it may not grow.
-HELD_AT = {"orchestration": 13}
 
 
-def oversized_folders(root: Path, limit: int = MAX_MODULES, held: dict[str, int] | None = None) -> list[str]:
+def oversized_folders(root: Path, limit: int = MAX_MODULES) -> list[str]:
     """Folders under `root` (and `root` itself) with more than `limit` .py files directly in them."""
-    held = held or {}
     folders = sorted({path.parent for path in root.rglob("*.py")})
     counts = {str(folder.relative_to(root.parent)): len(list(folder.glob("*.py"))) for folder in folders}
-    return [f"{name}: {n} .py files (at most {held.get(name, limit)})" for name, n in counts.items()
-            if n > held.get(name, limit)]
+    return [f"{name}: {n} .py files (at most {limit})" for name, n in counts.items() if n > limit]
 
 
 def test_no_package_folder_has_more_than_a_dozen_modules() -> None:
-    big = oversized_folders(REPO / "orchestration", held=HELD_AT)
+    big = oversized_folders(REPO / "orchestration")
     assert not big, "group these folders by concept into subpackages:\n" + "\n".join(big)
 
 
@@ -100,7 +95,7 @@ def test_the_folder_size_check_sees_a_big_folder(tmp_path: Path) -> None:
         (tmp_path / "pkg" / "big" / f"m{i}.py").write_text("")
     (tmp_path / "pkg" / "m.py").write_text("")
     assert oversized_folders(tmp_path / "pkg") == ["pkg/big: 13 .py files (at most 12)"]
-    assert oversized_folders(tmp_path / "pkg", held={"pkg/big": 13}) == []
+    assert oversized_folders(tmp_path / "pkg", limit=13) == []
 
 
 def test_every_package_folder_is_shipped() -> None:

@@ -23,7 +23,7 @@ from ..gait.cycles import human_norm_scores, joint_angle_correlation
 from ..gait.norms import DEFAULT_NORM
 from ..gait.symmetry import gait_symmetry
 from .folder import OutputFolder
-from ..report import write_report
+from .report import write_report
 from ..simulation import RunResult
 from . import channels as ch
 from .trace_io import Trace, TraceError, read_trace, write_trace

@@ -16,18 +16,18 @@ import numpy as np  # noqa: E402
 from reflexwalk.mechanics import BodyParameters, Terrain  # noqa: E402
 from reflexwalk.mechanics.kinematics import BodyLayout, stick_figure  # noqa: E402
 
-from .gait.cycles import CycleView, human_norm_scores  # noqa: E402
-from .gait.metrics import BODY_WEIGHT_N  # noqa: E402
-from .gait.norms import (  # noqa: E402
+from ..gait.cycles import CycleView, human_norm_scores  # noqa: E402
+from ..gait.metrics import BODY_WEIGHT_N  # noqa: E402
+from ..gait.norms import (  # noqa: E402
     DEFAULT_NORM,
     NORM_LABELS,
     emg_on_periods,
     geyer_to_clinical_deg,
     norm_band,
 )
-from .runs.atomic import write_bytes_atomic  # noqa: E402
-from .runs.channels import MUSCLES, SEGMENTS  # noqa: E402
-from .runs.trace_io import Trace  # noqa: E402
+from .atomic import write_bytes_atomic  # noqa: E402
+from .channels import MUSCLES, SEGMENTS  # noqa: E402
+from .trace_io import Trace  # noqa: E402
 
 PCT = np.linspace(0.0, 100.0, 101)
 SIDE_STYLE = {"left": dict(color="tab:blue", ls="-"), "right": dict(color="tab:red", ls="--")}
