@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
-from reflexwalk.optimize.selection.reselect import SELECTION_SEEDS, top_candidates
+from pathlib import Path
+
+from reflexwalk.optimize.config import load_config
+from reflexwalk.optimize.selection.reselect import SELECTION_SEEDS, selection_walk, top_candidates
 from reflexwalk.optimize.selection.validate import VALIDATION_SEEDS
+from reflexwalk.optimize.simulation_evaluator import evaluate
+
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _record(generation: int, index: int, stage: int, value: float | None, point: tuple[float, ...]) -> dict:
@@ -27,3 +33,11 @@ def test_top_candidates_rank_by_stage_then_value_and_skip_repeated_points() -> N
 
 def test_selection_terrains_are_not_the_validation_terrains() -> None:
     assert not set(SELECTION_SEEDS) & set(VALIDATION_SEEDS)
+
+
+def test_the_selection_walks_with_the_configs_evaluator_options() -> None:
+    """Without the options the human stage's measures are missing and every stage-5 value is -inf (issue 13)."""
+    config = load_config(REPO / "studies" / "optimize" / "humanlike_ta.toml")
+    walk = selection_walk(config)
+    assert walk.func is evaluate and walk.keywords == {"human_measures": True}
+    assert selection_walk(load_config(REPO / "studies" / "optimize" / "quick_fbl.toml")).keywords == {}

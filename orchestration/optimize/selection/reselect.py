@@ -15,9 +15,11 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import json
 import math
 import sys
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -64,6 +66,12 @@ def top_candidates(history: list[dict[str, Any]], top: int) -> list[Candidate]:
     return out
 
 
+def selection_walk(config: OptimizeConfig) -> Callable[[EvaluationRequest], Any]:
+    """The optimizer's own evaluator with the CONFIG's `[evaluator] options` (e.g. the human stage's measures,
+    without which every stage-5 value would be -inf)."""
+    return functools.partial(evaluate, **config.evaluator.options)
+
+
 def reselect(config: OptimizeConfig, run_dir: Path, *, top: int = TOP, duration_s: float = DURATION_S,
              workers: int = 2) -> tuple[Candidate, list[dict[str, Any]]]:
     """Re-walk the top candidates; returns the chosen one and one row per candidate (its walks and worst fitness)."""
@@ -83,8 +91,8 @@ def reselect(config: OptimizeConfig, run_dir: Path, *, top: int = TOP, duration_
                                   unit_point=c.unit_point, terrain_seed=seed, duration_s=duration_s,
                                   scenario=config.scenario, fmu_path=fmu)
                 for c in candidates for seed in SELECTION_SEEDS]
-    with ProcessPoolExecutor(max_workers=workers) as pool:  # the optimizer's own evaluator, on 60 s walks
-        summaries = [dict(s) for s in pool.map(evaluate, requests)]
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        summaries = [dict(s) for s in pool.map(selection_walk(config), requests)]
     rows = []
     for i, c in enumerate(candidates):
         walks = summaries[i * len(SELECTION_SEEDS):(i + 1) * len(SELECTION_SEEDS)]
