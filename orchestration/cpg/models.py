@@ -48,7 +48,7 @@ EXTRA_MODELS: dict[str, dict[str, CpgSetting]] = {
 ALL_SETTINGS = {**TABLE3, **EXTRA_MODELS}
 #: The models with a parameter file params/3fbl_<model>.toml (fdb_min and fdb_min_sol_first: the procedure's
 #: results with the two orders of fdb_min_search.ORDERS; fdb_min_limping: the search without the gait criterion,
-#: issue 17; speed: the modulability optimization's design, studies/cpg_speed).
+#: issue 17; speed: the co-optimized modulability design, studies/cpg_speed_coopt).
 MODELS = (*TABLE3, *EXTRA_MODELS, "fdb_min_table3", "fdb_min_sol_first", "fdb_min_limping", "speed")
 #: Feedback pathways of the FBL (the 15 interneurons of Table 1), for the "all feedbacks" activity.
 N_FEEDBACKS = 15
