@@ -7,8 +7,8 @@ ground, speed commands only (the master turns them into omega and mu through the
 change), the nominal command until 8 s (the CPGs engage at 5 s), then:
 
 - `direct`: a 1 s ramp to the speed, then 60 s at it (69 s in all);
-- `stepped`: up the map from its slowest speed, 7 s at each lower speed (1 s ramps), then 60 s at the speed:
-  the way the optimization walk and a sweep reach a fast command.
+- `stepped`: up the map from its slowest speed, 6 s at each lower speed (1 s ramps), then 60 s at the speed:
+  the timing of the modulability optimization walk (studies/cpg_speed_coopt/modulability.toml).
 
 The reached speed is the CoM advance from 2 s after the ramp to the speed ends to the end of the walk, over that
 time. Writes DIR/holds.csv and DIR/holds.md (one row per speed and approach: fell at, reached, error).
@@ -26,7 +26,7 @@ from typing import Any
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 NOMINAL_OMEGA_HZ, NOMINAL_MU = 0.950237, 1.0
-SETTLE_S, RAMP_S, STEP_HOLD_S, HOLD_S, SKIP_S = 8.0, 1.0, 7.0, 60.0, 2.0
+SETTLE_S, RAMP_S, STEP_HOLD_S, HOLD_S, SKIP_S = 8.0, 1.0, 6.0, 60.0, 2.0
 
 
 def schedule(speeds: list[float], target: float, stepped: bool) -> tuple[list[tuple[float, float]], float]:
@@ -41,7 +41,7 @@ def schedule(speeds: list[float], target: float, stepped: bool) -> tuple[list[tu
 
 
 def walk(job: tuple[str, float, bool]) -> dict[str, Any]:
-    from reflexwalk.cpg.speed_map import load_speed_map
+    from reflexwalk.cpg.speed.speed_map import load_speed_map
     from reflexwalk.params import load_params
     from reflexwalk.scenario import RecordConfig, SupraspinalPoint, load_scenario
     from reflexwalk.simulation import simulate
@@ -69,7 +69,7 @@ def walk(job: tuple[str, float, bool]) -> dict[str, Any]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from reflexwalk.cpg.speed_map import load_speed_map
+    from reflexwalk.cpg.speed.speed_map import load_speed_map
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("params", type=Path, nargs="?", default=ROOT / "params" / "3fbl_speed.toml")
