@@ -168,6 +168,11 @@ class OptimizeConfig:
                 data["fitness"].pop(key)
         if self.fitness.objective == "walk":  # the default objective: runs made before it existed keep their digest
             data["fitness"].pop("objective")
+        # The start and scenario files count by their parsed content, not by where the checkout lies: a run
+        # resumes in any clone, and an edited start file (values, not comments) is refused.
+        for key in ("start", "scenario"):
+            path = getattr(self, key)
+            data[key] = None if path is None else read_toml(path, f"{key} file of {self.source}", OptimizeConfigError)
         text = json.dumps(data, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -109,3 +110,27 @@ def test_open_parameters_are_checked_against_the_fmu(tmp_path: Path, monkeypatch
         check_open_parameters(tmp_path / "x.fmu", config.parameters, config.source)
     fake.variables["p.c"] = real("p.c", 0.0, 2.0)
     check_open_parameters(tmp_path / "x.fmu", config.parameters, config.source)  # all inside: no error
+
+
+def test_the_digest_follows_the_start_files_values_not_the_checkouts_location(tmp_path: Path) -> None:
+    """A run resumes in any clone: the digest reads the start (and scenario) file's values, not its path."""
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    here, there = load_config(write_config(tmp_path / "a")), load_config(write_config(tmp_path / "b"))
+    assert here.start != there.start and here.digest() == there.digest()
+    start = tmp_path / "b" / "start.toml"
+    start.write_text("# a comment changes nothing\n" + start.read_text(encoding="utf-8"), encoding="utf-8")
+    assert load_config(tmp_path / "b" / "config.toml").digest() == here.digest()
+    start.write_text(start.read_text(encoding="utf-8").replace("a = 0.5", "a = 0.6"), encoding="utf-8")
+    assert load_config(tmp_path / "b" / "config.toml").digest() != here.digest()
+
+
+def test_every_committed_run_can_be_resumed_from_this_checkout() -> None:
+    """The committed checkpoints were written for their CONFIG as it stands (a changed CONFIG is a new run)."""
+    root = Path(__file__).resolve().parents[2]
+    checkpoints = sorted((root / "studies").rglob("checkpoint.json"))
+    assert checkpoints
+    for checkpoint in checkpoints:
+        data = json.loads(checkpoint.read_text(encoding="utf-8"))
+        config = load_config(root / data["config"])
+        assert data["config_digest"] == config.digest(), f"{checkpoint}: written for another {data['config']}"
