@@ -80,6 +80,9 @@ class FitnessConfig:
     # more than the paper's gaits; issue 13), and stage 5 trades energy against the other terms.
     cot_weight: float = 0.0
     cot_target_j_per_kg_m: float = 3.0
+    # With objective = "evaluator": the module of the evaluator function, whose STAGE_NAMES and STAGE_SCALES name
+    # and scale its stages (fitness.py). Set by load_config from [evaluator] function, not a CONFIG key.
+    stages_module: str = ""
 
 
 HUMAN_STAGE_KEYS = ("humanlike", "cot_limit_j_per_kg_m", "grf_weight", "band_weight", "stance_weight",
@@ -168,6 +171,7 @@ class OptimizeConfig:
                 data["fitness"].pop(key)
         if self.fitness.objective == "walk":  # the default objective: runs made before it existed keep their digest
             data["fitness"].pop("objective")
+        data["fitness"].pop("stages_module")  # derived from the evaluator function, which counts
         # The start and scenario files count by their parsed content, not by where the checkout lies: a run
         # resumes in any clone, and an edited start file (values, not comments) is refused.
         for key in ("start", "scenario"):
@@ -381,7 +385,9 @@ def load_config(path: Path | str) -> OptimizeConfig:
         parameters=parameters,
         start=start,
         scenario=scenario,
-        fitness=FitnessConfig(**sections["fitness"]),
+        fitness=FitnessConfig(**sections["fitness"], **(
+            {"stages_module": evaluator.function.partition(":")[0]}
+            if sections["fitness"].get("objective") == "evaluator" else {})),
         pso=PsoConfig(**sections["pso"]),
         cmaes=CmaesConfig(**sections["cmaes"]),
         evaluator=evaluator,

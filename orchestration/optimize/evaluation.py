@@ -24,7 +24,8 @@ SUMMARY_KEYS = ("fell", "fall_time_s", "distance_m", "steady_speed_m_s", "mean_s
                 "metabolic_energy_j", "cot_j_per_kg_m", "knee_overextension_rad_s", "duration_s",
                 "human",  # the human-likeness measures, when the evaluator computes them
                 # an evaluator's own objective (modulability.py)
-                "objective_stage", "objective_value", "commands_walked", "command_speeds_m_s")
+                "objective_stage", "objective_value", "commands_walked", "command_speeds_m_s",
+                "objective_measures")  # fdb_min_objective.py: its criterion measures and feedback share
 
 
 @dataclass(frozen=True)

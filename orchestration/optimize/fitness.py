@@ -23,6 +23,7 @@ A candidate walks on several terrains and its *worst* evaluation counts. All fun
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -31,18 +32,21 @@ from typing import Any
 from .config import FitnessConfig
 
 STAGE_NAMES = ("failed", "distance", "speed", "knee", "energy", "human")
-LAST_STAGE = len(STAGE_NAMES) - 1
 #: `[fitness] objective = "evaluator"`: the evaluator ranks its own walks (e.g. `modulability.py`) and returns
 #: these two summary keys; its stage names come with it.
 OBJECTIVE_STAGE_KEY, OBJECTIVE_VALUE_KEY = "objective_stage", "objective_value"
 
 
+def _stages_module(config: FitnessConfig) -> Any:
+    """The module that names and scales an evaluator objective's stages (modulability.py unless the CONFIG's
+    evaluator function lives elsewhere)."""
+    return importlib.import_module(config.stages_module or "reflexwalk.optimize.modulability")
+
+
 def stage_names(config: FitnessConfig) -> tuple[str, ...]:
     if config.objective == "walk":
         return STAGE_NAMES
-    from .modulability import STAGE_NAMES as MODULABILITY_NAMES
-
-    return MODULABILITY_NAMES
+    return tuple(_stages_module(config).STAGE_NAMES)
 
 
 @dataclass(frozen=True)
@@ -76,10 +80,10 @@ def stage_fitness(summary: Mapping[str, Any], config: FitnessConfig) -> Fitness:
     With `objective = "evaluator"` the summary's own (objective_stage, objective_value) is the fitness.
     """
     if config.objective != "walk":
-        stage = int(summary[OBJECTIVE_STAGE_KEY])
-        if not 1 <= stage <= LAST_STAGE:
-            raise ValueError(f"objective_stage = {stage}; expected 1..{LAST_STAGE}")
-        return Fitness(stage, _finite_or(summary[OBJECTIVE_VALUE_KEY], -math.inf), stage_names(config))
+        stage, names = int(summary[OBJECTIVE_STAGE_KEY]), stage_names(config)
+        if not 1 <= stage < len(names):
+            raise ValueError(f"objective_stage = {stage}; expected 1..{len(names) - 1}")
+        return Fitness(stage, _finite_or(summary[OBJECTIVE_VALUE_KEY], -math.inf), names)
     distance = _finite_or(summary["distance_m"], -math.inf)
     upright = not bool(summary["fell"])
     if not (distance >= config.d_lim_m and (upright or not config.require_no_fall)):
@@ -132,9 +136,7 @@ def best_index(fitnesses: list[Fitness]) -> int:
 def stage_scale(stage: int, config: FitnessConfig) -> float:
     """A typical magnitude of the stage's value, so the squashing in `to_loss` keeps resolution."""
     if config.objective != "walk":
-        from .modulability import STAGE_SCALES
-
-        return STAGE_SCALES.get(stage, 1.0)
+        return getattr(_stages_module(config), "STAGE_SCALES", {}).get(stage, 1.0)
     scales = {1: config.d_lim_m, 2: config.speed_tolerance_m_s, 3: config.knee_limit_rad_s or 1.0, 4: 1.0, 5: 1.0}
     return scales.get(stage, 1.0)
 
