@@ -15,12 +15,17 @@ feedback part could widen it). This module turns that into an objective for `ref
   `measure_s`. The walk thereby also tests the transitions between neighbouring commands, and the tail that the
   gait at the last command lasts (a fall in the tail counts as a fall in the last command: without a tail, a
   design that falls just after the walk ends looks as fit as one that keeps walking).
+- **Direct starts** (optional, `direct_commands`): each such command is also walked on its own, from the start at
+  that command (as a cell of `reflexwalk cpg grid` is, the CPGs engaging at `cpg.engage_time`), for `direct_s`.
+  The path alone never starts a command from the FBL gait, and a design can walk a whole path yet fall when
+  started at one of its commands (studies/cpg_speed_coopt/check_speeds.py). The direct starts are walked only
+  once the path is walked to the end.
 - **Staged fitness** (the optimizer's lexicographic order, `fitness.py`): the evaluator computes (stage, value)
   itself and returns them as `objective_stage` / `objective_value` in its summary.
 
 | stage | value (maximised) | passed when |
 |---|---|---|
-| 1 walks | commands held to the end + the fraction of the one it fell in (0..K) | two commands walked |
+| 1 walks | commands held to the end + the fraction of the one it fell in (0..K), + the direct starts walked (each the fraction of `direct_s` before its fall) | two commands walked; with direct starts: all K and every direct start |
 | 2 span | monotone span of the commands walked (below) [m/s] | all walked, no fall, span >= `target_span_m_s` |
 | 3 smooth | -(coefficient of variation of the K - 1 speed steps) | <= `smooth_limit` |
 | 4 steady | -(largest within-hold speed spread, max - min of 1 s windows over the measured part) [m/s] | (last stage) |
@@ -66,13 +71,17 @@ class PathSettings:
     target_span_m_s: float = 1.0
     smooth_limit: float = 0.5
     tail_s: float = 0.0
+    direct_commands: tuple[tuple[float, float], ...] = ()
+    direct_s: float = 20.0
 
     def __post_init__(self) -> None:
         if len(self.commands) < 2:
             raise ValueError(f"commands = {self.commands!r}; expected at least two [omega, mu] pairs")
-        for omega, mu in self.commands:
+        for omega, mu in (*self.commands, *self.direct_commands):
             if not (0.05 <= omega <= 10.0 and 0.0 < mu <= 10.0):
                 raise ValueError(f"command [{omega}, {mu}]; expected omega in [0.05, 10] Hz, mu in (0, 10]")
+        if self.direct_commands and not self.direct_s > 0.0:
+            raise ValueError(f"direct_s = {self.direct_s}; expected a duration > 0 s")
         if not 0.0 < self.measure_s <= self.hold_s:
             raise ValueError(f"measure_s = {self.measure_s}; expected 0 < measure_s <= hold_s = {self.hold_s}")
         if not self.tail_s >= 0.0:
@@ -139,10 +148,13 @@ def plateau_speeds(time: np.ndarray, com_x: np.ndarray, segments: Sequence[tuple
 
 
 def modulability_fitness(speeds: Sequence[float], spreads: Sequence[float], walked: float, n_commands: int,
-                         settings: PathSettings) -> tuple[int, float]:
-    """(stage, value) of one command walk, as in the module's table."""
+                         settings: PathSettings, direct_walked: float = 0.0) -> tuple[int, float]:
+    """(stage, value) of one command walk (and its direct starts), as in the module's table."""
     if len(speeds) < 2:
         return 1, float(walked)
+    n_direct = len(settings.direct_commands)
+    if n_direct and not (len(speeds) == n_commands and direct_walked >= n_direct):
+        return 1, float(walked) + (float(direct_walked) if len(speeds) == n_commands else 0.0)
     v = np.asarray(speeds, dtype=float)
     steps = np.diff(v)
     span = float(v[-1] - v[0] - 2.0 * np.clip(-steps, 0.0, None).sum())
@@ -157,13 +169,16 @@ def modulability_fitness(speeds: Sequence[float], spreads: Sequence[float], walk
 
 def evaluate(request: EvaluationRequest, *, commands: Sequence[Sequence[float]], settle_s: float = 8.0,
              ramp_s: float = 1.0, hold_s: float = 6.0, measure_s: float = 3.0, target_span_m_s: float = 1.0,
-             smooth_limit: float = 0.5, tail_s: float = 0.0) -> dict[str, Any]:
-    """Walk the command path with the request's design; summary with the objective's stage and value."""
+             smooth_limit: float = 0.5, tail_s: float = 0.0, direct_commands: Sequence[Sequence[float]] = (),
+             direct_s: float = 20.0) -> dict[str, Any]:
+    """Walk the command path (and the direct starts) with the request's design; summary with the objective's
+    stage and value."""
     from reflexwalk.scenario import RecordConfig, SupraspinalPoint, load_scenario
     from reflexwalk.simulation import simulate
 
     settings = PathSettings(tuple((float(o), float(m)) for o, m in commands), settle_s, ramp_s, hold_s,
-                            measure_s, target_span_m_s, smooth_limit, tail_s)
+                            measure_s, target_span_m_s, smooth_limit, tail_s,
+                            tuple((float(o), float(m)) for o, m in direct_commands), float(direct_s))
     if request.scenario is None:
         raise ValueError("the modulability evaluator needs a scenario (CONFIG key 'scenario'): the flat walk")
     overrides = split_design(request.overrides)
@@ -179,7 +194,20 @@ def evaluate(request: EvaluationRequest, *, commands: Sequence[Sequence[float]],
     trace = result.trace
     speeds, spreads, walked = plateau_speeds(trace.time, trace["body.com.x"], settings.segments(),
                                              None if fall_time is None else float(fall_time), settings.tail_s)
-    stage, value = modulability_fitness(speeds, spreads, walked, len(settings.commands), settings)
+    direct: list[float] = []
+    if settings.direct_commands and len(speeds) == len(settings.commands):
+        base = load_scenario(Path(request.scenario))
+        for omega, mu in settings.direct_commands:
+            # as a grid cell: the scenario's own schedule (none on flat ground), the command as the start values
+            start = dataclasses.replace(base, duration_s=settings.direct_s)
+            outcome = simulate(start, overrides={**overrides, "supraspinal.frequency_start": omega,
+                                                 "supraspinal.amplitude_start": mu},
+                               fmu_path=request.fmu_path, record=False).summary
+            fell_at = outcome.get("fall_time_s") if outcome.get("fell") else None
+            direct.append(1.0 if fell_at is None else max(0.0, min(1.0, float(fell_at) / settings.direct_s)))
+    stage, value = modulability_fitness(speeds, spreads, walked, len(settings.commands), settings, sum(direct))
     summary.update({"objective_stage": stage, "objective_value": value, "command_speeds_m_s": speeds,
                     "command_spreads_m_s": spreads, "commands_walked": walked})
+    if settings.direct_commands:
+        summary["objective_measures"] = {"direct_walked": direct}
     return summary

@@ -143,3 +143,18 @@ def test_a_stretched_pattern_misses_its_push_off():
     assert nominal["stance"] == pytest.approx(1.0) and nominal["peak_s"] == pytest.approx(0.45 / 0.95, abs=2e-3)
     assert stance_drive(g, 0.43, 0.95, 0.625)["push_off"] < 0.2  # at 0.43 Hz the burst comes after take-off
     assert stance_drive(g, 2.0, 0.95, 0.625)["peak_s"] < 0.25  # at 2 Hz it comes early
+
+
+def test_direct_starts_must_all_walk_before_the_span_counts():
+    direct = dataclasses.replace(SETTINGS, direct_commands=((0.3, 1.0), (1.5, 2.2)), direct_s=20.0)
+    speeds, spreads = [0.6, 1.1, 1.7], [0.01, 0.01, 0.01]
+    assert modulability_fitness(speeds, spreads, 3.0, 3, direct, direct_walked=2.0)[0] == 4  # as without them
+    assert modulability_fitness(speeds, spreads, 3.0, 3, direct, direct_walked=1.5) == (1, 4.5)
+    # a path that falls halfway is worse than a whole path with a direct start that falls (nothing walked direct)
+    assert modulability_fitness(speeds[:2], spreads[:2], 2.5, 3, direct) == (1, 2.5)
+    assert modulability_fitness(speeds[:2], spreads[:2], 2.5, 3, direct) < \
+        modulability_fitness(speeds, spreads, 3.0, 3, direct, direct_walked=0.0)
+    with pytest.raises(ValueError, match="direct_s"):
+        dataclasses.replace(direct, direct_s=0.0)
+    with pytest.raises(ValueError, match="command"):
+        dataclasses.replace(direct, direct_commands=((0.0, 1.0),))
