@@ -25,10 +25,13 @@ feedback part could widen it). This module turns that into an objective for `ref
 
 | stage | value (maximised) | passed when |
 |---|---|---|
-| 1 walks | commands held to the end + the fraction of the one it fell in (0..K), + the direct starts walked (each the fraction of `direct_s` before its fall) | two commands walked; with direct starts: all K and every direct start |
+| 1 walks | commands held to the end + the fraction of the one it fell in (0..K) (*) | two commands walked (*) |
 | 2 span | monotone span of the commands walked (below) [m/s] | all walked, no fall, span >= `target_span_m_s` |
 | 3 smooth | -(coefficient of variation of the K - 1 speed steps) | <= `smooth_limit` |
 | 4 steady | -(largest within-hold speed spread, max - min of 1 s windows over the measured part) [m/s] | (last stage) |
+
+(*) With direct starts: each adds the fraction of `direct_s` it walked before a fall, and stage 1 passes only when
+all K commands and every direct start are walked.
 
 The monotone span is v_last - v_1 - 2 x (sum of the drops between neighbouring commands) over the commands
 held before a fall. Stage 2 rewards the span of steady speeds reached without falling (issue 17), also for a
