@@ -252,6 +252,8 @@ def _cpg_parameters() -> list[Variable]:
                       "eq. 14 p: phase from which the oscillator slows down so that theta never exceeds 1"))
     out.append(_param("cpg.engage_time", "par.cpg.engage_time", 0.0, "s", 0.0, 3600.0,
                       "CPGs act (alpha < 1) only from the first synchronisation event at or after this time"))
+    out.append(_param("cpg.engage_ramp", "par.cpg.engage_ramp", 0.0, "s", 0.0, 60.0,
+                      "from that event each CPG share rises linearly from 0 to 1 - alpha over this time (0: at once)"))
     out.append(_param("supraspinal.frequency_start", "par.cpg.frequency_start", CPG_FREQUENCY_DEFAULT, "Hz",
                       0.05, 10.0, "omega while the input supraspinal.frequency is 0 (not driven)", "tunable"))
     out.append(_param("supraspinal.amplitude_start", "par.cpg.amplitude_start", 1.0, "1", 0.0, 10.0,

@@ -112,6 +112,7 @@ void rw_cpg_leg_init(RwCpgLegState *st, const RwCpgSpline splines[RW_N_CPG])
     for (c = 0; c < RW_N_OSC; c++) {
         st->phase[c] = 0.0;
         st->synced[c] = 0;
+        st->synced_step[c] = 0;
         st->theta_g[c] = 0.0;
     }
     for (c = 0; c < RW_N_CPG; c++) {
@@ -121,16 +122,29 @@ void rw_cpg_leg_init(RwCpgLegState *st, const RwCpgSpline splines[RW_N_CPG])
     }
 }
 
-void rw_cpg_leg_sync(RwCpgLegState *st, int touched_down, int took_off, int engaged)
+static void rw_cpg_sync_one(RwCpgLegState *st, int o, int engaged, long long k)
+{
+    st->phase[o] = 0.0;
+    if (engaged && !st->synced[o]) {
+        st->synced[o] = 1;
+        st->synced_step[o] = k;
+    }
+}
+
+void rw_cpg_leg_sync(RwCpgLegState *st, int touched_down, int took_off, int engaged, long long k)
 {
     if (touched_down) {
-        st->phase[RW_OSC_TOUCHDOWN] = 0.0;
-        st->synced[RW_OSC_TOUCHDOWN] |= engaged;
+        rw_cpg_sync_one(st, RW_OSC_TOUCHDOWN, engaged, k);
     }
     if (took_off) {
-        st->phase[RW_OSC_TAKEOFF] = 0.0;
-        st->synced[RW_OSC_TAKEOFF] |= engaged;
+        rw_cpg_sync_one(st, RW_OSC_TAKEOFF, engaged, k);
     }
+}
+
+double rw_cpg_engaged_alpha(double alpha, double ramp, double since)
+{
+    const double fraction = ramp > 0.0 ? since / ramp : 1.0;
+    return fraction >= 1.0 ? alpha : 1.0 - (1.0 - alpha) * fraction;
 }
 
 void rw_cpg_leg_advance(RwCpgLegState *st, const RwCpgSpline splines[RW_N_CPG],

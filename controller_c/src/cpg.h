@@ -44,6 +44,8 @@ typedef struct {
     double frequency_start; /* omega while the input supraspinal.frequency is 0 [Hz] */
     double amplitude_start; /* mu while the input supraspinal.amplitude is 0 [1] */
     double engage_time;     /* CPGs act from the first synchronisation event at or after this time [s] */
+    double engage_ramp;     /* from that event the CPG share rises linearly from 0 to 1 - alpha over this time [s];
+                             * 0: the whole share at once */
 } RwCpgParams;
 
 /* Periodic cubic spline through K equidistant knots on [0, 1): values and second derivatives. */
@@ -56,6 +58,7 @@ typedef struct {
 typedef struct {
     double phase[RW_N_OSC];  /* theta in [0, 1] */
     int synced[RW_N_OSC];    /* 1 after the first synchronisation event of the oscillator */
+    long long synced_step[RW_N_OSC]; /* internal step of that event (0 while not synced) */
     double x[RW_N_CPG];      /* morphed oscillator outputs (eq. 12); only type osc pathways advance */
     double mixed_phase[RW_N_OSC]; /* phases at the last mixing (what X_in,cpg was computed at) */
     /* g(theta) of each pathway at the phase theta_g[o] of its oscillator, as of the last advance:
@@ -81,8 +84,9 @@ int rw_cpg_oscillator_of(int c);
 void rw_cpg_leg_init(RwCpgLegState *st, const RwCpgSpline splines[RW_N_CPG]);
 
 /* Phase reset at the synchronisation events of this internal step (eq. 15 / 2.5.2.2 item 1);
- * engaged = 0 resets the phase without marking the oscillator synchronised (before cpg.engage_time). */
-void rw_cpg_leg_sync(RwCpgLegState *st, int touched_down, int took_off, int engaged);
+ * engaged = 0 resets the phase without marking the oscillator synchronised (before cpg.engage_time);
+ * k is the internal step, kept as the step of an oscillator's first synchronisation (cpg.engage_ramp). */
+void rw_cpg_leg_sync(RwCpgLegState *st, int touched_down, int took_off, int engaged, long long k);
 
 /* Advances phases and outputs by dt: eq. 12 with K = 0 integrated exactly for the step,
  * x(t + dt) = g(theta(t + dt)) + (x(t) - g(theta(t))) exp(-gamma dt); decay = exp(-gamma dt).
@@ -91,6 +95,12 @@ void rw_cpg_leg_sync(RwCpgLegState *st, int touched_down, int took_off, int enga
 void rw_cpg_leg_advance(RwCpgLegState *st, const RwCpgSpline splines[RW_N_CPG],
                         const RwCpgPathwayParams pathway[RW_N_CPG], double omega, double p, double dt,
                         double decay);
+
+/* Feedback share of an acting pathway `since` s after its oscillator's first synchronisation: with
+ * cpg.engage_ramp = ramp > 0 the CPG share 1 - alpha is phased in linearly over ramp s (the CPGs take over
+ * from the feedback gradually: a command far from the gait the shapes were learnt on would else act all at
+ * once); with ramp = 0, and from the ramp's end on, exactly alpha. */
+double rw_cpg_engaged_alpha(double alpha, double ramp, double since);
 
 /* X_in,cpg of pathway c: mu x for the oscillator, mu mean for the constant model, 0 for none. */
 double rw_cpg_predictor(const RwCpgPathwayParams *pp, double x, double mu);

@@ -174,9 +174,12 @@ static void rw_cpg_mixing(RwModel *m, int leg)
     for (c = 0; c < RW_N_CPG; c++) {
         const RwCpgPathwayParams *pp = &m->par.cpg.pathway[c];
         const int i = rw_cpg_interneuron[c];
-        const int active = pp->type != RW_CPG_NONE && cs->synced[rw_cpg_oscillator_of(c)];
+        const int o = rw_cpg_oscillator_of(c);
+        const int active = pp->type != RW_CPG_NONE && cs->synced[o];
         m->st.x_cpg[leg][i] = rw_cpg_predictor(pp, cs->x[c], mu);
-        m->st.alpha[leg][i] = active ? pp->alpha : 1.0;
+        m->st.alpha[leg][i] = active ? rw_cpg_engaged_alpha(pp->alpha, m->par.cpg.engage_ramp,
+                                                           (double)(m->st.k - cs->synced_step[o]) * m->par.neural_step)
+                                     : 1.0;
     }
 }
 
@@ -209,7 +212,7 @@ static void rw_neural_update(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES])
         }
         rw_interneurons(&m->par.reflex, sensor, m->st.theta_to[leg], m->st.activity[leg]);
         rw_cpg_leg_sync(&m->st.cpg[leg], was_swing[leg] && limb_state != RW_SW, took_off[leg],
-                        rw_model_time(m) >= m->par.cpg.engage_time);
+                        rw_model_time(m) >= m->par.cpg.engage_time, k);
         rw_cpg_mixing(m, leg);
         rw_cpg_leg_advance(&m->st.cpg[leg], m->cpg_spline, m->par.cpg.pathway, omega, m->par.cpg.slowdown_onset,
                            m->par.neural_step, m->cpg_decay);

@@ -195,7 +195,9 @@ static int rw_check_leg(const RwModel *m, int leg, char *msg, size_t msg_size)
         if (rw_bad_real(cs->phase[i], 0.0, 1.0, "cpg.phase", leg, i, msg, msg_size)
             || rw_bad_real(cs->mixed_phase[i], 0.0, 1.0, "cpg.mixed_phase", leg, i, msg, msg_size)
             || rw_bad_real(cs->theta_g[i], 0.0, 1.0, "cpg.theta_g", leg, i, msg, msg_size)
-            || rw_bad_real((double)cs->synced[i], 0.0, 1.0, "cpg.synced", leg, i, msg, msg_size)) {
+            || rw_bad_real((double)cs->synced[i], 0.0, 1.0, "cpg.synced", leg, i, msg, msg_size)
+            || rw_bad_real((double)cs->synced_step[i], 0.0, (double)st->k, "cpg.synced_step", leg, i, msg,
+                           msg_size)) {
             return -1;
         }
     }

@@ -140,12 +140,27 @@ static void test_reset_and_convergence(void)
     /* take-off event resets only the take-off oscillator */
     {
         const double td = st.phase[RW_OSC_TOUCHDOWN];
-        rw_cpg_leg_sync(&st, 0, 1, 1);
+        rw_cpg_leg_sync(&st, 0, 1, 1, 7);
         check(st.phase[RW_OSC_TAKEOFF] == 0.0 && st.synced[RW_OSC_TAKEOFF] && st.phase[RW_OSC_TOUCHDOWN] == td,
               "take-off resets the take-off oscillator only", st.phase[RW_OSC_TOUCHDOWN], td);
-        rw_cpg_leg_sync(&st, 1, 0, 1);
+        rw_cpg_leg_sync(&st, 1, 0, 1, 9);
         check(st.phase[RW_OSC_TOUCHDOWN] == 0.0 && st.synced[RW_OSC_TOUCHDOWN], "touchdown resets its oscillator",
               st.phase[RW_OSC_TOUCHDOWN], 0.0);
+        /* the step of the first synchronisation is kept (cpg.engage_ramp counts from it), later ones do not move it */
+        rw_cpg_leg_sync(&st, 1, 1, 1, 20);
+        check(st.synced_step[RW_OSC_TAKEOFF] == 7 && st.synced_step[RW_OSC_TOUCHDOWN] == 9,
+              "the first synchronisation step is kept", (double)st.synced_step[RW_OSC_TAKEOFF], 7.0);
+    }
+    /* cpg.engage_ramp: the CPG share 1 - alpha phased in linearly, then exactly alpha; no ramp: alpha at once */
+    check(rw_cpg_engaged_alpha(0.3, 0.0, 0.0) == 0.3, "no ramp: alpha from the first synchronisation",
+          rw_cpg_engaged_alpha(0.3, 0.0, 0.0), 0.3);
+    check(rw_cpg_engaged_alpha(0.3, 2.0, 0.0) == 1.0, "ramp start: pure feedback", rw_cpg_engaged_alpha(0.3, 2.0, 0.0),
+          1.0);
+    check(fabs(rw_cpg_engaged_alpha(0.3, 2.0, 0.5) - 0.825) < 1e-15, "a quarter of the ramp: a quarter of the share",
+          rw_cpg_engaged_alpha(0.3, 2.0, 0.5), 0.825);
+    {
+        const double after = rw_cpg_engaged_alpha(0.3, 2.0, 2.0);
+        check(after == 0.3 && rw_cpg_engaged_alpha(0.3, 2.0, 50.0) == 0.3, "after the ramp: exactly alpha", after, 0.3);
     }
     check(rw_cpg_oscillator_of(RW_CPG_HAM_HAM_FORCE) == RW_OSC_TAKEOFF
               && rw_cpg_oscillator_of(RW_CPG_HF_LEAN) == RW_OSC_TAKEOFF
@@ -180,7 +195,7 @@ static void test_advance_matches_formula(void)
     }
     for (k = 0; k < 3000; k++) {
         const int touchdown = k % 700 == 350, takeoff = k % 700 == 600;
-        rw_cpg_leg_sync(&st, touchdown, takeoff, 1);
+        rw_cpg_leg_sync(&st, touchdown, takeoff, 1, k);
         for (c = 0; c < RW_N_OSC; c++) {
             phase_ref[c] = st.phase[c];
         }

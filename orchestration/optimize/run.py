@@ -29,6 +29,8 @@ from .evaluation import SUMMARY_KEYS, EvaluationOutcome, EvaluationRequest, load
 from .fitness import FAILED, Fitness, best_index, score, stage_fitness, stage_names, to_loss, worst
 from .run_folder import BEST, PLOT, RunFolder
 
+SYNTHETIC_MODULE = "reflexwalk.optimize.synthetic"  # the stand-in evaluator of the tests: it walks no FMU
+
 log = logging.getLogger("reflexwalk.optimize")
 
 
@@ -177,7 +179,10 @@ class Optimization:
             raise OptimizeConfigError(
                 f"{self.folder.checkpoint_path}: was written for a different configuration than "
                 f"{self.config.source} (only 'generations' and 'timeout_s' may change on resume)")
-        if checkpoint.get("fmu_sha256") != self.fmu_sha256:
+        recorded = checkpoint.get("fmu_sha256")
+        # a run of another evaluator made before those froze an FMU has none on record: it goes on with this copy
+        old_run = recorded is None and self.config.evaluator.function != SIMULATION_EVALUATOR
+        if recorded != self.fmu_sha256 and not old_run:
             raise OptimizeConfigError(
                 f"{self.folder.path}: the frozen controller FMU is not the one the run started with")
         done = int(checkpoint["generations_done"])
@@ -265,11 +270,16 @@ class Optimization:
                               self.generations_done, self.folder.path)
 
     def _freeze_fmu(self) -> None:
-        """The simulation evaluator walks one fixed copy of the FMU in the run folder (see its module)."""
-        if self.config.evaluator.function == SIMULATION_EVALUATOR:
-            from .simulation_evaluator import check_open_parameters, freeze_fmu
+        """Every evaluator that walks the controller walks one fixed copy of the FMU in the run folder (see
+        simulation_evaluator.py): the project's FMU is rebuilt whenever its C sources change, and an evaluator
+        that walked it would mix two controllers in one run, or fail while a build is broken (a run of
+        studies/cpg_speed_direct lost 13 generations so). Only the synthetic stand-in walks nothing."""
+        if self.config.evaluator.function.startswith(SYNTHETIC_MODULE + ":"):
+            return
+        from .simulation_evaluator import check_open_parameters, freeze_fmu
 
-            self.fmu_path, self.fmu_sha256 = freeze_fmu(self.folder.path)
+        self.fmu_path, self.fmu_sha256 = freeze_fmu(self.folder.path)
+        if self.config.evaluator.function == SIMULATION_EVALUATOR:  # the others take design variables too
             check_open_parameters(self.fmu_path, self.config.parameters, self.config.source)
 
     def write_plot(self) -> None:

@@ -85,3 +85,15 @@ def test_fdb_min_keeps_the_fbl_gait() -> None:
     symmetry = gait_symmetry(fdb.trace)  # as in its summary.json
     assert min(symmetry["left_right_correlation"].values()) >= 0.95
     assert fdb.summary["steady_speed_m_s"] >= 0.9 * fbl.summary["steady_speed_m_s"]
+
+
+def test_an_engage_ramp_lets_a_far_command_take_over_from_the_fbl_gait() -> None:
+    """cpg.engage_ramp (docs/cpg.md): started directly at omega 1.4 Hz, mu 2.1, params/3fbl_speed.toml falls
+    2 s after its CPGs engage (5 s) when they take their whole share at once, and walks when the share is phased
+    in over 3 s (about 4 s of CPU)."""
+    command = {"supraspinal.frequency_start": 1.4, "supraspinal.amplitude_start": 2.1}
+    scenario = scenario_with(params_file=ROOT / "params" / "3fbl_speed.toml", duration_s=12.0)
+    at_once = run(scenario, {**command, "cpg.engage_ramp": 0.0}, record=False)
+    ramped = run(scenario, {**command, "cpg.engage_ramp": 3.0}, record=False)
+    assert at_once.fell and 5.0 < at_once.summary["fall_time_s"] < 8.0, at_once.stop_reason
+    assert not ramped.fell, ramped.stop_reason
