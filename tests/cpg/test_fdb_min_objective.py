@@ -74,3 +74,21 @@ def test_the_study_config_names_its_stages_from_its_evaluator_module() -> None:
         stage_fitness({"objective_stage": 4, "objective_value": 0.0}, config.fitness)
     modulability = load_config(REPO / "studies" / "cpg_speed_coopt" / "modulability.toml")
     assert stage_names(modulability.fitness)[-1] == "steady"
+
+
+def test_the_committed_study_result_is_its_historys_best_with_its_share() -> None:
+    """studies/cpg_fdb_min_opt/best.toml (fdb_min_result.py) is the fittest record of the committed history, and
+    its feedback activity is the value the optimizer ranked it by (its walk: docs/cpg.md)."""
+    import json
+
+    from reflexwalk.cpg.speed.speed_model import best_record
+    from reflexwalk.params import load_params
+
+    folder = REPO / "studies" / "cpg_fdb_min_opt"
+    config = load_config(folder / "fdb_min.toml")
+    records = [json.loads(line) for line in (folder / "history.jsonl").read_text().splitlines()]
+    best = best_record(records, stage_names(config.fitness))
+    values = load_params(folder / "best.toml")
+    assert best["stage"] == 3 and best["value"] == pytest.approx(-feedback_share(values)["all"], abs=1e-12)
+    header = (folder / "best.toml").read_text().splitlines()[:6]
+    assert f"generation {best['generation']}, candidate {best['index']}" in "\n".join(header)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import shutil
 import sys
 from pathlib import Path
@@ -69,6 +70,9 @@ def header_text(config: Any, run_dir: Path, record: dict[str, Any], names: tuple
         "Left/right r " + " / ".join(f"{measures[f'lr_r_{j}']:.3f}" for j in joints)
         + "; r with the FBL's cycles " + " / ".join(f"{measures[f'fbl_r_{j}']:.3f}" for j in joints)
         + " (hip / knee / ankle, worse leg)\n"
+        f"Descending command (the file's start values): omega "
+        f"{float(values.get('supraspinal.frequency_start', math.nan)):.3f} Hz, mu "
+        f"{float(values.get('supraspinal.amplitude_start', 1.0)):.3f}\n"
         f"Reflex gains co-optimized, fixed during a walk: {reflex}.\n"
         "CPG mixing (type 1 osc, 2 cst; alpha = feedback share):\n" + "\n".join(design))
 
