@@ -11,6 +11,7 @@ parameters.
 from __future__ import annotations
 
 import hashlib
+import importlib
 import json
 import math
 from collections.abc import Callable, Mapping
@@ -380,6 +381,13 @@ def load_config(path: Path | str) -> OptimizeConfig:
         raise OptimizeConfigError(
             f"{path}: key 'scenario' is missing; the simulation evaluator needs a scenario with a random terrain"
         )
+    if sections["fitness"].get("objective") == "evaluator":
+        module = importlib.import_module(evaluator.function.partition(":")[0])  # imported by the check above
+        names = getattr(module, "STAGE_NAMES", None)
+        if not (isinstance(names, tuple) and len(names) >= 2 and all(isinstance(n, str) for n in names)):
+            raise OptimizeConfigError(
+                f"{path}: key 'fitness.objective' = 'evaluator': the evaluator's module {module.__name__} must name "
+                "its stages in a tuple STAGE_NAMES (index 0 = failed), see docs/optimize.md")
     return OptimizeConfig(
         source=path,
         parameters=parameters,

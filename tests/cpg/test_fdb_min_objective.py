@@ -92,3 +92,17 @@ def test_the_committed_study_result_is_its_historys_best_with_its_share() -> Non
     assert best["stage"] == 3 and best["value"] == pytest.approx(-feedback_share(values)["all"], abs=1e-12)
     header = (folder / "best.toml").read_text().splitlines()[:6]
     assert f"generation {best['generation']}, candidate {best['index']}" in "\n".join(header)
+
+
+def test_an_evaluator_objective_without_stage_names_is_refused_in_one_line(tmp_path: Path) -> None:
+    from reflexwalk.optimize.config import OptimizeConfigError
+
+    text = (REPO / "studies" / "cpg_fdb_min_opt" / "fdb_min.toml").read_text()
+    text = text.replace("reflexwalk.cpg.fdb_min.fdb_min_objective:evaluate", "reflexwalk.optimize.synthetic:evaluate")
+    text = text.replace('start = "studies/', f'start = "{REPO}/studies/').replace('scenario = "scenarios/',
+                                                                             f'scenario = "{REPO}/scenarios/')
+    config = tmp_path / "bad.toml"
+    config.write_text(text)
+    with pytest.raises(OptimizeConfigError, match="must name its stages in a tuple STAGE_NAMES") as error:
+        load_config(config)
+    assert "\n" not in str(error.value)
