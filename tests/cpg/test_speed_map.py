@@ -158,16 +158,17 @@ def test_the_sweep_summary_knows_which_speed_each_hold_asked():
     assert held_speed_command(points, 28.0, 40.0) is None  # omega and mu, no speed asked
 
 
-def test_the_shipped_sweep_resolves_through_the_shipped_speed_map():
-    """scenarios/speed_sweep.toml asks speeds only inside params/3fbl_speed.toml's measured map."""
+@pytest.mark.parametrize("sweep, model", [("speed_sweep", "speed"), ("speed_sweep_direct", "speed_direct")])
+def test_the_shipped_sweep_resolves_through_the_shipped_speed_map(sweep: str, model: str):
+    """Each shipped sweep asks speeds only inside its model's measured map, from its slowest to its fastest."""
     root = Path(__file__).resolve().parents[2]
-    scenario = load_scenario(root / "scenarios" / "speed_sweep.toml")
-    speed_map = load_speed_map(root / "params" / "3fbl_speed.toml")
+    scenario = load_scenario(root / "scenarios" / f"{sweep}.toml")
+    speed_map = load_speed_map(root / "params" / f"3fbl_{model}.toml")
     asked = [p.speed_m_s for p in scenario.supraspinal if p.speed_m_s is not None]
     assert min(asked) == speed_map.range_m_s[0] and max(asked) == speed_map.range_m_s[1]
     resolved = scenario.resolved_supraspinal()
     assert all(p.frequency is not None and p.amplitude is not None for p in resolved)
-    assert load_params(root / "params" / "3fbl_speed.toml")  # the map is not an FMU parameter
+    assert load_params(root / "params" / f"3fbl_{model}.toml")  # the map is not an FMU parameter
 
 
 @pytest.mark.slow

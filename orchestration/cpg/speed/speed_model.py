@@ -76,7 +76,8 @@ def main(argv: list[str] | None = None) -> int:
     commands = config.evaluator.options["commands"]
     rows = path_rows(record, commands)
     speeds = [r["steady_speed_m_s"] for r in rows if r["steady_speed_m_s"] is not None]
-    pathways = dict.fromkeys(q.name.split(".")[1] for q in config.parameters if q.name.startswith("cpg."))
+    pathways = dict.fromkeys(q.name.split(".")[1] for q in config.parameters
+                             if q.name.startswith("cpg.") and q.name.count(".") == 2)  # not cpg.engage_ramp
     kinds = {0: "none", 1: "osc", 2: "cst"}
     design = [f"  {x}: {kinds[int(values[f'cpg.{x}.type'])]}, alpha {float(values[f'cpg.{x}.alpha']):.3f}"
               for x in pathways]
@@ -92,7 +93,10 @@ def main(argv: list[str] | None = None) -> int:
         f"Best: generation {record['generation']}, candidate {record['index']}: stage {record['stage']} "
         f"({names[record['stage']]}), value {record['value']:.4g}\n"
         f"Command path [omega Hz, mu] {commands}: speeds held {[round(v, 3) for v in speeds]} m/s\n"
-        f"{reflex}\nCPG mixing (type 1 osc, 2 cst; alpha = feedback share):\n"
+        f"{reflex}\n"
+        + (f"CPG share phased in over cpg.engage_ramp = {float(values['cpg.engage_ramp']):.2f} s after engagement.\n"
+           if "cpg.engage_ramp" in values and float(values["cpg.engage_ramp"]) > 0 else "")
+        + "CPG mixing (type 1 osc, 2 cst; alpha = feedback share):\n"
         + "\n".join(design))
     write_params(args.out, values, header=header)
     write_csv(args.path, rows, ("omega", "mu", "fell", "steady_speed_m_s"))
