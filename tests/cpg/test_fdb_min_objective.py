@@ -81,7 +81,7 @@ def test_the_committed_study_result_is_its_historys_best_with_its_share() -> Non
     its feedback activity is the value the optimizer ranked it by (its walk: docs/cpg.md)."""
     import json
 
-    from reflexwalk.cpg.speed.speed_model import best_record
+    from reflexwalk.optimize.selection.best_design import best_record
     from reflexwalk.params import load_params
 
     folder = REPO / "studies" / "cpg_fdb_min_opt"

@@ -21,17 +21,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from ...optimize.config import load_config
 from ...optimize.evaluation import EvaluationRequest
-from ...optimize.fitness import stage_names
-from ...optimize.run import candidate_overrides, load_start
-from ...optimize.run_folder import RunFolder
+from ...optimize.selection.best_design import best_design
 from ...params import load_params, write_params
 from ...resources import project_dir
 from ..pathways import PATHWAYS
-from ..speed.speed_model import best_record
 from .fdb_min_objective import evaluate
 
 KINDS = {0: "none", 1: "osc", 2: "cst"}
@@ -85,13 +79,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, default=project_dir() / "params" / "3fbl_fdb_min.toml")
     args = p.parse_args(argv)
 
-    config = load_config(args.config)
-    folder = RunFolder(args.run_dir.resolve())
-    done = int(folder.read_checkpoint()["generations_done"])
-    names = stage_names(config.fitness)
-    record = best_record(folder.read_history(done * config.population), names)
-    base, _ = load_start(config)
-    values = candidate_overrides(config, base, np.array(record["unit_point"]))
+    best = best_design(args.config, args.run_dir)
+    config, folder, done, names, record = best.config, best.folder, best.generations_done, best.names, best.record
+    values = best.values
     check = check_walk(config, values)
     if (check["objective_stage"], check["objective_value"]) != (record["stage"], record["value"]):
         raise SystemExit(f"the check walk gave stage {check['objective_stage']} value {check['objective_value']}, "

@@ -22,27 +22,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import shutil
 import sys
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from ...optimize.config import load_config
-from ...optimize.fitness import Fitness, best_index, stage_names
 from ...optimize.modulability import split_design
-from ...optimize.run import candidate_overrides, load_start
-from ...optimize.run_folder import RunFolder
+from ...optimize.selection.best_design import best_design
 from ...params import write_params
 from ...resources import project_dir
 from ..studies import write_csv
-
-
-def best_record(records: list[dict[str, Any]], names: tuple[str, ...]) -> dict[str, Any]:
-    fitnesses = [Fitness(r["stage"], -math.inf if r["value"] is None else r["value"], names) for r in records]
-    return records[best_index(fitnesses)]
 
 
 def path_rows(record: dict[str, Any], commands: list[list[float]]) -> list[dict[str, Any]]:
@@ -64,14 +53,9 @@ def main(argv: list[str] | None = None) -> int:
     args.path = args.path or args.config.parent / "path.csv"
     args.history = args.history or args.config.parent / "history.jsonl"
 
-    config = load_config(args.config)
-    folder = RunFolder(args.run_dir.resolve())
-    done = int(folder.read_checkpoint()["generations_done"])
-    records = folder.read_history(done * config.population)
-    names = stage_names(config.fitness)
-    record = best_record(records, names)
-    base, _ = load_start(config)
-    values = split_design(candidate_overrides(config, base, np.array(record["unit_point"])))
+    best = best_design(args.config, args.run_dir)
+    config, folder, done, names, record = best.config, best.folder, best.generations_done, best.names, best.record
+    values = split_design(best.values)
     values = {k: v for k, v in values.items() if not k.endswith(".cst")}
     commands = config.evaluator.options["commands"]
     rows = path_rows(record, commands)
