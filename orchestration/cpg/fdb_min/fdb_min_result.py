@@ -1,6 +1,6 @@
 """Ship the fdb_min optimization's best design as a 3FBL model, checked on its own 60 s walk (issue 17).
 
-    python -m reflexwalk.cpg.fdb_min.fdb_min_result CONFIG RUN_DIR [--out params/3fbl_fdb_min.toml]
+    python -m reflexwalk.cpg.fdb_min.fdb_min_result CONFIG RUN_DIR [--out FILE, default best.toml beside CONFIG]
 
 1. The fittest candidate of RUN_DIR/history.jsonl (the optimizer's staged order: walks, keeps the FBL's gait,
    least feedback) becomes a parameter file: the CONFIG's start file with the candidate on top.
@@ -76,8 +76,10 @@ def main(argv: list[str] | None = None) -> int:
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("config", type=Path)
     p.add_argument("run_dir", type=Path)
-    p.add_argument("--out", type=Path, default=project_dir() / "params" / "3fbl_fdb_min.toml")
+    p.add_argument("--out", type=Path, default=None,
+                   help="default: best.toml next to the CONFIG (params/3fbl_fdb_min.toml is the greedy search's)")
     args = p.parse_args(argv)
+    args.out = args.out or args.config.parent / "best.toml"
 
     best = best_design(args.config, args.run_dir)
     config, folder, done, names, record = best.config, best.folder, best.generations_done, best.names, best.record
