@@ -106,3 +106,16 @@ def test_an_evaluator_objective_without_stage_names_is_refused_in_one_line(tmp_p
     with pytest.raises(OptimizeConfigError, match="must name its stages in a tuple STAGE_NAMES") as error:
         load_config(config)
     assert "\n" not in str(error.value)
+
+
+def test_a_walking_evaluator_gets_the_runs_frozen_fmu_copy(tmp_path: Path) -> None:
+    """Every evaluator that walks (not only the simulation evaluator) walks the run folder's own FMU copy: the
+    project's FMU is rebuilt whenever the C sources change, which once broke a running study's generations."""
+    from reflexwalk.optimize.run import Optimization
+    from reflexwalk.optimize.simulation_evaluator import FROZEN_FMU
+
+    (tmp_path / "run").mkdir()  # the run creates its folder before it freezes the FMU
+    optimization = Optimization(load_config(REPO / "studies" / "cpg_fdb_min_opt" / "fdb_min.toml"), tmp_path / "run")
+    optimization._freeze_fmu()
+    assert optimization.fmu_path == (tmp_path / "run" / FROZEN_FMU).resolve()
+    assert optimization.fmu_path.is_file() and len(optimization.fmu_sha256 or "") == 64
