@@ -12,8 +12,9 @@ trunk-lean pathway stays pure feedback here (docs/cpg.md).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from .pathways import PATHWAYS, TYPE_CODE, pathway
 
@@ -80,3 +81,12 @@ def feedback_activity(settings: Mapping[str, CpgSetting]) -> dict[str, float]:
     others = [1.0 - settings[p.name].beta if p.name in settings else 1.0 for p in PATHWAYS if not p.muscle_sensor]
     n_rest = N_FEEDBACKS - len(muscle) - len(others)  # trunk balance x 3, knee over-extension: pure feedback
     return {"muscle": sum(muscle) / len(muscle), "all": (sum(muscle) + sum(others) + n_rest) / N_FEEDBACKS}
+
+
+KIND_OF_CODE = {code: kind for kind, code in TYPE_CODE.items()}
+
+
+def mixing_lines(values: Mapping[str, Any], names: Iterable[str]) -> list[str]:
+    """One line "  <pathway>: <kind>, alpha <a>" per named pathway of FMU parameters (for a parameter file header)."""
+    return [f"  {name}: {KIND_OF_CODE[int(values.get(f'cpg.{name}.type', 0))]}, "
+            f"alpha {float(values.get(f'cpg.{name}.alpha', 1.0)):.3f}" for name in names]

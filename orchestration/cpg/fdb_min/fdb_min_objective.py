@@ -48,7 +48,9 @@ MISSING_SHORTFALL = 10.0  # a measure that could not be computed (no cycle): as 
 def feedback_share(parameters: Mapping[str, Any]) -> dict[str, float]:
     """Feedback activity of FMU parameters (paper 2.6): a pathway counts with its alpha when its CPG acts
     (type osc or cst), else with 1; the 4 pathways without a CPG always count 1. Keys "muscle" (the 9
-    muscle-sensor pathways) and "all" (all 15 feedbacks)."""
+    muscle-sensor pathways) and "all" (all 15 feedbacks). The same quantity as `models.feedback_activity`, which
+    takes CPG settings; not computed through it because its sums run in another order, and the objective values
+    of the committed study histories are these sums to the bit (fdb_min_result checks that a walk repeats them)."""
     alphas = {}
     for p in PATHWAYS:
         acting = int(parameters.get(f"cpg.{p.name}.type", 0)) != 0
@@ -94,14 +96,9 @@ def fdb_min_fitness(row: Mapping[str, Any], duration_s: float, criterion: GaitCr
 @functools.lru_cache(maxsize=4)
 def _criterion(reference_params: Path, duration_s: float, fmu_path: Path | None) -> GaitCriterion:
     """The FBL reference of one worker process (deterministic walk, so every process gets the same)."""
-    from ..models import cpg_parameters
-    from ..runs import WALK_SCENARIO
-    from .gait_criterion import recorded_walk, reference_cycles
+    from .fdb_min_search import reference_criterion
 
-    result = recorded_walk(WALK_SCENARIO, reference_params, duration_s, cpg_parameters({}), fmu_path)
-    if result.fell or result.trace is None:
-        raise RuntimeError(f"{reference_params}: the FBL reference walk fell ({result.stop_reason})")
-    return GaitCriterion(reference_cycles(result.trace), float(result.summary["steady_speed_m_s"]))
+    return reference_criterion(reference_params, duration_s, fmu_path)
 
 
 def evaluate(request: Any, *, reference_params: str = "params/3fbl_passive.toml",

@@ -25,10 +25,9 @@ from ...optimize.evaluation import EvaluationRequest
 from ...optimize.selection.best_design import best_design
 from ...params import load_params, write_params
 from ...resources import project_dir
+from ..models import mixing_lines
 from ..pathways import PATHWAYS
 from .fdb_min_objective import evaluate
-
-KINDS = {0: "none", 1: "osc", 2: "cst"}
 
 
 def check_walk(config: Any, values: dict[str, Any]) -> dict[str, Any]:
@@ -43,8 +42,7 @@ def header_text(config: Any, run_dir: Path, record: dict[str, Any], names: tuple
     measures = check["objective_measures"]
     fbl = load_params(project_dir() / str(config.evaluator.options.get("reference_params",
                                                                        "params/3fbl_passive.toml")))
-    design = [f"  {p.name}: {KINDS[int(values.get(f'cpg.{p.name}.type', 0))]}, "
-              f"alpha {float(values.get(f'cpg.{p.name}.alpha', 1.0)):.3f}" for p in PATHWAYS]
+    design = mixing_lines(values, [p.name for p in PATHWAYS])
     gains = [q.name for q in config.parameters if q.name.startswith("reflex.")]
     reflex = ", ".join(f"{g.split('.', 1)[1]} {float(values[g]):.3f} (FBL {float(fbl[g]):.3f})" for g in gains)
     joints = ("hip", "knee", "ankle")

@@ -124,13 +124,13 @@ def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_spee
 GAIT_EVALUATOR = "reflexwalk.cpg.fdb_min.gait_criterion:evaluate"
 
 
-def reference_criterion(base_params: Path, duration_s: float) -> GaitCriterion:
+def reference_criterion(base_params: Path, duration_s: float, fmu_path: Path | None = None) -> GaitCriterion:
     """The gait criterion against the FBL: `base_params` walked with no CPG acting, recorded."""
     from ...resources import scenarios_dir
     from ..studies import WALK
     from .gait_criterion import recorded_walk, reference_cycles
 
-    result = recorded_walk(scenarios_dir() / Path(WALK).name, base_params, duration_s, cpg_parameters({}))
+    result = recorded_walk(scenarios_dir() / Path(WALK).name, base_params, duration_s, cpg_parameters({}), fmu_path)
     if result.fell or result.trace is None:
         raise RuntimeError(f"{base_params}: the FBL reference walk fell ({result.stop_reason})")
     return GaitCriterion(reference_cycles(result.trace), float(result.summary["steady_speed_m_s"]))

@@ -31,6 +31,8 @@ from ...optimize.modulability import split_design
 from ...optimize.selection.best_design import best_design
 from ...params import write_params
 from ...resources import project_dir
+from ..models import mixing_lines
+from ..pathways import BY_NAME
 from ..studies import write_csv
 
 
@@ -60,11 +62,8 @@ def main(argv: list[str] | None = None) -> int:
     commands = config.evaluator.options["commands"]
     rows = path_rows(record, commands)
     speeds = [r["steady_speed_m_s"] for r in rows if r["steady_speed_m_s"] is not None]
-    pathways = dict.fromkeys(q.name.split(".")[1] for q in config.parameters
-                             if q.name.startswith("cpg.") and q.name.count(".") == 2)  # not cpg.engage_ramp
-    kinds = {0: "none", 1: "osc", 2: "cst"}
-    design = [f"  {x}: {kinds[int(values[f'cpg.{x}.type'])]}, alpha {float(values[f'cpg.{x}.alpha']):.3f}"
-              for x in pathways]
+    pathways = dict.fromkeys(q.name.split(".")[1] for q in config.parameters if q.name.split(".")[1] in BY_NAME)
+    design = mixing_lines(values, pathways)
     gains = [q.name for q in config.parameters if q.name.startswith("reflex.")]
     reflex = ("Reflex gains: the FBL's (GH2010), fixed." if not gains else
               "Reflex gains co-optimized, fixed during a walk: "
