@@ -6,7 +6,7 @@
     reflexwalk cpg replacement [--out DIR]           beta sweep per pathway -> feedback sensitivity table
     reflexwalk cpg alpha    [--out DIR]              alpha sweeps, cst and osc -> Figure 6 plots
     reflexwalk cpg transition [--out DIR]            speed-transition scenario -> speed over time plot
-    reflexwalk cpg fdbmin   [--base FILE]            the paper's fdb_min procedure -> params/3fbl_fdb_min.toml
+    reflexwalk cpg fdbmin   [--base FILE]            fdb_min procedure (--kinds osc_first) -> params/3fbl_fdb_min*.toml
     reflexwalk cpg speedmap MODEL [--grid CSV]       measured speed map from the grid -> [speed_map] of the params
 """
 

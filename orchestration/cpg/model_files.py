@@ -4,7 +4,8 @@
 2. extract the CPG shapes, cst values and omega (`extraction`);
 3. write, per Table 3 model, a parameter file = the FBL parameter file + the patterns + type/alpha, and
    `3fbl_passive.toml` (every CPG an oscillator with alpha = 1) for the passive check. Table 3's fdb_min goes to
-   `3fbl_fdb_min_table3.toml`; `reflexwalk cpg fdbmin` then writes `3fbl_fdb_min.toml` from `3fbl_passive.toml`.
+   `3fbl_fdb_min_table3.toml`; `reflexwalk cpg fdbmin [--kinds osc_first]` then writes
+   `3fbl_fdb_min[_paper_kinds].toml` from `3fbl_passive.toml`.
 """
 
 from __future__ import annotations
@@ -70,8 +71,8 @@ def write_model_files(out_dir: Path, ref: ReferenceWalk, command: str) -> list[P
             "(docs/cpg.md)."
         )
         if model == "fdb_min":
-            # Table 3 as printed; params/3fbl_fdb_min.toml is the procedure's own result (`reflexwalk cpg fdbmin`)
-            header += "\nTable 3's shares as printed; 3fbl_fdb_min.toml reruns the paper's procedure (cpg fdbmin)."
+            # Table 3 as printed; params/3fbl_fdb_min*.toml are the procedure's own results (`reflexwalk cpg fdbmin`)
+            header += "\nTable 3's shares as printed; 3fbl_fdb_min*.toml rerun the paper's procedure (cpg fdbmin)."
         path = out_dir / f"3fbl_{FILE_STEM.get(model, model)}.toml"
         write_params(path, values, header=header)
         written.append(path)

@@ -84,7 +84,8 @@ def table3(ctx: Context) -> Outcome:
     return Outcome([
         Row("table3.passive_min_r", worst, f"worst of the 18 muscle-sensor predictors, {ctx.pick(QUICK_S, 20):g} s walk"
             " of 3fbl_passive.toml, from 5 s on"),
-        Row("table3.fdb_min_muscle_activity", fdb["muscle_pct"], "params/3fbl_fdb_min.toml (`reflexwalk cpg fdbmin`)"),
+        Row("table3.fdb_min_muscle_activity", fdb["muscle_pct"],
+            "params/3fbl_fdb_min.toml (`reflexwalk cpg fdbmin --kinds osc_first`)"),
         Row("table3.fdb_min_all_activity", fdb["all_pct"], "as above, N = 15"),
     ])
 

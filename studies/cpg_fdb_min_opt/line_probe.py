@@ -3,7 +3,7 @@
     .venv/bin/python studies/cpg_fdb_min_opt/line_probe.py [--out studies/cpg_fdb_min_opt/line_probe.csv]
 
 Each walk takes the CPG shares a fraction t of the way from the greedy search's result with the gait criterion
-(params/3fbl_fdb_min.toml, 85.3 % of all feedbacks; its kinds) to the limping one's
+(params/3fbl_fdb_min_paper_kinds.toml, 85.3 % of all feedbacks; its kinds) to the limping one's
 (params/3fbl_fdb_min_limping.toml, 32.7 %), optionally at another descending command (omega, mu), and is judged
 by the fdb_min objective (reflexwalk.cpg.fdb_min.fdb_min_objective: 60 s flat, the gait criterion against the
 GH2010 FBL). Rows "osc": the same shares with every CPG an oscillator (HF <- TLF excepted), also with the CPG
@@ -31,7 +31,7 @@ PROBES = [(0.0, None, None, "file", 0.0), (0.25, None, None, "file", 0.0), (0.5,
 
 
 def probe(t: float, omega: float | None, mu: float | None, kinds: str, engage_ramp_s: float) -> dict[str, object]:
-    greedy = load_params(HERE / "start.toml")  # = params/3fbl_fdb_min.toml with every kind set
+    greedy = load_params(HERE / "start.toml")  # = params/3fbl_fdb_min_paper_kinds.toml with every kind set
     limping = load_params(ROOT / "params" / "3fbl_fdb_min_limping.toml")
     values = dict(greedy)
     for p in PATHWAYS:

@@ -8,11 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from reflexwalk.cpg.fdb_min.fdb_min_objective import feedback_share
 from reflexwalk.cpg.fdb_min.fdb_min_search import MIN_SPEED_M_S
 from reflexwalk.cpg.passive import correlations
 from reflexwalk.cpg.runs import run, scenario_with
 from reflexwalk.errors import ScenarioError
 from reflexwalk.gait.symmetry import gait_symmetry
+from reflexwalk.params import load_params
 from reflexwalk.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -65,8 +67,9 @@ def test_bad_schedules_are_refused(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("model", ["ankle", "biArt", "hipA", "hipB", "fdb_min", "fdb_min_limping", "fdb_min_sol_first",
-                                   "fdb_min_table3", "hipB_SOLcst", "speed", "speed_direct"])
+@pytest.mark.parametrize("model", ["ankle", "biArt", "hipA", "hipB", "fdb_min", "fdb_min_paper_kinds",
+                                   "fdb_min_limping", "fdb_min_sol_first", "fdb_min_table3", "hipB_SOLcst", "speed",
+                                   "speed_direct"])
 def test_every_table3_model_walks_60_s_at_nominal_omega_and_mu(model: str) -> None:
     """Issue 7 target (about 12 s of CPU per model). fdb_min walks slower than the FBL (docs/cpg.md): it is held
     to the walking speed of its own search (fdb_min_search.MIN_SPEED_M_S)."""
@@ -75,10 +78,17 @@ def test_every_table3_model_walks_60_s_at_nominal_omega_and_mu(model: str) -> No
     assert result.summary["steady_speed_m_s"] > (MIN_SPEED_M_S if model.startswith("fdb_min") else 0.9)
 
 
+def test_fdb_min_keeps_at_most_45_percent_of_the_feedbacks() -> None:
+    """Issue 17's share target for params/3fbl_fdb_min.toml, computed from the file (paper 2.6, N = 15)."""
+    share = feedback_share(load_params(ROOT / "params" / "3fbl_fdb_min.toml"))
+    assert share["all"] <= 0.45
+    assert share["all"] == pytest.approx(0.397, abs=5e-4)  # the file header's figure
+
+
 @pytest.mark.slow
 def test_fdb_min_keeps_the_fbl_gait() -> None:
     """Issue 17 targets for params/3fbl_fdb_min.toml (docs/cpg.md "fdb_min that keeps the gait"): 60 s walk,
-    left/right cycle correlation >= 0.95 per joint, speed >= 90 % of the FBL's (the share target is not met)."""
+    left/right cycle correlation >= 0.95 per joint, speed >= 90 % of the FBL's."""
     fdb = run(scenario_with(params_file=ROOT / "params" / "3fbl_fdb_min.toml", duration_s=60.0))
     fbl = run(scenario_with(params_file=ROOT / "params" / "gh2010.toml", duration_s=60.0), record=False)
     assert not fdb.fell and not fbl.fell, (fdb.stop_reason, fbl.stop_reason)

@@ -6,7 +6,7 @@ from typing import Any
 
 import pytest
 
-from reflexwalk.cpg.fdb_min.fdb_min_search import BETAS, ORDER, ORDERS, greedy_search, walks
+from reflexwalk.cpg.fdb_min.fdb_min_search import BETAS, KIND_RULES, ORDER, ORDERS, greedy_search, walks
 from reflexwalk.cpg.models import N_FEEDBACKS, CpgSetting
 from reflexwalk.cpg.pathways import PATHWAYS, TYPE_CODE
 
@@ -203,3 +203,24 @@ def test_gait_measures_see_a_limp_and_a_changed_gait() -> None:
     limp = gait_measures(synthetic_walk(right_offset=0.35, left_stance=0.8, left_distort=0.9), reference)
     assert min(limp[f"lr_r_{j}"] for j in ("hip", "knee", "ankle")) < 0.95
     assert min(limp[f"fbl_r_{j}"] for j in ("hip", "knee", "ankle")) < 0.95  # the left leg's curves changed
+
+
+def test_osc_first_prefers_the_oscillator_and_falls_back_to_cst() -> None:
+    """--kinds osc_first: every muscle pathway tries osc first; one that no osc share replaces tries cst."""
+    rule = KIND_RULES["osc_first"]
+    order = rule.order(ORDER)
+    assert [n for n, _ in order] == [n for n, _ in ORDER]  # same sequence, other kinds
+    assert {n for n, k in order if k == "cst"} == {"HF_from_trunk_lean"}
+
+    def walk(cells: list[Any]) -> list[dict[str, Any]]:
+        rows = []
+        for c in cells:
+            vas_osc = c.overrides["cpg.VAS_from_VAS_force.type"] == TYPE_CODE["osc"]
+            rows.append({**c.label, "fell": vas_osc, "error": "", "steady_speed_m_s": 1.0})
+        return rows
+
+    result = greedy_search(walk, 1, order=order, fallback=rule.fallback)
+    assert result.settings["VAS_from_VAS_force"] == CpgSetting("cst", 1.0)
+    assert result.settings["GAS_from_GAS_force"] == CpgSetting("osc", 1.0)
+    vas = [(r["kind"], r["beta"]) for r in result.trials if r["pathway"] == "VAS_from_VAS_force"]
+    assert vas == [("osc", b) for b in BETAS] + [("cst", 1.0)]

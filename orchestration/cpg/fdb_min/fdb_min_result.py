@@ -75,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("config", type=Path)
     p.add_argument("run_dir", type=Path)
     p.add_argument("--out", type=Path, default=None,
-                   help="default: best.toml next to the CONFIG (params/3fbl_fdb_min.toml is the greedy search's)")
+                   help="default: best.toml next to the CONFIG (params/3fbl_fdb_min*.toml are the greedy search's)")
     args = p.parse_args(argv)
     args.out = args.out or args.config.parent / "best.toml"
 

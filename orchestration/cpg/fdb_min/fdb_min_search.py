@@ -64,6 +64,36 @@ CHECK_DURATION_S = 60.0
 #: Deviation from the paper: a distal pathway that no cst share can replace tries an osc predictor, which follows
 #: the feedback far more closely (studies/cpg_alpha); in the sol_first order GAS would else stay pure feedback.
 FALLBACK = {"cst": ("osc",)}
+#: Deviation from the paper's kinds (`--kinds osc_first`): every pathway but the trunk-lean one tries the osc
+#: predictor first and falls back to cst. Alone, each osc predictor replaces its pathway fully and keeps the FBL's
+#: speed (studies/cpg_replacement), whereas the cst shares of GAS, SOL and VAS slow the gait (GAS cst at alpha 0.9
+#: already costs 9 %, studies/cpg_fdb_min/trials.csv), a margin the later pathways then lack.
+OSC_FIRST_FALLBACK = {"osc": ("cst",)}
+
+
+def osc_first(order: tuple[tuple[str, str], ...]) -> tuple[tuple[str, str], ...]:
+    """`order` with the osc predictor preferred on every pathway except HF <- trunk lean (cst, see step 1)."""
+    return tuple((name, "cst" if name == "HF_from_trunk_lean" else "osc") for name, _ in order)
+
+
+@dataclass(frozen=True)
+class KindRule:
+    """How `--kinds` chooses each pathway's CPG kind, and where its search writes by default."""
+    order: Callable[[tuple[tuple[str, str], ...]], tuple[tuple[str, str], ...]]  # ORDERS entry -> (pathway, kind)
+    fallback: Mapping[str, tuple[str, ...]]  # kinds tried when no share of the preferred one is accepted
+    header: str  # the parameter file's description of the rule
+    deviation: str  # "" for the paper's rule
+    params_file: str  # default --out in params/
+    trials_dir: str  # default --trials in studies/
+
+
+KIND_RULES = {
+    "paper": KindRule(lambda order: order, FALLBACK, "cst on ankle and knee, osc on hip", "",
+                      "3fbl_fdb_min_paper_kinds.toml", "cpg_fdb_min"),
+    "osc_first": KindRule(osc_first, OSC_FIRST_FALLBACK, "osc first on every muscle pathway, cst where osc cannot",
+                          " with the osc predictor tried first (deviation: fdb_min_search.KIND_RULES)",
+                          "3fbl_fdb_min.toml", "cpg_fdb_min_osc"),
+}
 MAX_PASSES = 3  # coarse passes over all pathways; coarse and fine passes stop once a pass changes nothing
 FINE_STEP = 0.05
 MAX_FINE_PASSES = 10
@@ -89,7 +119,8 @@ def walks(row: Mapping[str, Any], min_speed_m_s: float, criterion: GaitCriterion
 def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_speed_m_s: float = MIN_SPEED_M_S,
            scheduler: str | None = None, workers: int | None = None, progress: bool = True,
            reuse: Mapping[str, dict[str, Any]] | None = None,
-           order: tuple[tuple[str, str], ...] = ORDER, keep_gait: bool = True) -> SearchResult:
+           order: tuple[tuple[str, str], ...] = ORDER, keep_gait: bool = True,
+           fallback: Mapping[str, tuple[str, ...]] = FALLBACK) -> SearchResult:
     """Run the procedure of the module docstring on the Dask pool. `reuse`: rows of an earlier search keyed by
     their `reproduce` command; a trial with the same command is not walked again (walks are deterministic; with
     `keep_gait` only rows that carry the gait measures are reused). `keep_gait`: the gait criterion, against a
@@ -118,7 +149,7 @@ def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_spee
         infos = client.scheduler_info(n_workers=-1)["workers"].values()
         batch = max(1, sum(int(w.get("nthreads", 1)) for w in infos))
         return greedy_search(lambda cells: walk(cells, client), batch, min_speed_m_s, progress, order=order,
-                             criterion=criterion)
+                             criterion=criterion, fallback=fallback)
 
 
 GAIT_EVALUATOR = "reflexwalk.cpg.fdb_min.gait_criterion:evaluate"
@@ -154,12 +185,13 @@ def read_trials(path: Path) -> dict[str, dict[str, Any]]:
 
 def greedy_search(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, min_speed_m_s: float = MIN_SPEED_M_S,
                   progress: bool = False, passes: int = MAX_PASSES,
-                  order: tuple[tuple[str, str], ...] = ORDER, criterion: GaitCriterion | None = None) -> SearchResult:
+                  order: tuple[tuple[str, str], ...] = ORDER, criterion: GaitCriterion | None = None,
+                  fallback: Mapping[str, tuple[str, ...]] = FALLBACK) -> SearchResult:
     """Steps 1 and 2 of the module docstring; `walk` runs cells and returns their rows in cell order.
 
     Later passes go through the pathways again and try the shares above each one's current share: a pathway
     that could not be replaced early may become replaceable once the pathways after it act (the gait changed).
-    A pathway that no share of its cst predictor can replace tries the osc predictor (`FALLBACK`). Then fine
+    A pathway that no share of its preferred predictor can replace tries the `fallback` kinds. Then fine
     passes try `FINE_STEP` more share on every pathway, until one changes nothing (the 0.1 grid may stop short
     of what walks). With a `criterion`, "walks" also means "keeps the FBL's gait" (`walks`)."""
     settings: dict[str, CpgSetting] = {}
@@ -175,11 +207,11 @@ def greedy_search(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int
     for pass_index in range(1, passes + 1):
         done = pass_index
         if not _one_pass(walk, batch, min_speed_m_s, settings, trials, pass_index, coarse, progress, order,
-                         criterion):
+                         criterion, fallback):
             break
     for pass_index in range(done + 1, done + 1 + MAX_FINE_PASSES):
         if not _one_pass(walk, batch, min_speed_m_s, settings, trials, pass_index, fine, progress, order,
-                         criterion):
+                         criterion, fallback):
             break
     return SearchResult(settings, trials, feedback_activity(settings))
 
@@ -187,12 +219,13 @@ def greedy_search(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int
 def _one_pass(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: int, min_speed_m_s: float,
               settings: dict[str, CpgSetting], trials: list[dict[str, Any]], pass_index: int,
               shares_above: Callable[[float], list[float]], progress: bool,
-              order: tuple[tuple[str, str], ...], criterion: GaitCriterion | None = None) -> bool:
+              order: tuple[tuple[str, str], ...], criterion: GaitCriterion | None = None,
+              fallback: Mapping[str, tuple[str, ...]] = FALLBACK) -> bool:
     """One pass over `order`; each pathway tries `shares_above(its share)` in order. True if anything changed."""
     changed = False
     for step, (name, preferred) in enumerate(order):
         current = settings.get(name)
-        kinds = [current.kind] if current else [preferred, *FALLBACK.get(preferred, ())]
+        kinds = [current.kind] if current else [preferred, *fallback.get(preferred, ())]
         betas = shares_above(current.beta if current else 0.0)
         chosen = None
         for kind in kinds:
@@ -232,13 +265,15 @@ def _first_walking(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: in
     return None
 
 
-def write_result(path: Path, base_params: Path, result: SearchResult, command: str, check: Mapping[str, Any]) -> None:
+def write_result(path: Path, base_params: Path, result: SearchResult, command: str, check: Mapping[str, Any],
+                 kinds: str = "paper") -> None:
     values: dict[str, ParamValue] = {**load_params(base_params), **cpg_parameters(result.settings)}
     lines = [f"{name}: {s.kind} 1 - alpha = {s.beta:.2f}" for name, s in result.settings.items()]
     header = (
-        f"3FBL_fdb_min: the paper's minimal-feedback procedure (section 2.6) rerun on {base_params.name}\n"
+        f"3FBL_fdb_min: the paper's minimal-feedback procedure (section 2.6){KIND_RULES[kinds].deviation} rerun on "
+        f"{base_params.name}\n"
         f"Generated by: {command}\n"
-        "Distal to proximal, cst on ankle and knee, osc on hip, lowest alpha that walks (docs/cpg.md):\n"
+        f"Distal to proximal, {KIND_RULES[kinds].header}, lowest alpha that walks (docs/cpg.md):\n"
         + "\n".join(f"  {line}" for line in lines) + "\n"
         f"Feedback activity sum(alpha)/N: {100 * result.activity['muscle']:.1f} % of the 9 muscle-sensor pathways, "
         f"{100 * result.activity['all']:.1f} % of all 15 feedbacks.\n"
@@ -249,22 +284,26 @@ def write_result(path: Path, base_params: Path, result: SearchResult, command: s
 
 
 def configure_parser(sub: Any) -> None:
-    from ...resources import params_dir, project_dir
+    from ...resources import params_dir
 
-    q = sub.add_parser("fdbmin", help="rerun the paper's fdb_min procedure -> params/3fbl_fdb_min.toml")
+    q = sub.add_parser("fdbmin", help="rerun the paper's fdb_min procedure (--kinds osc_first: "
+                       "params/3fbl_fdb_min.toml)")
     q.add_argument("--base", default=str(params_dir() / "3fbl_passive.toml"), metavar="FILE",
                    help="FBL gains + CPG shapes to start from (default params/3fbl_passive.toml)")
-    q.add_argument("--out", default=str(project_dir() / "params" / "3fbl_fdb_min.toml"), metavar="FILE")
+    q.add_argument("--out", metavar="FILE", help="parameter file to write (default params/ + KIND_RULES[kinds]"
+                   ".params_file: 3fbl_fdb_min_paper_kinds.toml, with osc_first 3fbl_fdb_min.toml)")
     q.add_argument("--keep-gait", action=argparse.BooleanOptionalAction, default=True,
                    help="accept a share only if the gait stays the FBL's (gait_criterion; default on). "
                    "--no-keep-gait is the search that gave params/3fbl_fdb_min_limping.toml")
-    q.add_argument("--trials", default=str(project_dir() / "studies" / "cpg_fdb_min"), metavar="DIR",
-                   help="folder for trials.csv and provenance.json")
+    q.add_argument("--trials", metavar="DIR", help="folder for trials.csv and provenance.json (default "
+                   "studies/cpg_fdb_min, with osc_first studies/cpg_fdb_min_osc)")
     q.add_argument("--duration", type=float, default=SEARCH_DURATION_S, metavar="S", help="per trial walk (60 s)")
     q.add_argument("--check-duration", type=float, default=CHECK_DURATION_S, metavar="S",
                    help="final check walk (60 s)")
     q.add_argument("--min-speed", type=float, default=MIN_SPEED_M_S, metavar="M_S")
     q.add_argument("--order", choices=tuple(ORDERS), default="ta_first", help="order of the ankle pathways (ORDERS)")
+    q.add_argument("--kinds", choices=tuple(KIND_RULES), default="paper",
+                   help="CPG kind per pathway: the paper's rule or osc first (KIND_RULES)")
     q.add_argument("--reuse", metavar="CSV", help="trials.csv of an earlier search: identical trials are not walked "
                    "again (the walks are deterministic)")
     q.add_argument("--scheduler", metavar="ADDRESS")
@@ -275,22 +314,27 @@ def run(args: argparse.Namespace) -> int:
     import shlex
     import sys
 
+    from ...resources import project_dir
     from ..runs import run as run_walk
     from ..runs import scenario_with
     from ..studies import write_csv, write_provenance
 
+    rule = KIND_RULES[args.kinds]
     base = Path(args.base)
+    args.out = args.out or str(project_dir() / "params" / rule.params_file)
+    args.trials = args.trials or str(project_dir() / "studies" / rule.trials_dir)
     trials_dir = Path(args.trials)
     write_provenance(trials_dir, args)
     reuse = read_trials(Path(args.reuse)) if args.reuse else None
     result = search(base, duration_s=args.duration, min_speed_m_s=args.min_speed, scheduler=args.scheduler,
-                    workers=args.workers, reuse=reuse, order=ORDERS[args.order], keep_gait=args.keep_gait)
+                    workers=args.workers, reuse=reuse, order=rule.order(ORDERS[args.order]), keep_gait=args.keep_gait,
+                    fallback=rule.fallback)
     write_csv(trials_dir / "trials.csv", result.trials, TRIAL_COLUMNS)
     overrides = cpg_parameters(result.settings)
     check = run_walk(scenario_with(params_file=base, duration_s=args.check_duration), overrides, record=False)
     summary = {**check.summary, "duration_s": args.check_duration}
     command = "reflexwalk cpg " + shlex.join(sys.argv[2:] if len(sys.argv) > 2 else ["fdbmin"])
-    write_result(Path(args.out), base, result, command, summary)
+    write_result(Path(args.out), base, result, command, summary, args.kinds)
     print(f"feedback activity {100 * result.activity['muscle']:.1f} % (muscle), {100 * result.activity['all']:.1f} % "
           f"(all 15); check walk {args.check_duration:g} s: fell {check.summary['fell']}, steady speed "
           f"{check.summary['steady_speed_m_s']} m/s; wrote {args.out}")
