@@ -159,6 +159,9 @@ REFLEX: dict[str, tuple[float, str, float, float, str]] = {
 # stance: with 0.09 in swing the GH2010 gains fall, docs/walking.md).
 BASAL_STANCE = {"GLU": 0.05, "HF": 0.05, "HAM": 0.05, "VAS": 0.09, "GAS": 0.01, "SOL": 0.01, "TA": 0.01}
 BASAL_SWING = {m: 0.01 for m in MUSCLES}
+#: Loading response (basal.loading.*, not GH2010): initial contact to foot flat, about the first 10 % of an adult
+#: gait cycle of about 1 s (Perry & Burnfield, Gait Analysis, 2010).
+LOADING_TIME_S = 0.1
 
 # Interneurons (C enum, FMU name suffix, effect, description); order = enum order in rw_config.h.
 INTERNEURONS: tuple[tuple[str, str, str, str], ...] = (
@@ -352,6 +355,12 @@ def _parameters() -> list[Variable]:
     for m_i, muscle in enumerate(MUSCLES):
         out.append(_param(f"basal.swing.{muscle}", f"par.reflex.basal_swing[{m_i}]", BASAL_SWING[muscle], "1",
                           0.0, 1.0, f"basal stimulation of {muscle} in swing (SW)", "tunable"))
+    for m_i, muscle in enumerate(MUSCLES):
+        out.append(_param(f"basal.loading.{muscle}", f"par.reflex.basal_loading[{m_i}]", 0.0, "1", 0.0, 1.0,
+                          f"not GH2010: stimulation of {muscle} added in the first basal.loading_time of stance "
+                          "(loading response; 0 = off)", "tunable"))
+    out.append(_param("basal.loading_time", "par.reflex.loading_time", LOADING_TIME_S, "s", 0.0, 1.0,
+                      "duration of the loading response after each touchdown (basal.loading.*)", "tunable"))
     out.append(_param("choice.glu_position_factor", "par.reflex.glu_position_factor", 0.68, "1", 0.0, 2.0,
                       "factor on k_p in the GLU trunk-balance term (Geyer's Simulink model; 1 = as HAM)", "tunable"))
     out.append(Variable("choice.trunk_balance_rectified", "Boolean", "parameter", "tunable",

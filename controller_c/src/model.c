@@ -183,6 +183,12 @@ static void rw_cpg_mixing(RwModel *m, int leg)
     }
 }
 
+/* Time since the leg's last touchdown [s] (the loading response, reflex.h). */
+static double rw_since_touchdown(const RwModel *m, int leg)
+{
+    return (double)(m->st.k - m->st.limbs.touchdown_step[leg]) * m->par.neural_step;
+}
+
 /* One neural update at internal step k: state machine, sensor delays, interneurons,
  * motoneurons (eq. 9), motoneuron delays, stimulation. */
 static void rw_neural_update(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES])
@@ -217,7 +223,8 @@ static void rw_neural_update(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES])
         rw_cpg_leg_advance(&m->st.cpg[leg], m->cpg_spline, m->par.cpg.pathway, omega, m->par.cpg.slowdown_onset,
                            m->par.neural_step, m->cpg_decay);
         for (i = 0; i < RW_N_MUSCLES; i++) {
-            drive[i] = rw_delay_push(&dl->basal[i], k, rw_basal(&m->par.reflex, i, limb_state));
+            drive[i] = rw_delay_push(&dl->basal[i], k, rw_basal(&m->par.reflex, i, limb_state)
+                                     + rw_loading_drive(&m->par.reflex, i, limb_state, rw_since_touchdown(m, leg)));
         }
         for (i = 0; i < RW_N_INTERNEURONS; i++) {
             const double term = rw_motoneuron_term(i, limb_state, m->st.activity[leg][i], m->st.alpha[leg][i],
@@ -396,7 +403,8 @@ int rw_model_initialize(RwModel *m, double start_time, char *msg, size_t msg_siz
         rw_cpg_leg_init(&m->st.cpg[leg], m->cpg_spline);
         rw_cpg_mixing(m, leg);
         for (i = 0; i < RW_N_MUSCLES; i++) {
-            drive[i] = rw_basal(&m->par.reflex, i, limb_state);
+            drive[i] = rw_basal(&m->par.reflex, i, limb_state)
+                       + rw_loading_drive(&m->par.reflex, i, limb_state, rw_since_touchdown(m, leg));
             rw_delay_reset(&dl->basal[i], m->delay_steps[rw_muscle_delay_class[i]], drive[i]);
         }
         for (i = 0; i < RW_N_INTERNEURONS; i++) {

@@ -139,6 +139,14 @@ double rw_basal(const RwReflexParams *rp, int m, int limb_state)
     return basal;
 }
 
+double rw_loading_drive(const RwReflexParams *rp, int m, int limb_state, double since_touchdown)
+{
+    if (limb_state == RW_SW || rp->basal_loading[m] == 0.0 || since_touchdown >= rp->loading_time) {
+        return 0.0;
+    }
+    return rp->basal_loading[m];
+}
+
 double rw_clamp_stimulation(double s)
 {
     if (s < RW_STIM_MIN) {

@@ -24,6 +24,10 @@ typedef struct {
     int trunk_balance_rectified; /* 1: [P]+ / [-P]+, 0: signed P */
     double basal_stance[RW_N_MUSCLES];
     double basal_swing[RW_N_MUSCLES];
+    /* Not GH2010 (issue 13): extra basal stimulation in the loading response, the first loading_time s of
+     * stance after a touchdown (adults' TA is active from late swing through the loading response). 0 = off. */
+    double basal_loading[RW_N_MUSCLES];
+    double loading_time; /* [s] */
 } RwReflexParams;
 
 /* Gate G^s of a pathway. */
@@ -59,6 +63,10 @@ double rw_motoneuron_term(int p, int limb_state, double x_sen, double alpha, dou
 
 /* Basal stimulation X_mn^0 of muscle m in limb state, including swing initiation delta_S in STend. */
 double rw_basal(const RwReflexParams *rp, int m, int limb_state);
+
+/* Loading-response stimulation of muscle m: basal_loading[m] in stance while since_touchdown [s] is below
+ * loading_time, else 0 (exactly 0.0, so that adding it leaves a basal drive bitwise unchanged). */
+double rw_loading_drive(const RwReflexParams *rp, int m, int limb_state, double since_touchdown);
 
 /* Clamp of the stimulation to [0.01, 1] ([SEED] 2.1C). */
 double rw_clamp_stimulation(double s);

@@ -1,4 +1,4 @@
-/* C unit tests of the controller core: muscle model, delay line, state machine, energy.
+/* C unit tests of the controller core: muscle model, delay line, state machine, loading drive, energy.
  * Prints one line per check and returns the number of failures. */
 #include <math.h>
 #include <stdio.h>
@@ -6,6 +6,7 @@
 #include "delay.h"
 #include "energy.h"
 #include "muscle.h"
+#include "reflex.h"
 #include "statemachine.h"
 
 static int failures = 0;
@@ -187,6 +188,19 @@ static void test_state_machine(void)
     check(ok && left_took_off, "state machine ST -> STend -> SW -> ST on scripted loads", ok, 1);
 }
 
+static void test_loading_drive(void)
+{
+    /* basal.loading (not GH2010): on in stance (ST and STend) before loading_time, exactly 0 otherwise */
+    RwReflexParams rp = {0};
+    int ok;
+    rp.basal_loading[RW_TA] = 0.2;
+    rp.loading_time = 0.1;
+    ok = rw_loading_drive(&rp, RW_TA, RW_ST, 0.0) == 0.2 && rw_loading_drive(&rp, RW_TA, RW_STEND, 0.099) == 0.2
+         && rw_loading_drive(&rp, RW_TA, RW_ST, 0.1) == 0.0 && rw_loading_drive(&rp, RW_TA, RW_SW, 0.01) == 0.0
+         && rw_loading_drive(&rp, RW_SOL, RW_ST, 0.01) == 0.0;
+    check(ok, "loading drive on in stance for loading_time after touchdown only", ok, 1);
+}
+
 static void test_metabolic_power_positive(void)
 {
     const RwEnergyParams ep = {40.0, 133.0, 74.0, 111.0, 0.25, 1060.0, 250000.0};
@@ -232,6 +246,7 @@ int main(void)
     test_equilibrium();
     test_delay_line();
     test_state_machine();
+    test_loading_drive();
     test_metabolic_power_positive();
     printf("%d failure(s)\n", failures);
     return failures;

@@ -48,6 +48,13 @@ VARIANTS: list[tuple[str, dict[str, float], dict[str, float]]] = [
     ("TA swing basal 0.1: TA on before touchdown", {"basal.swing.TA": 0.1}, {}),
     ("TA basal 0.2 in swing and stance: TA on before and after touchdown",
      {"basal.swing.TA": 0.2, "basal.stance.TA": 0.2}, {}),
+    # not GH2010: TA driven in the loading response (basal.loading.TA for basal.loading_time after touchdown)
+    ("TA loading 0.2 for 0.1 s after touchdown", {"basal.loading.TA": 0.2}, {}),
+    ("TA swing basal 0.2 + loading 0.2 for 0.1 s", {"basal.swing.TA": 0.2, "basal.loading.TA": 0.2}, {}),
+    ("TA swing basal 0.15 + loading 0.15 for 0.2 s", {"basal.swing.TA": 0.15, "basal.loading.TA": 0.15,
+                                                      "basal.loading_time": 0.2}, {}),
+    ("TA swing basal 0.2 + loading 0.2 for 0.25 s: TA on from swing through the loading response only",
+     {"basal.swing.TA": 0.2, "basal.loading.TA": 0.2, "basal.loading_time": 0.25}, {}),
 ]
 
 

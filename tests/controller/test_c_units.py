@@ -21,6 +21,7 @@ CORE_CHECKS = (
     "quasi-static passive stretch matches F_max x^2",
     "delay line returns a step exactly 20 steps later",
     "state machine ST -> STend -> SW -> ST on scripted loads",
+    "loading drive on in stance for loading_time after touchdown only",
     "metabolic power never negative",
 )
 

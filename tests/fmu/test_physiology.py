@@ -99,3 +99,29 @@ def test_sensor_to_muscle_loop_delays_are_exact(fmu_path: Path) -> None:
     # trunk pitch: load-scaled balance on the hip muscles, total loop 2 x 2.5 ms
     trunk = _first_difference(fmu_path, base, "trunk.pitch", 0.05, at)
     assert (trunk["HAM"], trunk["GLU"], trunk["HF"]) == (5, 5, 5)
+
+
+def test_loading_response_drive_adds_to_ta_for_its_time_after_touchdown(fmu_path: Path) -> None:
+    """basal.loading.TA (not GH2010, issue 13): the stance TA stimulation gains exactly the loading drive from the
+    touchdown on, delayed like the basal drive (TA: long, 10 ms), and loses it again basal.loading_time later.
+    Exact over the 20 ms until the changed TA length comes back through its reflex (10 ms sensor + 10 ms motor)."""
+    u = stance_sequence()
+    runs = {}
+    unzip = None
+    for name, params in (("off", {}), ("0.1 s", {"basal.loading.TA": 0.2, "basal.loading_time": 0.1}),
+                         ("0.2 s", {"basal.loading.TA": 0.2, "basal.loading_time": 0.2})):
+        c = Controller(fmu_path, unzip_dir=unzip, name=name)
+        unzip = c.unzip_dir
+        c.start(u[0], params)
+        runs[name] = c.run(u)
+        ta = c.column("left.TA.stimulation")
+        c.close()
+    onset, end = TOUCHDOWN + 10, TOUCHDOWN + 10 + 100
+    assert np.array_equal(runs["0.1 s"][:onset], runs["off"][:onset])  # nothing before the delayed onset
+    rise = runs["0.1 s"][onset:onset + 20, ta] - runs["off"][onset:onset + 20, ta]
+    assert np.allclose(rise, 0.2, rtol=0, atol=1e-15)  # 0.2 to rounding of the sum
+    assert np.array_equal(runs["0.2 s"][:end], runs["0.1 s"][:end])  # the same until the shorter one ends
+    # the drive ends: the longer run minus 0.2, clamped at the stimulation floor 0.01 (paper 2.1C: [0.01, 1])
+    ended = np.clip(runs["0.2 s"][end:end + 20, ta] - 0.2, 0.01, 1.0)
+    assert np.allclose(runs["0.1 s"][end:end + 20, ta], ended, rtol=0, atol=1e-15)
+    assert np.any(runs["0.1 s"][onset + 20:, ta] != runs["off"][onset + 20:, ta] + 0.2)  # then TA's reflex answers
