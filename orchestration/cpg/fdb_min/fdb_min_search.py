@@ -8,7 +8,8 @@ and the shares that suited the authors' gait need not suit ours. So the procedur
 
 1. the pathways in `ORDER` (ankle, then knee, then hip; within the ankle see `ORDERS`), each with its CPG kind:
    cst on ankle and knee muscles, osc on hip muscles, cst for the trunk-lean pathway (it samples one value per
-   step, paper's table note);
+   step, paper's table note); with `--kinds osc_first` (a deviation, `KIND_RULES`) every muscle pathway prefers
+   osc and falls back to cst, which gives params/3fbl_fdb_min.toml (39.7 % of all feedbacks, the FBL's gait kept);
 2. for each pathway in turn, with the pathways before it fixed, the CPG share beta = 1 - alpha is tried from 1.0
    down in steps of 0.1 (on the Dask pool, a batch of one walk per worker at a time); the first beta whose walk
    neither falls nor slows below `min_speed_m_s` within `duration_s` is kept: that is the lowest possible alpha.
