@@ -224,3 +224,22 @@ def test_osc_first_prefers_the_oscillator_and_falls_back_to_cst() -> None:
     assert result.settings["GAS_from_GAS_force"] == CpgSetting("osc", 1.0)
     vas = [(r["kind"], r["beta"]) for r in result.trials if r["pathway"] == "VAS_from_VAS_force"]
     assert vas == [("osc", b) for b in BETAS] + [("cst", 1.0)]
+
+
+def test_with_the_push_check_a_trial_walks_only_if_it_survived_both_pushes() -> None:
+    """`--push N`: search() sets push_fell on the trials that pass everything else; walks() then needs it False."""
+    fine = {"fell": False, "error": "", "steady_speed_m_s": 1.0}
+    assert walks({**fine, "push_fell": False}, 0.5)
+    assert not walks({**fine, "push_fell": True}, 0.5)
+    assert walks(fine, 0.5)  # no push check: no push_fell
+
+
+def test_trials_keep_their_push_outcome_when_reused(tmp_path: Any) -> None:
+    from reflexwalk.cpg.fdb_min.fdb_min_search import TRIAL_COLUMNS, read_trials
+    from reflexwalk.cpg.studies import write_csv
+
+    rows = [{"fell": False, "error": "", "reproduce": f"cmd {i}", "push_fell": value}
+            for i, value in enumerate((True, False, None))]
+    write_csv(tmp_path / "trials.csv", rows, TRIAL_COLUMNS)
+    got = read_trials(tmp_path / "trials.csv")
+    assert [got[f"cmd {i}"]["push_fell"] for i in range(3)] == [True, False, None]

@@ -39,6 +39,7 @@ from ...params import ParamValue, load_params, write_params
 from ..models import CpgSetting, cpg_parameters, feedback_activity
 from ..studies import Cell
 from .gait_criterion import MEASURES, GaitCriterion
+from .push_check import PUSH_WALK_S
 
 _KIND = {"SOL_from_SOL_force": "cst", "TA_from_SOL_force": "cst", "TA_from_TA_length": "cst",
          "GAS_from_GAS_force": "cst", "VAS_from_VAS_force": "cst", "VAS_from_contralateral_load": "cst",
@@ -100,7 +101,7 @@ FINE_STEP = 0.05
 MAX_FINE_PASSES = 10
 MIN_SPEED_M_S = 0.5  # a "walk" that creeps slower than this is not walking (no fall criterion sees it)
 TRIAL_COLUMNS = ("pass", "step", "pathway", "kind", "beta", "alpha", "walks", "fell", "fall_time_s", "steady_speed_m_s",
-                 "stride_length_m", "cot_j_per_kg_m", *MEASURES, "gait_failures", "error", "reproduce")
+                 "stride_length_m", "cot_j_per_kg_m", *MEASURES, "gait_failures", "push_fell", "error", "reproduce")
 
 
 @dataclass(frozen=True)
@@ -111,21 +112,24 @@ class SearchResult:
 
 
 def walks(row: Mapping[str, Any], min_speed_m_s: float, criterion: GaitCriterion | None = None) -> bool:
-    """The walk completed without falling and at a walking speed (and, with a criterion, kept the FBL's gait)."""
+    """The walk completed without falling and at a walking speed (and, with a criterion, kept the FBL's gait; with
+    the push check, `push_fell` set by `search`, also survived both pushes)."""
     speed = row.get("steady_speed_m_s")
     walked = not row.get("fell") and not row.get("error") and speed is not None and float(speed) >= min_speed_m_s
-    return walked and (criterion is None or criterion.accepts(row))
+    return walked and (criterion is None or criterion.accepts(row)) and not row.get("push_fell")
 
 
 def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_speed_m_s: float = MIN_SPEED_M_S,
            scheduler: str | None = None, workers: int | None = None, progress: bool = True,
            reuse: Mapping[str, dict[str, Any]] | None = None,
            order: tuple[tuple[str, str], ...] = ORDER, keep_gait: bool = True,
-           fallback: Mapping[str, tuple[str, ...]] = FALLBACK) -> SearchResult:
+           fallback: Mapping[str, tuple[str, ...]] = FALLBACK, push_n: float = 0.0) -> SearchResult:
     """Run the procedure of the module docstring on the Dask pool. `reuse`: rows of an earlier search keyed by
     their `reproduce` command; a trial with the same command is not walked again (walks are deterministic; with
     `keep_gait` only rows that carry the gait measures are reused). `keep_gait`: the gait criterion, against a
-    reference walk of `base_params` with no CPG acting (the FBL)."""
+    reference walk of `base_params` with no CPG acting (the FBL). `push_n` > 0: a trial that walks (and keeps the
+    gait) is also walked with a forward and a backward trunk push of `push_n` N (`push_check`) and counts only if
+    it survives both (`push_fell`)."""
     from reflexwalk.optimize.dask_pool import dask_client
 
     from ..studies import reproduce_command, run_cells
@@ -144,7 +148,22 @@ def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_spee
                          **({"evaluator": GAIT_EVALUATOR} if keep_gait else {})) if todo else []
         for row in rows:
             known[row["reproduce"]] = row
+        if push_n > 0:  # only trials that pass everything else are pushed (2 short walks each)
+            todo = [(c, known[key]) for c, key in zip(cells, keys, strict=True)
+                    if known[key].get("push_fell") is None and walks(known[key], min_speed_m_s, criterion)]
+            check_pushes(todo, client)
         return [{**known[key], **c.label} for c, key in zip(cells, keys, strict=True)]
+
+    def check_pushes(todo: list[tuple[Cell, dict[str, Any]]], client: Any) -> None:
+        if not todo:
+            return
+        fell = [False] * len(todo)
+        for force in (push_n, -push_n):
+            pushed = run_cells([c for c, _ in todo], base_params, PUSH_WALK_S, client=client,
+                               evaluator=PUSH_EVALUATOR, options={"push_n": force})
+            fell = [f or bool(p["fell"]) for f, p in zip(fell, pushed, strict=True)]
+        for (_, row), f in zip(todo, fell, strict=True):
+            row["push_fell"] = f
 
     with dask_client(scheduler, workers) as client:
         infos = client.scheduler_info(n_workers=-1)["workers"].values()
@@ -154,6 +173,7 @@ def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_spee
 
 
 GAIT_EVALUATOR = "reflexwalk.cpg.fdb_min.gait_criterion:evaluate"
+PUSH_EVALUATOR = "reflexwalk.cpg.fdb_min.push_check:evaluate"
 
 
 def reference_criterion(base_params: Path, duration_s: float, fmu_path: Path | None = None) -> GaitCriterion:
@@ -179,7 +199,8 @@ def read_trials(path: Path) -> dict[str, dict[str, Any]]:
                                      for k, v in r.items() if k in ("fall_time_s", "steady_speed_m_s",
                                                                      "stride_length_m", "cot_j_per_kg_m",
                                                                      *MEASURES)}
-            typed.update(fell=r["fell"] == "True", error=r["error"], reproduce=r["reproduce"])
+            typed.update(fell=r["fell"] == "True", error=r["error"], reproduce=r["reproduce"],
+                         push_fell={"True": True, "False": False}.get(r.get("push_fell") or "", None))
             rows[r["reproduce"]] = typed
     return rows
 
@@ -267,14 +288,15 @@ def _first_walking(walk: Callable[[list[Cell]], list[dict[str, Any]]], batch: in
 
 
 def write_result(path: Path, base_params: Path, result: SearchResult, command: str, check: Mapping[str, Any],
-                 kinds: str = "paper") -> None:
+                 kinds: str = "paper", push_n: float = 0.0) -> None:
     values: dict[str, ParamValue] = {**load_params(base_params), **cpg_parameters(result.settings)}
     lines = [f"{name}: {s.kind} 1 - alpha = {s.beta:.2f}" for name, s in result.settings.items()]
     header = (
         f"3FBL_fdb_min: the paper's minimal-feedback procedure (section 2.6){KIND_RULES[kinds].deviation} rerun on "
         f"{base_params.name}\n"
         f"Generated by: {command}\n"
-        f"Distal to proximal, {KIND_RULES[kinds].header}, lowest alpha that walks (docs/cpg.md):\n"
+        f"Distal to proximal, {KIND_RULES[kinds].header}, lowest alpha that walks (docs/cpg.md)"
+        + (f" and survives trunk pushes of +-{push_n:g} N (0.2 s at 8 s, push_check)" if push_n > 0 else "") + ":\n"
         + "\n".join(f"  {line}" for line in lines) + "\n"
         f"Feedback activity sum(alpha)/N: {100 * result.activity['muscle']:.1f} % of the 9 muscle-sensor pathways, "
         f"{100 * result.activity['all']:.1f} % of all 15 feedbacks.\n"
@@ -303,6 +325,9 @@ def configure_parser(sub: Any) -> None:
                    help="final check walk (60 s)")
     q.add_argument("--min-speed", type=float, default=MIN_SPEED_M_S, metavar="M_S")
     q.add_argument("--order", choices=tuple(ORDERS), default="ta_first", help="order of the ankle pathways (ORDERS)")
+    q.add_argument("--push", type=float, default=0.0, metavar="N",
+                   help="also require surviving a forward and a backward trunk push of N newton (0.2 s at 8 s, "
+                   "push_check; 0 = off)")
     q.add_argument("--kinds", choices=tuple(KIND_RULES), default="paper",
                    help="CPG kind per pathway: the paper's rule or osc first (KIND_RULES)")
     q.add_argument("--reuse", metavar="CSV", help="trials.csv of an earlier search: identical trials are not walked "
@@ -329,13 +354,13 @@ def run(args: argparse.Namespace) -> int:
     reuse = read_trials(Path(args.reuse)) if args.reuse else None
     result = search(base, duration_s=args.duration, min_speed_m_s=args.min_speed, scheduler=args.scheduler,
                     workers=args.workers, reuse=reuse, order=rule.order(ORDERS[args.order]), keep_gait=args.keep_gait,
-                    fallback=rule.fallback)
+                    fallback=rule.fallback, push_n=args.push)
     write_csv(trials_dir / "trials.csv", result.trials, TRIAL_COLUMNS)
     overrides = cpg_parameters(result.settings)
     check = run_walk(scenario_with(params_file=base, duration_s=args.check_duration), overrides, record=False)
     summary = {**check.summary, "duration_s": args.check_duration}
     command = "reflexwalk cpg " + shlex.join(sys.argv[2:] if len(sys.argv) > 2 else ["fdbmin"])
-    write_result(Path(args.out), base, result, command, summary, args.kinds)
+    write_result(Path(args.out), base, result, command, summary, args.kinds, args.push)
     print(f"feedback activity {100 * result.activity['muscle']:.1f} % (muscle), {100 * result.activity['all']:.1f} % "
           f"(all 15); check walk {args.check_duration:g} s: fell {check.summary['fell']}, steady speed "
           f"{check.summary['steady_speed_m_s']} m/s; wrote {args.out}")
