@@ -48,13 +48,14 @@ EXTRA_MODELS: dict[str, dict[str, CpgSetting]] = {
 }
 ALL_SETTINGS = {**TABLE3, **EXTRA_MODELS}
 #: The models with a parameter file params/3fbl_<model>.toml (fdb_min: the procedure with the gait criterion and the
-#: osc predictor tried first, fdb_min_paper_kinds: the same with the paper's kinds, fdb_min_sol_first: the paper's
+#: osc predictor tried first, fdb_min_robust: the same that also survives +-35 N trunk pushes (fdbmin --push 35),
+#: fdb_min_paper_kinds: the same with the paper's kinds, fdb_min_sol_first: the paper's
 #: kinds with the other order of fdb_min_search.ORDERS; fdb_min_limping: the search without the gait criterion,
 #: issue 17; speed: the co-optimized modulability design, studies/cpg_speed_coopt; speed_mixing: the first
 #: modulability design, mixing only, studies/cpg_speed; speed_direct: the design whose every command also walks when
 #: started directly, studies/cpg_speed_direct).
-MODELS = (*TABLE3, *EXTRA_MODELS, "fdb_min_table3", "fdb_min_paper_kinds", "fdb_min_sol_first", "fdb_min_limping",
-          "speed", "speed_mixing", "speed_direct")
+MODELS = (*TABLE3, *EXTRA_MODELS, "fdb_min_table3", "fdb_min_paper_kinds", "fdb_min_robust", "fdb_min_sol_first",
+          "fdb_min_limping", "speed", "speed_mixing", "speed_direct")
 #: Feedback pathways of the FBL (the 15 interneurons of Table 1), for the "all feedbacks" activity.
 N_FEEDBACKS = 15
 

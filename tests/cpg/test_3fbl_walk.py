@@ -68,8 +68,8 @@ def test_bad_schedules_are_refused(tmp_path: Path) -> None:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("model", ["ankle", "biArt", "hipA", "hipB", "fdb_min", "fdb_min_paper_kinds",
-                                   "fdb_min_limping", "fdb_min_sol_first", "fdb_min_table3", "hipB_SOLcst", "speed",
-                                   "speed_direct"])
+                                   "fdb_min_robust", "fdb_min_limping", "fdb_min_sol_first", "fdb_min_table3",
+                                   "hipB_SOLcst", "speed", "speed_direct"])
 def test_every_table3_model_walks_60_s_at_nominal_omega_and_mu(model: str) -> None:
     """Issue 7 target (about 12 s of CPU per model). fdb_min walks slower than the FBL (docs/cpg.md): it is held
     to the walking speed of its own search (fdb_min_search.MIN_SPEED_M_S)."""
