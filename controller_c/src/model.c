@@ -208,6 +208,7 @@ static void rw_neural_update(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES])
         double raw[RW_N_SENSORS];
         double sensor[RW_N_SENSORS];
         double drive[RW_N_MUSCLES];
+        const double since_touchdown = rw_since_touchdown(m, leg);
         int i;
         rw_leg_sensors(m, leg, l_mtu[leg], raw);
         for (i = 0; i < RW_N_SENSORS; i++) {
@@ -224,7 +225,7 @@ static void rw_neural_update(RwModel *m, double l_mtu[RW_N_LEGS][RW_N_MUSCLES])
                            m->par.neural_step, m->cpg_decay);
         for (i = 0; i < RW_N_MUSCLES; i++) {
             drive[i] = rw_delay_push(&dl->basal[i], k, rw_basal(&m->par.reflex, i, limb_state)
-                                     + rw_loading_drive(&m->par.reflex, i, limb_state, rw_since_touchdown(m, leg)));
+                                     + rw_loading_drive(&m->par.reflex, i, limb_state, since_touchdown));
         }
         for (i = 0; i < RW_N_INTERNEURONS; i++) {
             const double term = rw_motoneuron_term(i, limb_state, m->st.activity[leg][i], m->st.alpha[leg][i],

@@ -22,17 +22,18 @@ from pathlib import Path
 from typing import Any
 
 from reflexwalk.cpg.fdb_min.fdb_min_objective import feedback_share
+from reflexwalk.cpg.fdb_min.push_check import PUSH_WALK_S
 from reflexwalk.cpg.models import cpg_parameters
 from reflexwalk.cpg.runs import scenario_with
 from reflexwalk.cpg.studies import write_csv
 from reflexwalk.mechanics import Push
+from reflexwalk.robustness import PUSH_DURATION_S, PUSH_START_S
 from reflexwalk.simulation import default_fmu_path, simulate
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 BASE = ROOT / "params" / "3fbl_passive.toml"  # the search's base file (its trials' --params)
 FORCES_N = (-200.0, -150.0, -100.0, -50.0, -25.0, 25.0, 50.0, 75.0)
-PUSH_START_S, PUSH_DURATION_S, DURATION_S = 8.0, 0.2, 20.0
 
 
 def accepted_designs(trials: Path) -> list[tuple[str, dict[str, float | int]]]:
@@ -54,7 +55,7 @@ def accepted_designs(trials: Path) -> list[tuple[str, dict[str, float | int]]]:
 
 def _walk(job: tuple[int, dict[str, float | int], float, str]) -> dict[str, Any]:
     index, overrides, force, fmu = job
-    scenario = dataclasses.replace(scenario_with(params_file=BASE, duration_s=DURATION_S),
+    scenario = dataclasses.replace(scenario_with(params_file=BASE, duration_s=PUSH_WALK_S),
                                    pushes=(Push(force_n=force, start_s=PUSH_START_S, duration_s=PUSH_DURATION_S),))
     s = simulate(scenario, overrides=overrides, fmu_path=Path(fmu), record=False).summary
     return {"design": index, "force_n": force, "fell": s["fell"], "fall_time_s": s["fall_time_s"]}

@@ -95,15 +95,17 @@ def test_a_later_pass_replaces_what_became_replaceable() -> None:
     assert all(s.beta == 1.0 for s in result.settings.values()) and len(result.settings) == len(ORDER)
 
 
-def test_a_distal_pathway_no_cst_share_replaces_tries_the_oscillator() -> None:
+def falls_with(pathway: str, kind: str) -> Any:
+    """Synthetic walker that falls whenever `pathway` has a CPG of `kind`, and walks otherwise."""
     def walk(cells: list[Any]) -> list[dict[str, Any]]:
-        rows = []
-        for c in cells:
-            gas_cst = c.overrides["cpg.GAS_from_GAS_force.type"] == TYPE_CODE["cst"]
-            rows.append({**c.label, "fell": gas_cst, "error": "", "steady_speed_m_s": 1.0})
-        return rows
+        return [{**c.label, "fell": c.overrides[f"cpg.{pathway}.type"] == TYPE_CODE[kind], "error": "",
+                 "steady_speed_m_s": 1.0} for c in cells]
 
-    result = greedy_search(walk, 3)
+    return walk
+
+
+def test_a_distal_pathway_no_cst_share_replaces_tries_the_oscillator() -> None:
+    result = greedy_search(falls_with("GAS_from_GAS_force", "cst"), 3)
     assert result.settings["GAS_from_GAS_force"] == CpgSetting("osc", 1.0)
     gas = [(r["kind"], r["beta"]) for r in result.trials if r["pathway"] == "GAS_from_GAS_force"]
     assert gas == [("cst", b) for b in BETAS] + [("osc", 1.0), ("osc", 0.9), ("osc", 0.8)]  # one batch of 3
@@ -212,14 +214,7 @@ def test_osc_first_prefers_the_oscillator_and_falls_back_to_cst() -> None:
     assert [n for n, _ in order] == [n for n, _ in ORDER]  # same sequence, other kinds
     assert {n for n, k in order if k == "cst"} == {"HF_from_trunk_lean"}
 
-    def walk(cells: list[Any]) -> list[dict[str, Any]]:
-        rows = []
-        for c in cells:
-            vas_osc = c.overrides["cpg.VAS_from_VAS_force.type"] == TYPE_CODE["osc"]
-            rows.append({**c.label, "fell": vas_osc, "error": "", "steady_speed_m_s": 1.0})
-        return rows
-
-    result = greedy_search(walk, 1, order=order, fallback=rule.fallback)
+    result = greedy_search(falls_with("VAS_from_VAS_force", "osc"), 1, order=order, fallback=rule.fallback)
     assert result.settings["VAS_from_VAS_force"] == CpgSetting("cst", 1.0)
     assert result.settings["GAS_from_GAS_force"] == CpgSetting("osc", 1.0)
     vas = [(r["kind"], r["beta"]) for r in result.trials if r["pathway"] == "VAS_from_VAS_force"]
