@@ -15,6 +15,12 @@ feedback part could widen it). This module turns that into an objective for `ref
   `measure_s`. The walk thereby also tests the transitions between neighbouring commands, and the tail that the
   gait at the last command lasts (a fall in the tail counts as a fall in the last command: without a tail, a
   design that falls just after the walk ends looks as fit as one that keeps walking).
+- **The sweep back and the jump** (optional, `return_path`, `jump_s`): after the tail the walk goes down the
+  commands again to the first (a ramp and a hold each), and then jumps to the last command in a ramp of `jump_s`
+  and holds it `jump_hold_s`: the shape of `scenarios/speed_sweep.toml`, so that a design that passes stage 1
+  walks its own sweep. `head_s` holds the first command longer (the slow end of the span lasts, as the tail
+  makes the fast end last). The speeds measured on the way down and after the jump must repeat the speeds of the
+  way up within `hysteresis_m_s`; the excess counts against the span (below).
 - **Direct starts** (optional, `direct_commands`): each such command is also walked on its own, from the start at
   that command (as a cell of `reflexwalk cpg grid` is, the CPGs engaging at `cpg.engage_time`), for `direct_s`.
   The path alone never starts a command from the FBL gait, and a design can walk a whole path yet fall when
@@ -25,20 +31,22 @@ feedback part could widen it). This module turns that into an objective for `ref
 
 | stage | value (maximised) | passed when |
 |---|---|---|
-| 1 walks | commands held to the end + the fraction of the one it fell in (0..K) (*) | two commands walked (*) |
+| 1 walks | segments held to the end + the fraction of the one it fell in (0..N) (*) | two segments walked (*) |
 | 2 span | monotone span of the commands walked (below) [m/s] | all walked, no fall, span >= `target_span_m_s` |
 | 3 smooth | -(coefficient of variation of the K - 1 speed steps) | <= `smooth_limit` |
 | 4 steady | -(largest within-hold speed spread, max - min of 1 s windows over the measured part) [m/s] | (last stage) |
 
-(*) With direct starts: each adds the fraction of `direct_s` it walked before a fall, and stage 1 passes only when
-all K commands and every direct start are walked.
+A segment is one command of the walk: the K commands of the way up, and with `return_path` the K - 1 of the way
+down and with `jump_s` the jump (N segments in all). (*) With direct starts: each adds the fraction of `direct_s`
+it walked before a fall, and stage 1 passes only when all N segments and every direct start are walked.
 
-The monotone span is v_last - v_1 - 2 x (sum of the drops between neighbouring commands) over the commands
-held before a fall. Stage 2 rewards the span of steady speeds reached without falling (issue 17), also for a
-design that falls further along the path; only a design that walks the whole path passes it. A speed drop counts
-twice, so a path whose speed goes down and up again scores less than one whose speed only rises. Stage 3 rewards
-evenly spaced speeds (an invertible, nearly linear speed map along the path);
-stage 4 a gait that is steady at every command.
+The monotone span is v_last - v_1 - 2 x (sum of the drops between neighbouring commands) over the commands of the
+way up held before a fall, minus 2 x (sum over the way down and the jump of the excess of |v - v_up| over
+`hysteresis_m_s`, v_up the speed of the same command on the way up). Stage 2 rewards the span of steady
+speeds reached without falling (issue 17), also for a design that falls further along the path; only a design
+that walks the whole path passes it. A speed drop counts twice, so a path whose speed goes down and up again
+scores less than one whose speed only rises. Stage 3 rewards evenly spaced speeds (an invertible, nearly linear
+speed map along the path); stage 4 a gait that is steady at every command.
 """
 
 from __future__ import annotations
@@ -76,6 +84,11 @@ class PathSettings:
     tail_s: float = 0.0
     direct_commands: tuple[tuple[float, float], ...] = ()
     direct_s: float = 20.0
+    head_s: float = 0.0
+    return_path: bool = False
+    jump_s: float = 0.0
+    jump_hold_s: float = 10.0
+    hysteresis_m_s: float = 0.05
 
     def __post_init__(self) -> None:
         if len(self.commands) < 2:
@@ -87,32 +100,53 @@ class PathSettings:
             raise ValueError(f"direct_s = {self.direct_s}; expected a duration > 0 s")
         if not 0.0 < self.measure_s <= self.hold_s:
             raise ValueError(f"measure_s = {self.measure_s}; expected 0 < measure_s <= hold_s = {self.hold_s}")
-        if not self.tail_s >= 0.0:
-            raise ValueError(f"tail_s = {self.tail_s}; expected a duration >= 0 s")
+        for name in ("tail_s", "head_s", "jump_s", "hysteresis_m_s"):
+            if not getattr(self, name) >= 0.0:
+                raise ValueError(f"{name} = {getattr(self, name)}; expected a value >= 0")
+        if self.jump_s > 0.0 and not self.jump_hold_s >= self.measure_s:
+            raise ValueError(f"jump_hold_s = {self.jump_hold_s}; expected at least measure_s = {self.measure_s}")
+
+    def walk_commands(self) -> list[tuple[float, float, float, float, float]]:
+        """(omega, mu, ramp_s, hold_s, extra_s) of each segment of the walk, in order: the way up, then (options)
+        the way down and the jump. extra_s holds the command on after its measured hold (head, tail)."""
+        k_last = len(self.commands) - 1
+        out = [(omega, mu, self.ramp_s, self.hold_s,
+                (self.head_s if k == 0 else 0.0) + (self.tail_s if k == k_last else 0.0))
+               for k, (omega, mu) in enumerate(self.commands)]
+        if self.return_path:
+            out += [(omega, mu, self.ramp_s, self.hold_s, 0.0) for omega, mu in reversed(self.commands[:-1])]
+        if self.jump_s > 0.0:
+            out.append((*self.commands[-1], self.jump_s, self.jump_hold_s, 0.0))
+        return out
+
+    def way_up_index(self) -> list[int]:
+        """For each segment, the index of the same command on the way up."""
+        k = len(self.commands)
+        return (list(range(k)) + (list(range(k - 2, -1, -1)) if self.return_path else [])
+                + ([k - 1] if self.jump_s > 0.0 else []))
 
     @property
     def duration_s(self) -> float:
-        return self.settle_s + len(self.commands) * (self.ramp_s + self.hold_s) + self.tail_s
+        return self.settle_s + sum(ramp + hold + extra for _, _, ramp, hold, extra in self.walk_commands())
 
-    def segments(self) -> list[tuple[float, float, float]]:
-        """(start of the ramp, start of the measuring window, end of the hold) of each command."""
-        out = []
-        for k in range(len(self.commands)):
-            start = self.settle_s + k * (self.ramp_s + self.hold_s)
-            end = start + self.ramp_s + self.hold_s
-            out.append((start, end - self.measure_s, end))
+    def segments(self) -> list[tuple[float, float, float, float]]:
+        """(start of the ramp, start of the measuring window, end of the hold, end of the segment) of each
+        segment; the segment ends after its extra hold (head, tail)."""
+        out, t = [], self.settle_s
+        for _, _, ramp, hold, extra in self.walk_commands():
+            hold_end = t + ramp + hold
+            out.append((t, hold_end - self.measure_s, hold_end, hold_end + extra))
+            t = hold_end + extra
         return out
 
     def schedule(self, nominal: tuple[float, float]) -> list[tuple[float, float, float]]:
         """(time_s, omega, mu) points of the piecewise linear supraspinal schedule."""
         points = [(0.0, *nominal), (self.settle_s, *nominal)]
         t = self.settle_s
-        for omega, mu in self.commands:
-            points.append((t + self.ramp_s, omega, mu))
-            t += self.ramp_s + self.hold_s
+        for omega, mu, ramp, hold, extra in self.walk_commands():
+            points.append((t + ramp, omega, mu))
+            t += ramp + hold + extra
             points.append((t, omega, mu))
-        if self.tail_s > 0.0:
-            points.append((t + self.tail_s, *self.commands[-1]))
         return points
 
 
@@ -127,16 +161,15 @@ def split_design(values: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def plateau_speeds(time: np.ndarray, com_x: np.ndarray, segments: Sequence[tuple[float, float, float]],
-                   fall_time_s: float | None, tail_s: float = 0.0) -> tuple[list[float], list[float], float]:
-    """Per command segment (`PathSettings.segments`): mean speed over its measuring window and spread (max - min
-    of the 1 s window speeds in it), and the number of commands walked (whole segments before the fall, plus the
-    fraction of the segment the fall happened in). The last segment lasts `tail_s` beyond its hold: a fall there
-    leaves the last command unwalked."""
+def plateau_speeds(time: np.ndarray, com_x: np.ndarray, segments: Sequence[tuple[float, float, float, float]],
+                   fall_time_s: float | None) -> tuple[list[float], list[float], float]:
+    """Per segment (`PathSettings.segments`): mean speed over its measuring window and spread (max - min of the
+    1 s window speeds in it), and the number of segments walked (whole segments before the fall, plus the fraction
+    of the segment the fall happened in). A fall after the hold, in the segment's extra time (the tail), leaves
+    the segment unwalked."""
     speeds, spreads = [], []
     walked = 0.0
-    for k, (start, a, b) in enumerate(segments):
-        end = b + (tail_s if k == len(segments) - 1 else 0.0)
+    for start, a, b, end in segments:
         if fall_time_s is not None and fall_time_s < end:
             walked += max(0.0, min(1.0, (fall_time_s - start) / (end - start)))
             break
@@ -150,18 +183,23 @@ def plateau_speeds(time: np.ndarray, com_x: np.ndarray, segments: Sequence[tuple
     return speeds, spreads, walked
 
 
-def modulability_fitness(speeds: Sequence[float], spreads: Sequence[float], walked: float, n_commands: int,
+def modulability_fitness(speeds: Sequence[float], spreads: Sequence[float], walked: float, n_segments: int,
                          settings: PathSettings, direct_walked: float = 0.0) -> tuple[int, float]:
     """(stage, value) of one command walk (and its direct starts), as in the module's table."""
     if len(speeds) < 2:
         return 1, float(walked)
     n_direct = len(settings.direct_commands)
-    if n_direct and not (len(speeds) == n_commands and direct_walked >= n_direct):
-        return 1, float(walked) + (float(direct_walked) if len(speeds) == n_commands else 0.0)
-    v = np.asarray(speeds, dtype=float)
+    if n_direct and not (len(speeds) == n_segments and direct_walked >= n_direct):
+        return 1, float(walked) + (float(direct_walked) if len(speeds) == n_segments else 0.0)
+    k = len(settings.commands)
+    v = np.asarray(speeds[:k], dtype=float)
     steps = np.diff(v)
     span = float(v[-1] - v[0] - 2.0 * np.clip(-steps, 0.0, None).sum())
-    if not (len(speeds) == n_commands and span >= settings.target_span_m_s):
+    if len(speeds) > k:  # the way down and the jump repeat the way up's speeds
+        up = np.asarray([speeds[i] for i in settings.way_up_index()[k:len(speeds)]], dtype=float)
+        excess = np.clip(np.abs(np.asarray(speeds[k:], dtype=float) - up) - settings.hysteresis_m_s, 0.0, None)
+        span -= 2.0 * float(excess.sum())
+    if not (len(speeds) == n_segments and span >= settings.target_span_m_s):
         return 2, span
     mean_step = float(steps.mean())
     cv = float(steps.std() / mean_step) if mean_step > 0 else math.inf
@@ -173,7 +211,8 @@ def modulability_fitness(speeds: Sequence[float], spreads: Sequence[float], walk
 def evaluate(request: EvaluationRequest, *, commands: Sequence[Sequence[float]], settle_s: float = 8.0,
              ramp_s: float = 1.0, hold_s: float = 6.0, measure_s: float = 3.0, target_span_m_s: float = 1.0,
              smooth_limit: float = 0.5, tail_s: float = 0.0, direct_commands: Sequence[Sequence[float]] = (),
-             direct_s: float = 20.0) -> dict[str, Any]:
+             direct_s: float = 20.0, head_s: float = 0.0, return_path: bool = False, jump_s: float = 0.0,
+             jump_hold_s: float = 10.0, hysteresis_m_s: float = 0.05) -> dict[str, Any]:
     """Walk the command path (and the direct starts) with the request's design; summary with the objective's
     stage and value."""
     from reflexwalk.scenario import RecordConfig, SupraspinalPoint, load_scenario
@@ -181,7 +220,9 @@ def evaluate(request: EvaluationRequest, *, commands: Sequence[Sequence[float]],
 
     settings = PathSettings(tuple((float(o), float(m)) for o, m in commands), settle_s, ramp_s, hold_s,
                             measure_s, target_span_m_s, smooth_limit, tail_s,
-                            tuple((float(o), float(m)) for o, m in direct_commands), float(direct_s))
+                            tuple((float(o), float(m)) for o, m in direct_commands), float(direct_s),
+                            float(head_s), bool(return_path), float(jump_s), float(jump_hold_s),
+                            float(hysteresis_m_s))
     if request.scenario is None:
         raise ValueError("the modulability evaluator needs a scenario (CONFIG key 'scenario'): the flat walk")
     overrides = split_design(request.overrides)
@@ -195,10 +236,11 @@ def evaluate(request: EvaluationRequest, *, commands: Sequence[Sequence[float]],
     summary = dict(result.summary)
     fall_time = summary.get("fall_time_s") if summary.get("fell") else None
     trace = result.trace
-    speeds, spreads, walked = plateau_speeds(trace.time, trace["body.com.x"], settings.segments(),
-                                             None if fall_time is None else float(fall_time), settings.tail_s)
+    segments = settings.segments()
+    speeds, spreads, walked = plateau_speeds(trace.time, trace["body.com.x"], segments,
+                                             None if fall_time is None else float(fall_time))
     direct: list[float] = []
-    if settings.direct_commands and len(speeds) == len(settings.commands):
+    if settings.direct_commands and len(speeds) == len(segments):
         base = load_scenario(Path(request.scenario))
         for omega, mu in settings.direct_commands:
             # as a grid cell: the scenario's own schedule (none on flat ground), the command as the start values
@@ -208,7 +250,7 @@ def evaluate(request: EvaluationRequest, *, commands: Sequence[Sequence[float]],
                                fmu_path=request.fmu_path, record=False).summary
             fell_at = outcome.get("fall_time_s") if outcome.get("fell") else None
             direct.append(1.0 if fell_at is None else max(0.0, min(1.0, float(fell_at) / settings.direct_s)))
-    stage, value = modulability_fitness(speeds, spreads, walked, len(settings.commands), settings, sum(direct))
+    stage, value = modulability_fitness(speeds, spreads, walked, len(segments), settings, sum(direct))
     summary.update({"objective_stage": stage, "objective_value": value, "command_speeds_m_s": speeds,
                     "command_spreads_m_s": spreads, "commands_walked": walked})
     if settings.direct_commands:

@@ -27,7 +27,7 @@ def _walk(speeds: list[float], dt: float = 0.01) -> tuple[np.ndarray, np.ndarray
     """CoM position of a walk at 1.0 m/s until settle_s, then each command's speed from its ramp start."""
     t = np.arange(0.0, SETTINGS.duration_s + dt / 2, dt)
     v = np.full_like(t, 1.0)
-    for (start, _, end), speed in zip(SETTINGS.segments(), speeds, strict=True):
+    for (start, _, end, _), speed in zip(SETTINGS.segments(), speeds, strict=True):
         v[(t >= start) & (t < end)] = speed
     return t, np.concatenate(([0.0], np.cumsum(v[:-1] * dt)))
 
@@ -36,7 +36,7 @@ def test_the_schedule_holds_each_command_after_its_ramp():
     points = SETTINGS.schedule((0.95, 1.0))
     assert points[:3] == [(0.0, 0.95, 1.0), (8.0, 0.95, 1.0), (9.0, 0.3, 1.0)]
     assert points[-1] == (SETTINGS.duration_s, 1.5, 2.2) and SETTINGS.duration_s == 8.0 + 3 * 7.0
-    assert SETTINGS.segments()[1] == (15.0, 19.0, 22.0)
+    assert SETTINGS.segments()[1] == (15.0, 19.0, 22.0, 22.0)
 
 
 def test_plateau_speeds_measure_each_hold():
@@ -62,13 +62,14 @@ def test_a_fall_in_the_tail_leaves_the_last_command_unwalked():
     assert tailed.schedule((0.95, 1.0))[-1] == (tailed.duration_s, 1.5, 2.2)  # the last command is held on
     t, x = _walk([0.6, 1.1, 1.6])
     segments = tailed.segments()
-    assert segments == SETTINGS.segments()  # the measuring windows do not move
+    assert [s[:3] for s in segments] == [s[:3] for s in SETTINGS.segments()]  # the measuring windows do not move
+    assert segments[-1][3] == segments[-1][2] + 10.0
     # falls 0.04 s after the hold: without a tail all three commands count, with it the last does not
     fall = segments[-1][2] + 0.04
-    assert plateau_speeds(t, x, segments, fall)[2] == 3.0
-    speeds, _, walked = plateau_speeds(t, x, segments, fall, tail_s=10.0)
+    assert plateau_speeds(t, x, SETTINGS.segments(), fall)[2] == 3.0
+    speeds, _, walked = plateau_speeds(t, x, segments, fall)
     assert len(speeds) == 2 and walked == pytest.approx(2.0 + 7.04 / 17.0)
-    assert plateau_speeds(t, x, segments, None, tail_s=10.0)[2] == 3.0
+    assert plateau_speeds(t, x, segments, None)[2] == 3.0
     with pytest.raises(ValueError, match="tail_s"):
         dataclasses.replace(SETTINGS, tail_s=-1.0)
 
@@ -158,3 +159,30 @@ def test_direct_starts_must_all_walk_before_the_span_counts():
         dataclasses.replace(direct, direct_s=0.0)
     with pytest.raises(ValueError, match="command"):
         dataclasses.replace(direct, direct_commands=((0.0, 1.0),))
+
+
+def test_the_sweep_back_and_the_jump_follow_the_way_up():
+    sweep = dataclasses.replace(SETTINGS, head_s=4.0, tail_s=2.0, return_path=True, jump_s=2.0, jump_hold_s=5.0)
+    # up (the first held 4 s longer, the last 2 s), down to the first, then the jump to the last
+    assert [(o, m) for o, m, *_ in sweep.walk_commands()] == [(0.3, 1.0), (0.9, 1.6), (1.5, 2.2), (0.9, 1.6),
+                                                              (0.3, 1.0), (1.5, 2.2)]
+    assert sweep.way_up_index() == [0, 1, 2, 1, 0, 2]
+    assert sweep.duration_s == 8.0 + 3 * 7.0 + 4.0 + 2.0 + 2 * 7.0 + 2.0 + 5.0
+    segments = sweep.segments()
+    assert segments[1][0] == 8.0 + 7.0 + 4.0
+    assert segments[-1][1:] == (sweep.duration_s - 3.0, sweep.duration_s, sweep.duration_s)
+    points = sweep.schedule((0.95, 1.0))
+    assert points[-2] == (segments[-1][0] + 2.0, 1.5, 2.2) and points[-1] == (sweep.duration_s, 1.5, 2.2)
+    target = dataclasses.replace(sweep, target_span_m_s=1.0)
+    # the speeds of the way down within 0.05 m/s of the way up's: the span is the way up's (even steps: stage 4)
+    up = [0.6, 1.1, 1.6]
+    assert modulability_fitness(up + [1.14, 0.58, 1.6], [0.0] * 6, 6.0, 6, target)[0] == 4
+    # 0.1 m/s too fast on the way down at 0.6 m/s: 2 x 0.05 off the span of 1.0, so stage 2
+    assert modulability_fitness(up + [1.1, 0.7, 1.6], [0.0] * 6, 6.0, 6, target) == (2, pytest.approx(0.9))
+    # a fall in the jump: stage 1 is not left behind, the span is judged on what was walked
+    assert modulability_fitness(up + [1.1, 0.6], [0.0] * 5, 5.5, 6, target) == (2, pytest.approx(1.0))
+    t = np.arange(0.0, sweep.duration_s + 0.005, 0.01)
+    speeds, _, walked = plateau_speeds(t, t * 1.0, segments, fall_time_s=segments[4][0] + 1.0)
+    assert len(speeds) == 4 and walked == pytest.approx(4.0 + 1.0 / 7.0)
+    with pytest.raises(ValueError, match="jump_hold_s"):
+        dataclasses.replace(sweep, jump_hold_s=1.0)
