@@ -37,8 +37,9 @@ feedback part could widen it). This module turns that into an objective for `ref
 | 4 steady | -(largest within-hold speed spread, max - min of 1 s windows over the measured part) [m/s] | (last stage) |
 
 A segment is one command of the walk: the K commands of the way up, and with `return_path` the K - 1 of the way
-down and with `jump_s` the jump (N segments in all). (*) With direct starts: each adds the fraction of `direct_s`
-it walked before a fall, and stage 1 passes only when all N segments and every direct start are walked.
+down and with `jump_s` the jump (N segments in all). (*) With direct starts, the way down or the jump, stage 1 passes
+only when all N segments and every direct start are walked; each direct start adds the fraction of `direct_s` it
+walked before a fall.
 
 The monotone span is v_last - v_1 - 2 x (sum of the drops between neighbouring commands) over the commands of the
 way up held before a fall, minus 2 x (sum over the way down and the jump of the excess of |v - v_up| over
@@ -188,10 +189,11 @@ def modulability_fitness(speeds: Sequence[float], spreads: Sequence[float], walk
     """(stage, value) of one command walk (and its direct starts), as in the module's table."""
     if len(speeds) < 2:
         return 1, float(walked)
-    n_direct = len(settings.direct_commands)
-    if n_direct and not (len(speeds) == n_segments and direct_walked >= n_direct):
+    n_direct, k = len(settings.direct_commands), len(settings.commands)
+    # with direct starts, the way down or the jump, only a design that walks all of it leaves stage 1: else the
+    # span of the way up alone would outrank a design that also walks the rest
+    if (n_direct or n_segments > k) and not (len(speeds) == n_segments and direct_walked >= n_direct):
         return 1, float(walked) + (float(direct_walked) if len(speeds) == n_segments else 0.0)
-    k = len(settings.commands)
     v = np.asarray(speeds[:k], dtype=float)
     steps = np.diff(v)
     span = float(v[-1] - v[0] - 2.0 * np.clip(-steps, 0.0, None).sum())

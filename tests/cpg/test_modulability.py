@@ -179,8 +179,9 @@ def test_the_sweep_back_and_the_jump_follow_the_way_up():
     assert modulability_fitness(up + [1.14, 0.58, 1.6], [0.0] * 6, 6.0, 6, target)[0] == 4
     # 0.1 m/s too fast on the way down at 0.6 m/s: 2 x 0.05 off the span of 1.0, so stage 2
     assert modulability_fitness(up + [1.1, 0.7, 1.6], [0.0] * 6, 6.0, 6, target) == (2, pytest.approx(0.9))
-    # a fall in the jump: stage 1 is not left behind, the span is judged on what was walked
-    assert modulability_fitness(up + [1.1, 0.6], [0.0] * 5, 5.5, 6, target) == (2, pytest.approx(1.0))
+    # a fall in the jump: stage 1 is not passed, whatever the span of the way up
+    assert modulability_fitness(up + [1.1, 0.6], [0.0] * 5, 5.5, 6, target) == (1, 5.5)
+    assert modulability_fitness(up, [0.0] * 3, 3.2, 6, target) == (1, 3.2)
     t = np.arange(0.0, sweep.duration_s + 0.005, 0.01)
     speeds, _, walked = plateau_speeds(t, t * 1.0, segments, fall_time_s=segments[4][0] + 1.0)
     assert len(speeds) == 4 and walked == pytest.approx(4.0 + 1.0 / 7.0)
