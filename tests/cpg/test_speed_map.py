@@ -178,3 +178,20 @@ def test_the_speed_sweep_walks(tmp_path: Path):
 
     root = Path(__file__).resolve().parents[2]
     assert run_transition(root / "scenarios" / "speed_sweep.toml", tmp_path) == 0
+
+
+@pytest.mark.parametrize("sweep, model", [("speed_sweep", "speed"), ("speed_sweep_direct", "speed_direct")])
+def test_the_shipped_sweep_is_what_the_sweep_writer_makes(tmp_path: Path, sweep: str, model: str):
+    """`python -m reflexwalk.cpg.speed.sweep` remakes each shipped sweep's schedule from its model's map."""
+    from reflexwalk.cpg.speed.sweep import main
+
+    root = Path(__file__).resolve().parents[2]
+    out = tmp_path / "scenarios" / f"{sweep}.toml"
+    out.parent.mkdir()
+    # the written scenario names its params relative to its own folder: keep the shipped layout
+    (tmp_path / "params").symlink_to(root / "params")
+    assert main([str(tmp_path / "params" / f"3fbl_{model}.toml"), "--out", str(out)]) == 0
+    made, shipped = load_scenario(out), load_scenario(root / "scenarios" / f"{sweep}.toml")
+    assert made.supraspinal == shipped.supraspinal and made.duration_s == shipped.duration_s
+    assert made.params == shipped.params and made.initial == shipped.initial
+    assert main([str(root / "params" / "fbl_humanlike.toml"), "--out", str(out)]) == 2  # no speed map
