@@ -289,7 +289,8 @@ class Optimization:
 
         title = (f"{self.config.source.name}: {self.config.algorithm}, population {self.config.population}, "
                  f"seed {self.config.seed}, {self.generations_done} generations")
-        plot_convergence(self.folder.path / PLOT, self.scores, self.config.population, title)
+        plot_convergence(self.folder.path / PLOT, self.scores, self.config.population, title,
+                         stage_names(self.config.fitness))
 
 
 def optimize(config: OptimizeConfig, out_dir: Path, *, client: Any = None, scheduler: str | None = None,

@@ -176,3 +176,27 @@ def _generations_done(run_dir: Path) -> int:
         return json.loads((run_dir / "checkpoint.json").read_text())["generations_done"]
     except (FileNotFoundError, json.JSONDecodeError):
         return 0
+
+
+def test_a_studys_convergence_plot_is_redrawn_from_its_history(tmp_path: Path, capsys, monkeypatch):
+    """`python -m reflexwalk.optimize.figures.convergence_plot CONFIG HISTORY`: an evaluator objective's run is
+    drawn with its own stage names (the study's history is all that is kept of a run folder)."""
+    from reflexwalk.optimize.figures import convergence_plot
+
+    seen: dict[str, object] = {}
+    real = convergence_plot.plot_convergence
+
+    def spy(path, scores, population, title, names=convergence_plot.STAGE_NAMES):
+        seen.update(names=tuple(names), n=len(scores))
+        real(path, scores, population, title, names)
+
+    history = tmp_path / "history.jsonl"
+    history.write_text("".join(json.dumps({"generation": g, "stage": s, "value": v}) + "\n"
+                               for g, s, v in ((1, 1, 3.5), (1, 2, 0.4), (2, 2, 0.6))))
+    config = Path(__file__).resolve().parents[2] / "studies" / "cpg_speed_sweep" / "modulability.toml"
+    monkeypatch.setattr(convergence_plot, "plot_convergence", spy)
+    assert convergence_plot.main([str(config), str(history)]) == 0
+    assert seen == {"names": ("failed", "walks", "span", "smooth", "steady"), "n": 3}
+    assert (tmp_path / "convergence.png").stat().st_size > 10_000
+    assert convergence_plot.main([str(config), str(tmp_path / "missing.jsonl")]) == 2
+    assert "missing.jsonl" in capsys.readouterr().err
