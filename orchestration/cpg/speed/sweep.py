@@ -7,7 +7,8 @@ map, the reflex gains never change): the nominal command until `SETTLE_S` (the C
 slowest speed of the map, up through every speed of the map to the fastest, down again to the slowest, each
 reached in a ramp of `RAMP_S` and held `HOLD_S` (the timing of the modulability optimization walks), then one
 jump across the whole range, slowest to fastest, in a ramp of `jump_s`, held `JUMP_HOLD_S`.
-`reflexwalk cpg transition --scenario FILE` walks it and lists each hold's reached speed.
+It starts from the reference walk's initial state (scenarios/walk_flat.toml). `reflexwalk cpg transition
+--scenario FILE` walks it and lists each hold's reached speed.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ import sys
 from pathlib import Path
 
 from ...errors import ParamsError
+from ...resources import scenarios_dir
+from ...scenario import load_scenario
 from .speed_map import SpeedMap, load_speed_map
 
 NOMINAL_OMEGA_HZ, NOMINAL_MU = 0.950237, 1.0  # the FBL gait's own step frequency; mu 1 = the learnt amplitude
@@ -47,6 +50,7 @@ def sweep_scenario_text(params_file: Path, out: Path, name: str, jump_s: float =
     low, high = speed_map.range_m_s
     duration = points[-1][0] + JUMP_HOLD_S
     params_rel = Path(os.path.relpath(Path(params_file).resolve(), Path(out).resolve().parent)).as_posix()
+    initial = load_scenario(scenarios_dir() / "walk_flat.toml").initial
     lines = [
         f"# 3FBL speed sweep (issue 17) of {Path(params_file).name}, written by",
         f"#   python -m reflexwalk.cpg.speed.sweep {params_file} --out {out} --jump-s {_num(jump_s)}",
@@ -68,9 +72,9 @@ def sweep_scenario_text(params_file: Path, out: Path, name: str, jump_s: float =
         'kind = "flat"',
         "",
         "[initial]",
-        "joint_angles = [3.0543, 3.0543, 1.4835, 2.4435, 3.0543, 1.5708]",
-        "trunk_pitch = 0.1047",
-        "forward_speed_mps = 1.3",
+        f"joint_angles = [{', '.join(repr(float(a)) for a in initial.joint_angles)}]",
+        f"trunk_pitch = {initial.trunk_pitch!r}",
+        f"forward_speed_mps = {initial.forward_speed_mps!r}",
         "",
         "[record]",
         "interval_s = 0.01  # every channel (animate and view need the pose and joint channels), every 10 ms",
