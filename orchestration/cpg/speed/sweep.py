@@ -3,7 +3,8 @@
     python -m reflexwalk.cpg.speed.sweep PARAMS --out scenarios/speed_sweep.toml [--jump-s 2]
 
 The sweep asks speeds only (`[[supraspinal]] speed_m_s`; the master turns them into omega and mu through the
-map, the reflex gains never change): the nominal command until `SETTLE_S` (the CPGs engage at 5 s), then the
+map, the reflex gains never change): the model's nominal command (its `supraspinal.frequency_start` and
+`amplitude_start`, the FMU's default mu 1 if it sets none) until `SETTLE_S` (the CPGs engage at 5 s), then the
 slowest speed of the map, up through every speed of the map to the fastest, down again to the slowest, each
 reached in a ramp of `RAMP_S` and held `HOLD_S` (the timing of the modulability optimization walks), then one
 jump across the whole range, slowest to fastest, in a ramp of `jump_s`, held `JUMP_HOLD_S`.
@@ -19,11 +20,12 @@ import sys
 from pathlib import Path
 
 from ...errors import ParamsError
+from ...params import load_params
 from ...resources import scenarios_dir
 from ...scenario import load_scenario
 from .speed_map import SpeedMap, load_speed_map
 
-NOMINAL_OMEGA_HZ, NOMINAL_MU = 0.950237, 1.0  # the FBL gait's own step frequency; mu 1 = the learnt amplitude
+DEFAULT_MU = 1.0  # the FMU's supraspinal.amplitude_start: the learnt amplitude
 SETTLE_S, RAMP_S, HOLD_S, JUMP_HOLD_S = 8.0, 1.0, 6.0, 10.0
 
 
@@ -46,6 +48,12 @@ def sweep_scenario_text(params_file: Path, out: Path, name: str, jump_s: float =
     speed_map = load_speed_map(params_file)
     if speed_map is None:
         raise ParamsError(f"{params_file}: no [speed_map] table; write one with `reflexwalk cpg speedmap MODEL`")
+    values = load_params(Path(params_file))
+    if "supraspinal.frequency_start" not in values:
+        raise ParamsError(f"{params_file}: no supraspinal.frequency_start, the model's nominal CPG frequency "
+                          "(`reflexwalk cpg models` writes it)")
+    nominal = (float(values["supraspinal.frequency_start"]),
+               float(values.get("supraspinal.amplitude_start", DEFAULT_MU)))
     points = sweep_schedule(speed_map, jump_s)
     low, high = speed_map.range_m_s
     duration = points[-1][0] + JUMP_HOLD_S
@@ -80,8 +88,8 @@ def sweep_scenario_text(params_file: Path, out: Path, name: str, jump_s: float =
         "interval_s = 0.01  # every channel (animate and view need the pose and joint channels), every 10 ms",
     ]
     for t in (0.0, SETTLE_S):
-        lines += ["", "[[supraspinal]]", f"time_s = {_num(t)}", f"frequency = {NOMINAL_OMEGA_HZ}",
-                  f"amplitude = {_num(NOMINAL_MU)}"]
+        lines += ["", "[[supraspinal]]", f"time_s = {_num(t)}", f"frequency = {_num(nominal[0])}",
+                  f"amplitude = {_num(nominal[1])}"]
     for t, speed in points:
         lines += ["", "[[supraspinal]]", f"time_s = {_num(t)}", f"speed_m_s = {speed!r}"]
     return "\n".join(lines) + "\n"
