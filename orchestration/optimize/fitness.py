@@ -64,6 +64,12 @@ class Fitness:
     def stage_name(self) -> str:
         return self.names[self.stage]
 
+    @classmethod
+    def of_record(cls, record: Mapping[str, Any], names: tuple[str, ...]) -> Fitness:
+        """The fitness of a history.jsonl record (`value` null = -inf, a failed evaluation)."""
+        value = record["value"]
+        return cls(record["stage"], -math.inf if value is None else value, names)
+
 
 FAILED = Fitness(0, -math.inf)
 

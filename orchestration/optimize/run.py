@@ -144,7 +144,7 @@ class Optimization:
 
     def _note(self, records: list[dict[str, Any]]) -> None:
         names = stage_names(self.config.fitness)
-        fitnesses = [Fitness(r["stage"], -math.inf if r["value"] is None else r["value"], names) for r in records]
+        fitnesses = [Fitness.of_record(r, names) for r in records]
         self.scores.extend(score(f, self.config.fitness) for f in fitnesses)
         i = best_index(fitnesses)
         if self.best is None or fitnesses[i].key() > self.best.key():
@@ -285,12 +285,10 @@ class Optimization:
     def write_plot(self) -> None:
         if not self.scores:
             return
-        from .figures.convergence_plot import plot_convergence
+        from .figures.convergence_plot import plot_convergence, plot_title
 
-        title = (f"{self.config.source.name}: {self.config.algorithm}, population {self.config.population}, "
-                 f"seed {self.config.seed}, {self.generations_done} generations")
-        plot_convergence(self.folder.path / PLOT, self.scores, self.config.population, title,
-                         stage_names(self.config.fitness))
+        plot_convergence(self.folder.path / PLOT, self.scores, self.config.population,
+                         plot_title(self.config, self.generations_done), stage_names(self.config.fitness))
 
 
 def optimize(config: OptimizeConfig, out_dir: Path, *, client: Any = None, scheduler: str | None = None,

@@ -7,10 +7,17 @@ from __future__ import annotations
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..fitness import STAGE_NAMES
+
+
+def plot_title(config: Any, generations: int) -> str:
+    """The plot's title: the run's CONFIG (an `OptimizeConfig`) and how many generations it has done."""
+    return (f"{config.source.name}: {config.algorithm}, population {config.population}, seed {config.seed}, "
+            f"{generations} generations")
 
 
 def plot_convergence(path: Path, scores: Sequence[float], population: int, title: str,
@@ -63,11 +70,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     names = stage_names(config.fitness)
     scores = [score(Fitness(r["stage"], r["value"], names), config.fitness) for r in records]
-    generations = len({r["generation"] for r in records})
-    title = (f"{config.source.name}: {config.algorithm}, population {config.population}, seed {config.seed}, "
-             f"{generations} generations")
     out = args.out or args.history.with_name("convergence.png")
-    plot_convergence(out, scores, config.population, title, names)
+    plot_convergence(out, scores, config.population, plot_title(config, len({r["generation"] for r in records})),
+                     names)
     print(f"wrote {out}")
     return 0
 

@@ -7,7 +7,6 @@ top, in the optimizer's own staged order (a tie goes to the earliest candidate).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -22,7 +21,7 @@ from ..run_folder import RunFolder
 
 def best_record(records: list[dict[str, Any]], names: tuple[str, ...]) -> dict[str, Any]:
     """The fittest of the history records (the optimizer's lexicographic order)."""
-    fitnesses = [Fitness(r["stage"], -math.inf if r["value"] is None else r["value"], names) for r in records]
+    fitnesses = [Fitness.of_record(r, names) for r in records]
     return records[best_index(fitnesses)]
 
 
