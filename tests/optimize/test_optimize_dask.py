@@ -192,11 +192,11 @@ def test_a_studys_convergence_plot_is_redrawn_from_its_history(tmp_path: Path, c
 
     history = tmp_path / "history.jsonl"
     history.write_text("".join(json.dumps({"generation": g, "stage": s, "value": v}) + "\n"
-                               for g, s, v in ((1, 1, 3.5), (1, 2, 0.4), (2, 2, 0.6))))
+                               for g, s, v in ((1, 1, 3.5), (1, 2, 0.4), (2, 2, None), (2, 2, 0.6))))
     config = Path(__file__).resolve().parents[2] / "studies" / "cpg_speed_sweep" / "modulability.toml"
     monkeypatch.setattr(convergence_plot, "plot_convergence", spy)
     assert convergence_plot.main([str(config), str(history)]) == 0
-    assert seen == {"names": ("failed", "walks", "span", "smooth", "steady"), "n": 3}
+    assert seen == {"names": ("failed", "walks", "span", "smooth", "steady"), "n": 4}  # null = -inf (a NaN objective)
     assert (tmp_path / "convergence.png").stat().st_size > 10_000
     assert convergence_plot.main([str(config), str(tmp_path / "missing.jsonl")]) == 2
     assert "missing.jsonl" in capsys.readouterr().err

@@ -69,7 +69,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     names = stage_names(config.fitness)
-    scores = [score(Fitness(r["stage"], r["value"], names), config.fitness) for r in records]
+    scores = [score(Fitness.of_record(r, names), config.fitness) for r in records]
     out = args.out or args.history.with_name("convergence.png")
     plot_convergence(out, scores, config.population, plot_title(config, len({r["generation"] for r in records})),
                      names)
