@@ -107,24 +107,28 @@ class PathSettings:
         if self.jump_s > 0.0 and not self.jump_hold_s >= self.measure_s:
             raise ValueError(f"jump_hold_s = {self.jump_hold_s}; expected at least measure_s = {self.measure_s}")
 
-    def walk_commands(self) -> list[tuple[float, float, float, float, float]]:
-        """(omega, mu, ramp_s, hold_s, extra_s) of each segment of the walk, in order: the way up, then (options)
-        the way down and the jump. extra_s holds the command on after its measured hold (head, tail)."""
-        k_last = len(self.commands) - 1
-        out = [(omega, mu, self.ramp_s, self.hold_s,
-                (self.head_s if k == 0 else 0.0) + (self.tail_s if k == k_last else 0.0))
-               for k, (omega, mu) in enumerate(self.commands)]
-        if self.return_path:
-            out += [(omega, mu, self.ramp_s, self.hold_s, 0.0) for omega, mu in reversed(self.commands[:-1])]
-        if self.jump_s > 0.0:
-            out.append((*self.commands[-1], self.jump_s, self.jump_hold_s, 0.0))
-        return out
-
     def way_up_index(self) -> list[int]:
-        """For each segment, the index of the same command on the way up."""
+        """The walk's segments in order, each as the index of its command on the way up: the way up, then
+        (options) the way down and the jump."""
         k = len(self.commands)
         return (list(range(k)) + (list(range(k - 2, -1, -1)) if self.return_path else [])
                 + ([k - 1] if self.jump_s > 0.0 else []))
+
+    def walk_commands(self) -> list[tuple[float, float, float, float, float]]:
+        """(omega, mu, ramp_s, hold_s, extra_s) of each segment of the walk (`way_up_index`). extra_s holds the
+        command on after its measured hold (head, tail)."""
+        k, order = len(self.commands), self.way_up_index()
+        out = []
+        for position, i in enumerate(order):
+            omega, mu = self.commands[i]
+            if position < k:  # the way up
+                extra = (self.head_s if i == 0 else 0.0) + (self.tail_s if i == k - 1 else 0.0)
+                out.append((omega, mu, self.ramp_s, self.hold_s, extra))
+            elif self.jump_s > 0.0 and position == len(order) - 1:
+                out.append((omega, mu, self.jump_s, self.jump_hold_s, 0.0))
+            else:  # the way down
+                out.append((omega, mu, self.ramp_s, self.hold_s, 0.0))
+        return out
 
     @property
     def duration_s(self) -> float:
