@@ -1,21 +1,17 @@
-"""The exudyn solver's own share of a walking step (issue 16): microseconds inside exudyn's SolveSteps per 1 ms,
-for the project's solver settings and for the settings that could make it cheaper.
+"""The exudyn solver's own share of a walking step (issue 16): microseconds per 1 ms step that exudyn spends
+on its own, for the project's solver settings and for the settings that could make it cheaper.
 
     .venv/bin/python benchmarks/bench_solver_floor.py [--duration 6] [--repeats 3] [--variants default tol1e-5 ...]
 
-The co-simulation of walk_flat runs as `reflexwalk run` does (same FMU, same exchange), except that the body is
-advanced by ``Mechanics.step`` (one ``SolveSteps`` call per 1 ms) instead of ``Mechanics.run`` (the exchange
-inside the solver's step callback), so that the time spent in exudyn can be told apart from the Python around
-it. Inside that call are exudyn's Newton (residuals, Jacobians, LU, back substitutions) and the one Python
-``InitializeStep`` callback of the project (time and Jacobian bookkeeping, about 1-2 us). Everything else of the
-step (sensors, contact and ligament switching, forces, FMU, master) is outside it. The trajectory of
-``step`` is bitwise that of ``run`` (tests/mechanics), so the default variant is the shipped walk.
-
-The figure is the floor of the mechanics in exudyn for this model: no Python outside the solver can take
-it below this. The steps after the first second are measured (the start-up Jacobians are excluded); printed
-are the medians over the repeats of each run's mean and median per step, the Newton iterations and Jacobians
-per step (load-independent), and the steady speed of the walk (a variant that changes the solver's bits
-walks a slightly different gait; the speed shows it stays the same gait).
+walk_flat runs exactly as `reflexwalk run` runs it without a trace (`Mechanics.run`: exudyn owns the loop and
+calls the project's step callback before every solver step, where the FMU exchange happens). The benchmark
+times the intervals between two calls of that callback: exudyn's Newton (residuals, Jacobians, LU, back
+substitutions) and its step bookkeeping, with no Python in them. Summed per 1 ms step (a halved step has two
+intervals), that is the floor of the mechanics in exudyn for this model: no Python around the solver can take
+a step below it. Printed are, over the steps after the first second (the start-up Jacobians excluded), the mean
+and the median per step, the medians over the rounds, the Newton iterations and Jacobians per step
+(load-independent), and the steady speed of the walk (a variant that changes the solver's bits walks a slightly
+different gait; the speed shows whether it is still the same gait).
 """
 
 from __future__ import annotations
@@ -58,68 +54,53 @@ VARIANTS: dict[str, tuple[str, Callable[[Settings], None]]] = {
 }
 
 
-class _TimedSolver:
-    """Delegates to exudyn's solver and records the wall time of every SolveSteps call."""
+class _TimedMechanics(body_module.Mechanics):
+    """Mechanics that records, for every step of run(), the wall time exudyn spends between two calls of the
+    project's step callback: the solver's own work on that step, without any Python."""
 
-    def __init__(self, solver: exu.MainSolverImplicitSecondOrder) -> None:
-        self._solver = solver
-        self.seconds: list[float] = []
+    def __init__(self, cfg=None) -> None:
+        super().__init__(cfg)
+        self.solver_seconds: list[tuple[int, float]] = []  # (1 ms step, seconds in exudyn)
+        self._left_callback: float | None = None
 
-    def SolveSteps(self, mbs: exu.MainSystem, settings: Settings) -> bool:  # noqa: N802 - exudyn's name
-        start = time.perf_counter()
-        ok = self._solver.SolveSteps(mbs, settings)
-        self.seconds.append(time.perf_counter() - start)
+    def _run_initialize_step(self, solver, mbs, settings) -> bool:
+        entered = time.perf_counter()
+        if self._left_callback is not None:
+            self.solver_seconds.append((self.step_index, entered - self._left_callback))
+        ok = super()._run_initialize_step(solver, mbs, settings)
+        self._left_callback = time.perf_counter()
         return ok
-
-    def __getattr__(self, name: str):
-        return getattr(self._solver, name)
-
-
-class _SteppedMechanics(body_module.Mechanics):
-    """Mechanics whose run() takes one step() per 1 ms, with exudyn's SolveSteps timed."""
-
-    timed: _TimedSolver | None = None
-
-    def run(self, controller, max_steps: int) -> int:  # type: ignore[override]
-        if self.timed is None:
-            self.timed = self._solver = _TimedSolver(self._solver)
-        start = self.step_index
-        while self.step_index - start < max_steps:
-            torques = controller()
-            if torques is None:
-                break
-            self.step(torques)
-        return self.step_index - start
 
 
 def measure(variant: str, duration_s: float) -> dict[str, float]:
     """One walk of walk_flat with the variant's solver settings; per-step figures after the warm-up."""
+    from reflexwalk import simulation
+
     change = VARIANTS[variant][1]
     shipped_settings = body_module._simulation_settings
-    made: list[_SteppedMechanics] = []
+    made: list[_TimedMechanics] = []
 
-    def settings(cfg):
+    def settings(cfg) -> Settings:
         ss = shipped_settings(cfg)
         change(ss)
         return ss
 
-    class Recorded(_SteppedMechanics):
-        def __init__(self, cfg=None) -> None:
-            super().__init__(cfg)
-            made.append(self)
+    def mechanics(cfg=None) -> _TimedMechanics:
+        made.append(_TimedMechanics(cfg))
+        return made[-1]
 
     scenario = dataclasses.replace(load_scenario(REPO / "scenarios" / "walk_flat.toml"), duration_s=duration_s)
-    from reflexwalk import simulation
-
-    body_module._simulation_settings, simulation.Mechanics = settings, Recorded
+    body_module._simulation_settings, simulation.Mechanics = settings, mechanics
     try:
         result = simulate(scenario, record=False)
     finally:
         body_module._simulation_settings, simulation.Mechanics = shipped_settings, body_module.Mechanics
     mech = made[0]
-    seconds = np.array(mech.timed.seconds[WARM_UP_STEPS:]) * 1e6
+    steps_and_seconds = np.array(mech.solver_seconds)
+    per_step = np.bincount(steps_and_seconds[:, 0].astype(int), weights=steps_and_seconds[:, 1])
+    seconds = per_step[WARM_UP_STEPS:] * 1e6
     iterations, jacobians = mech.solver_counts()
-    steps = len(mech.timed.seconds)
+    steps = mech.step_index
     return {"mean_us": float(seconds.mean()), "median_us": float(np.median(seconds)),
             "iterations": iterations / steps, "jacobians": jacobians / steps,
             "speed": float(result.summary["steady_speed_m_s"] or float("nan")), "fell": bool(result.fell)}
@@ -139,7 +120,7 @@ def main() -> None:
         for name in args.variants:
             rows[name].append(measure(name, args.duration))
     print(f"walk_flat, {args.duration:g} s, steps after {WARM_UP_STEPS / 1000:g} s, {args.repeats} rounds; "
-          "us per 1 ms step inside exudyn's SolveSteps (medians over the rounds)")
+          "us per 1 ms step in exudyn, between the step callbacks (medians over the rounds)")
     print(f"{'variant':<20}{'mean us':>9}{'median us':>11}{'Newton it':>11}{'Jacobians':>11}{'speed m/s':>11}  fell")
     for name, runs in rows.items():
         med = {k: statistics.median(r[k] for r in runs) for k in ("mean_us", "median_us", "iterations",
