@@ -83,7 +83,7 @@ def check_params(values: Mapping[str, Any], interface: FmuInterface, source: str
             low = var.min if var.min is not None else -math.inf
             high = var.max if var.max is not None else math.inf
             if not low <= value <= high:
-                unit = f" {var.unit}" if var.unit else ""
+                unit = f" {var.unit}" if var.unit and var.unit != "1" else ""  # "1": dimensionless
                 raise ParamsError(f"{source}: {name} = {value!r}; allowed range is [{low:g}, {high:g}]{unit}")
         checked[name] = value
     return checked

@@ -122,10 +122,10 @@ def simulate(
     """Run one scenario and return its summary (always) and trace (if `record`)."""
     fmu_path = Path(fmu_path) if fmu_path is not None else default_fmu_path()
     interface = read_interface(fmu_path)
-    params = dict(scenario.params)
-    params.update(overrides or {})
     source = str(scenario.source or scenario.name)
-    params = check_params(params, interface, f"{scenario.params_file} (via {source})")
+    params = check_params(scenario.params, interface, f"{scenario.params_file} (via {source})")
+    if overrides:  # checked on their own, so that an error names where the value came from
+        params.update(check_params(overrides, interface, f"parameter override (--set) of {source}"))
 
     terrain = scenario.terrain
     if hasattr(terrain, "seed"):

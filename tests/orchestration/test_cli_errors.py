@@ -19,6 +19,9 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
         (["run", "bad.toml", "--out", "o"], "bad.toml: unknown key 'colour'"),
         (["run", "ok.toml", "--out", "o", "--set", "G_SOL"], "expected NAME=VALUE"),
         (["run", "ok.toml", "--out", "o", "--set", "reflex.G_SOL=high"], "is not a number or true/false"),
+        # a bad --set value is blamed on --set, not on the parameter file it overrides
+        (["run", "ok.toml", "--out", "o", "--set", "reflex.G_SOL=nan"], "parameter override (--set) of"),
+        (["run", "ok.toml", "--out", "o", "--set", "reflex.G_SOL=99"], "ok.toml: reflex.G_SOL = 99.0; allowed range"),
         (["run", "ok.toml", "--out", "o", "--duration", "-3"], "--duration -3.0"),
         (["run", "ok.toml", "--out", "o", "--seed", "-1"], "--seed -1"),
         (["run", "ok.toml", "--out", "o", "--params", "missing.toml"], "missing.toml: parameter file not found"),
