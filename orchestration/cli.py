@@ -62,9 +62,9 @@ def _symmetry_line(summary: dict[str, Any]) -> list[str]:
     sym = summary.get("gait_symmetry") or {}
     if not sym:
         return []
-    corr = ", ".join(f"{j} {v:.2f}" for j, v in sym["left_right_correlation"].items())
-    return [f"  left/right      r {corr}; step time SI {sym['step_time_si_pct']:.1f} %, step length SI "
-            f"{sym['step_length_si_pct']:.1f} %{'' if sym['symmetric'] else ' (ASYMMETRIC)'}"]
+    from .gait import symmetry
+
+    return [f"  left/right      {symmetry.describe(sym)}"]
 
 
 def _print_summary(summary: dict[str, Any], out_dir: Path) -> None:

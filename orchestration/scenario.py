@@ -29,6 +29,7 @@ from reflexwalk.mechanics import InitialState, Push, TerrainConfig
 from .config_tables import dataclass_from_table, read_toml
 from .errors import ScenarioError
 from .params import ParamValue, flatten, load_params
+from .resources import params_dir
 
 EXCHANGE_STEP_S = 1e-3  # the co-simulation exchange step (docs/architecture.md); fixed by design
 
@@ -221,6 +222,16 @@ def _check_top_level(path: Path, table: dict[str, Any]) -> None:
             raise ScenarioError(f"{path}: missing key {required!r}")
 
 
+def _params_path(scenario_path: Path, value: str) -> Path:
+    """The scenario's `params`: a path relative to the scenario file, else (a bare name such as "fbl_opt_seed1" with
+    no such file beside the scenario) the shipped parameter set of that name, as `--params` resolves it."""
+    beside = (scenario_path.parent / value).resolve()
+    if beside.is_file() or Path(value).parent != Path("."):
+        return beside
+    shipped = params_dir() / (value if value.endswith(".toml") else f"{value}.toml")
+    return shipped.resolve() if shipped.is_file() else beside
+
+
 def load_scenario(path: Path) -> Scenario:
     """Read and check a scenario file; raises ScenarioError / ParamsError naming the file and key."""
     path = Path(path)
@@ -237,7 +248,7 @@ def load_scenario(path: Path) -> Scenario:
 
     if "\0" in table["params"]:
         raise ScenarioError(f"{path}: params = {table['params']!r}; a path cannot contain a NUL character")
-    params_file = (path.parent / table["params"]).resolve()
+    params_file = _params_path(path, table["params"])
     params = load_params(params_file)
     overrides = flatten(table.get("overrides", {}))
     params.update(overrides)

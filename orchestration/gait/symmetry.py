@@ -122,3 +122,16 @@ def gait_symmetry(trace: Trace, t_from: float | None = None) -> dict[str, Any]:
         "stance_fraction": stance,
         "symmetric": bool(len(finite) == len(JOINTS) and min(finite) >= SYMMETRIC_CORRELATION),
     }
+
+
+def describe(sym: dict[str, Any]) -> str:
+    """One line for the console summary and the report's headline: the correlations and indices of a
+    `gait_symmetry` entry and "(ASYMMETRIC)" when it is not symmetric; "n/a" when the walk has no cycles to
+    compare (a fall before the steady window), where "asymmetric" would say something the walk cannot show."""
+    corr = {j: math.nan if v is None else float(v) for j, v in sym["left_right_correlation"].items()}  # JSON null
+    if not any(math.isfinite(v) for v in corr.values()):
+        return "n/a (no complete left and right cycles in the steady window)"
+    text = ", ".join(f"{j} {v:.2f}" for j, v in corr.items())
+    si = {k: math.nan if sym[k] is None else float(sym[k]) for k in ("step_time_si_pct", "step_length_si_pct")}
+    return (f"r {text}; step time SI {si['step_time_si_pct']:.1f} %, step length SI "
+            f"{si['step_length_si_pct']:.1f} %{'' if sym['symmetric'] else ' (ASYMMETRIC)'}")

@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 from reflexwalk.mechanics import BodyParameters, Terrain  # noqa: E402
 from reflexwalk.mechanics.kinematics import BodyLayout, stick_figure  # noqa: E402
 
+from ..gait import symmetry  # noqa: E402
 from ..gait.cycles import CycleView, human_norm_scores  # noqa: E402
 from ..gait.metrics import BODY_WEIGHT_N  # noqa: E402
 from ..gait.norms import (  # noqa: E402
@@ -197,9 +198,7 @@ def _symmetry_text(summary: dict[str, Any]) -> str:
     sym = summary.get("gait_symmetry") or {}
     if not sym:
         return ""
-    corr = ", ".join(f"{j} {v:.2f}" for j, v in sym["left_right_correlation"].items())
-    return (f"\nleft/right r {corr}; step time SI {sym['step_time_si_pct']:.1f} %, step length SI "
-            f"{sym['step_length_si_pct']:.1f} %{'' if sym['symmetric'] else ' - ASYMMETRIC'}")
+    return f"\nleft/right {symmetry.describe(sym)}"
 
 
 def write_report(path: Path, trace: Trace, summary: dict[str, Any], title: str,

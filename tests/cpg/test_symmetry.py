@@ -92,3 +92,15 @@ def test_steps_skip_two_touchdowns_of_one_foot_in_a_row():
 def test_a_trace_without_the_channels_gives_an_empty_entry():
     t = np.arange(0.0, 2.0, 0.01)
     assert gait_symmetry(Trace(t, ["body.com.x"], t[:, None])) == {}
+
+
+def test_the_summary_line_says_n_a_for_a_walk_without_cycles_and_flags_a_limp():
+    from reflexwalk.gait.symmetry import describe
+
+    fallen = {"left_right_correlation": {"hip": None, "knee": math.nan, "ankle": math.nan},
+              "step_time_si_pct": None, "step_length_si_pct": math.nan, "symmetric": False}
+    assert describe(fallen).startswith("n/a") and "ASYMMETRIC" not in describe(fallen)
+    limping = {"left_right_correlation": {"hip": 0.99, "knee": 0.90, "ankle": 0.97},
+               "step_time_si_pct": 7.3, "step_length_si_pct": None, "symmetric": False}
+    assert describe(limping) == ("r hip 0.99, knee 0.90, ankle 0.97; step time SI 7.3 %, step length SI nan % "
+                                 "(ASYMMETRIC)")

@@ -75,3 +75,16 @@ def test_shipped_scenarios_load() -> None:
         sc = load_scenario(REPO / "scenarios" / f"{name}.toml")
         assert sc.name == name and sc.duration_s >= 20.0
     assert load_scenario(REPO / "scenarios" / "walk_slopes.toml").terrain.kind == "random"
+
+
+def test_params_may_name_a_shipped_set_unless_a_file_beside_the_scenario_has_that_name(tmp_path: Path) -> None:
+    from reflexwalk.resources import params_dir
+
+    scenario = tmp_path / "s.toml"
+    scenario.write_text('duration_s = 1.0\nparams = "fbl_opt_seed1"\n')
+    assert load_scenario(scenario).params_file == (params_dir() / "fbl_opt_seed1.toml").resolve()
+    (tmp_path / "fbl_opt_seed1").write_text("[reflex]\nG_SOL = 1.0\n")  # a local file wins
+    assert load_scenario(scenario).params_file == (tmp_path / "fbl_opt_seed1").resolve()
+    scenario.write_text('duration_s = 1.0\nparams = "sub/fbl_opt_seed1.toml"\n')  # a path is only a path
+    with pytest.raises(ParamsError, match="sub/fbl_opt_seed1.toml"):
+        load_scenario(scenario)
