@@ -81,6 +81,11 @@ class FitnessConfig:
     # more than the paper's gaits; issue 13), and stage 5 trades energy against the other terms.
     cot_weight: float = 0.0
     cot_target_j_per_kg_m: float = 3.0
+    # Optional shape term: shape_weight per unit of the left leg's Pearson r below shape_r_min, summed over hip,
+    # knee and ankle (issue 13's r >= 0.95). The band distance stays the joint-angle term; this one lets a probe
+    # ask for the correlation target itself (studies/optimize/humanlike_probes/ankle.toml).
+    shape_weight: float = 0.0
+    shape_r_min: float = 0.95
     # With objective = "evaluator": the module of the evaluator function, whose STAGE_NAMES and STAGE_SCALES name
     # and scale its stages (fitness.py). Set by load_config from [evaluator] function, not a CONFIG key.
     stages_module: str = ""
@@ -90,6 +95,7 @@ HUMAN_STAGE_KEYS = ("humanlike", "cot_limit_j_per_kg_m", "grf_weight", "band_wei
                     "stance_min_pct", "stance_max_pct", "trunk_weight")
 #: Human-stage keys added later: left out of the digest while cot_weight is 0, so earlier runs keep theirs.
 COT_TERM_KEYS = ("cot_weight", "cot_target_j_per_kg_m")
+SHAPE_TERM_KEYS = ("shape_weight", "shape_r_min")
 
 
 @dataclass(frozen=True)
@@ -167,9 +173,10 @@ class OptimizeConfig:
             # made before it existed keep their digest
             for key in HUMAN_STAGE_KEYS:
                 data["fitness"].pop(key)
-        if not (self.fitness.humanlike and self.fitness.cot_weight > 0.0):
-            for key in COT_TERM_KEYS:
-                data["fitness"].pop(key)
+        for weight, keys in (("cot_weight", COT_TERM_KEYS), ("shape_weight", SHAPE_TERM_KEYS)):
+            if not (self.fitness.humanlike and getattr(self.fitness, weight) > 0.0):  # an optional term that is off
+                for key in keys:
+                    data["fitness"].pop(key)
         if self.fitness.objective == "walk":  # the default objective: runs made before it existed keep their digest
             data["fitness"].pop("objective")
         data["fitness"].pop("stages_module")  # derived from the evaluator function, which counts
@@ -265,6 +272,8 @@ _FITNESS: dict[str, Checker] = {
     "trunk_weight": lambda w, k, v: _number(w, k, v, low=0.0),
     "cot_weight": lambda w, k, v: _number(w, k, v, low=0.0),
     "cot_target_j_per_kg_m": lambda w, k, v: _number(w, k, v, low=0.0, low_open=True),
+    "shape_weight": lambda w, k, v: _number(w, k, v, low=0.0),
+    "shape_r_min": lambda w, k, v: _number(w, k, v, low=-1.0, high=1.0),
     "objective": lambda w, k, v: _string(w, k, v, FITNESS_OBJECTIVES),
 }
 _PSO: dict[str, Checker] = {

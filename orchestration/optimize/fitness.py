@@ -109,16 +109,20 @@ def stage_fitness(summary: Mapping[str, Any], config: FitnessConfig) -> Fitness:
 def human_cost(measures: Any, config: FitnessConfig, cot: float = math.nan) -> float:
     """Weighted sum of the human-likeness penalties (>= 0, zero for a gait inside every band and limit); inf
     when a measure is missing or not finite. Units and weights: FitnessConfig (docs/optimize.md). The energy
-    term (CoT above cot_target) counts only when cot_weight > 0."""
+    term (CoT above cot_target) counts only when cot_weight > 0, the shape term (r below shape_r_min) only when
+    shape_weight > 0."""
     energy = config.cot_weight * max(cot - config.cot_target_j_per_kg_m, 0.0) if config.cot_weight > 0 else 0.0
     try:
+        shape = (config.shape_weight * sum(max(config.shape_r_min - float(measures["r"][j]), 0.0)
+                                           for j in ("hip", "knee", "ankle"))
+                 if config.shape_weight > 0 else 0.0)
         deviation = measures["band_deviation_deg"]
         stance = float(measures["stance_pct"])
         terms = [config.grf_weight * float(measures["grf_excess_bw"]),
                  config.band_weight * sum(float(deviation[j]) for j in ("hip", "knee", "ankle")),
                  config.stance_weight * max(config.stance_min_pct - stance, stance - config.stance_max_pct, 0.0),
                  config.trunk_weight * float(measures["trunk_pitch_sd_deg"]),
-                 energy]
+                 energy, shape]
     except (KeyError, TypeError, ValueError):
         return math.inf
     total = float(sum(terms))

@@ -59,6 +59,15 @@ def test_the_optional_energy_term_trades_cot_above_its_target() -> None:
     assert human_cost(measures(), HUMAN) == 0.0  # off by default
 
 
+def test_the_optional_shape_term_counts_r_below_its_minimum() -> None:
+    c = dataclasses.replace(HUMAN, shape_weight=2.0, shape_r_min=0.95)
+    r = measures() | {"r": {"hip": 0.97, "knee": 0.90, "ankle": 0.80}}
+    assert human_cost(r, c) == pytest.approx(2.0 * (0.05 + 0.15))  # hip above the minimum counts nothing
+    assert human_cost(r, HUMAN) == 0.0  # off by default
+    assert human_cost(measures(), c) == math.inf  # on, and the measures lack r: the worst value
+    assert human_cost(measures() | {"r": {"hip": 1.0, "knee": math.nan, "ankle": 1.0}}, c) == math.inf
+
+
 def test_old_configs_keep_their_digest_and_the_human_settings_count_when_on(tmp_path: Path) -> None:
     base = load_config(write_config(tmp_path))
     tweaked = dataclasses.replace(base, fitness=dataclasses.replace(base.fitness, grf_weight=99.0))
@@ -70,6 +79,10 @@ def test_old_configs_keep_their_digest_and_the_human_settings_count_when_on(tmp_
     target_only = dataclasses.replace(on, fitness=dataclasses.replace(on.fitness, cot_target_j_per_kg_m=2.5))
     weighted = dataclasses.replace(on, fitness=dataclasses.replace(on.fitness, cot_weight=1.0))
     assert target_only.digest() == on.digest() and weighted.digest() != on.digest()
+    # so does the shape term (added later still)
+    r_only = dataclasses.replace(on, fitness=dataclasses.replace(on.fitness, shape_r_min=0.9))
+    shaped = dataclasses.replace(on, fitness=dataclasses.replace(on.fitness, shape_weight=1.0))
+    assert r_only.digest() == on.digest() and shaped.digest() != on.digest()
 
 
 def test_band_deviation_is_the_mean_distance_outside() -> None:
@@ -115,3 +128,5 @@ def test_the_human_settings_are_read_and_checked_from_the_config(tmp_path: Path)
     assert config.fitness.humanlike and config.fitness.cot_limit_j_per_kg_m == 2.9
     with pytest.raises(OptimizeConfigError, match="grf_weight"):
         load_config(write_config(tmp_path, name="bad.toml", extra="[fitness]\ngrf_weight = -1.0"))
+    with pytest.raises(OptimizeConfigError, match="shape_r_min"):
+        load_config(write_config(tmp_path, name="bad2.toml", extra="[fitness]\nshape_r_min = 1.5"))
