@@ -29,7 +29,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 DEFAULT_HISTORIES = [HERE / name / "history.jsonl" for name in (
-    "humanlike_fbl", "humanlike_ta", "humanlike_loading", "humanlike_probes/impact", "humanlike_probes/band")]
+    "humanlike_fbl", "humanlike_ta", "humanlike_loading", "humanlike_probes/impact", "humanlike_probes/band",
+    "humanlike_probes/shape")]
 FORCE_TICKS_BW = (1, 1.5, 2, 3, 5, 10, 20)
 
 
