@@ -9,6 +9,7 @@ Layout of a scenario file (every key is checked; see `docs/scenarios.md`)::
     params = "../params/gh2010.toml" # controller parameter file, relative to this file
     [terrain]      # reflexwalk.mechanics.TerrainConfig fields
     [initial]      # reflexwalk.mechanics.InitialState fields
+    [contact]      # reflexwalk.mechanics.ContactParameters fields: the ground law, GH2010's by default
     [[push]]       # reflexwalk.mechanics.Push fields, one table per push
     [record]       # RecordConfig fields
     [overrides]    # FMU parameters set on top of the parameter file, e.g. "reflex.G_SOL" = 1.3
@@ -24,7 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from reflexwalk.mechanics import InitialState, Push, TerrainConfig
+from reflexwalk.mechanics import ContactParameters, InitialState, Push, TerrainConfig
 
 from .config_tables import dataclass_from_table, read_toml
 from .errors import ScenarioError
@@ -128,6 +129,8 @@ class Scenario:
     terrain: TerrainConfig = field(default_factory=TerrainConfig)
     pushes: tuple[Push, ...] = ()
     initial: InitialState = field(default_factory=InitialState)
+    # the ground law; GH2010's (Geyer 2006) unless a study changes it (docs/scenarios.md, [contact])
+    contact: ContactParameters = field(default_factory=ContactParameters)
     record: RecordConfig = field(default_factory=RecordConfig)
     source: Path | None = None
     supraspinal: tuple[SupraspinalPoint, ...] = ()
@@ -152,6 +155,7 @@ class Scenario:
             "terrain": dataclasses.asdict(self.terrain),
             "pushes": [dataclasses.asdict(p) for p in self.pushes],
             "initial": dataclasses.asdict(self.initial),
+            "contact": dataclasses.asdict(self.contact),
             "record": dataclasses.asdict(self.record),
             "supraspinal": [dataclasses.asdict(p) for p in self.supraspinal],
         }
@@ -200,6 +204,7 @@ _TOP_LEVEL = {
     "params": str,
     "terrain": dict,
     "initial": dict,
+    "contact": dict,
     "push": list,
     "record": dict,
     "overrides": dict,
@@ -284,6 +289,7 @@ def load_scenario(path: Path) -> Scenario:
         terrain=dataclass_from_table(TerrainConfig, table.get("terrain", {}), f"{path} [terrain]"),
         pushes=tuple(pushes),
         initial=dataclass_from_table(InitialState, table.get("initial", {}), f"{path} [initial]"),
+        contact=dataclass_from_table(ContactParameters, table.get("contact", {}), f"{path} [contact]"),
         record=dataclass_from_table(RecordConfig, table.get("record", {}), f"{path} [record]"),
         source=path.resolve(),
         supraspinal=tuple(schedule),

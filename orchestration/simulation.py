@@ -131,7 +131,8 @@ def simulate(
     if hasattr(terrain, "seed"):
         terrain = dataclasses.replace(terrain, seed=scenario.seed)
     try:  # the fields were checked when the scenario was read; what is left is the placement on the ground
-        mech = Mechanics(MechanicsConfig(terrain=terrain, pushes=list(scenario.pushes), initial=scenario.initial))
+        mech = Mechanics(MechanicsConfig(terrain=terrain, pushes=list(scenario.pushes), initial=scenario.initial,
+                                         contact=scenario.contact))
     except ValueError as exc:
         raise ScenarioError(f"{source} [initial]: {exc}") from None
 

@@ -39,18 +39,9 @@ def walk(params_file: Path, contact: dict[str, float]) -> dict[str, Any]:
     """The summary of a flat walk of DURATION_S with these parameters and contact changes."""
     scenario = load_scenario(REPO / "scenarios" / "walk_flat.toml")
     scenario = dataclasses.replace(scenario, duration_s=DURATION_S, params=load_params(params_file),
-                                   params_file=params_file)
-    original = simulation.MechanicsConfig
-
-    def with_contact(**kwargs: Any) -> Any:
-        return original(contact=dataclasses.replace(ContactParameters(), **contact), **kwargs)
-
-    simulation.MechanicsConfig = with_contact if contact else original  # type: ignore[assignment]
-    try:
-        result = simulation.simulate(scenario)
-        return trace_summary(result.trace, result.summary)  # what summary.json holds: human_norm needs the trace
-    finally:
-        simulation.MechanicsConfig = original  # type: ignore[assignment]
+                                   params_file=params_file, contact=dataclasses.replace(ContactParameters(), **contact))
+    result = simulation.simulate(scenario)
+    return trace_summary(result.trace, result.summary)  # what summary.json holds: human_norm needs the trace
 
 
 def cells(summary: dict[str, Any]) -> list[str]:

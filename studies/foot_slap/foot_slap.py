@@ -61,17 +61,9 @@ VARIANTS: list[tuple[str, dict[str, float], dict[str, float]]] = [
 def _walk(overrides: dict[str, float], contact: dict[str, float]) -> Any:
     scenario = load_scenario(REPO / "scenarios" / "walk_flat.toml")
     scenario = dataclasses.replace(scenario, duration_s=DURATION_S,
-                                   params=load_params(REPO / "params" / "gh2010.toml"))
-    original = simulation.MechanicsConfig
-
-    def patched(**kwargs: Any) -> Any:
-        return original(contact=dataclasses.replace(ContactParameters(), **contact), **kwargs)
-
-    simulation.MechanicsConfig = patched if contact else original  # type: ignore[assignment]
-    try:
-        return simulation.simulate(scenario, overrides=overrides)
-    finally:
-        simulation.MechanicsConfig = original  # type: ignore[assignment]
+                                   params=load_params(REPO / "params" / "gh2010.toml"),
+                                   contact=dataclasses.replace(ContactParameters(), **contact))  # as [contact] does
+    return simulation.simulate(scenario, overrides=overrides)
 
 
 def heel_strikes(trace: Any) -> dict[str, float]:

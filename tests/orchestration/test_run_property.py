@@ -73,6 +73,11 @@ INITIAL = section("initial", {
     "forward_speed_mps": mostly([1.3, 0.0], [20.0, math.nan]),
     "penetration_m": mostly([0.0, -0.01], [1.0]),
 })
+CONTACT = section("contact", {
+    "normal_relaxation_speed": mostly([0.03, 0.3], [0.0, -0.03, math.nan]),
+    "mu_slide": mostly([0.8, 0.5], [0.95, math.inf]),  # 0.95 > mu_stick: refused
+    "enabled": mostly([True], ["yes", 1]),
+})
 RECORD = section("record", {
     "interval_s": mostly([0.001, 0.002], [1.0, 0.0015, 0.0, -1.0]),
     "channels": mostly([["*"], ["left.*", "body.*"]], [[], ["nothing"], "all"]),
@@ -108,7 +113,7 @@ class Case:
 
 CASES = st.builds(
     Case,
-    scenario=st.tuples(DURATION, EXTRA_KEY, TERRAIN, INITIAL, RECORD, PUSH).map(
+    scenario=st.tuples(DURATION, EXTRA_KEY, TERRAIN, INITIAL, CONTACT, RECORD, PUSH).map(
         lambda p: f"duration_s = {toml_value(p[0])}\nparams = {toml_value(str(PARAMS))}\n{p[1]}" + "".join(p[2:])),
     encoding=ENCODING, sets=SET, duration=FLAG_DURATION, seed=FLAG_SEED, params=FLAG_PARAMS, out=OUT)
 

@@ -88,3 +88,29 @@ def test_params_may_name_a_shipped_set_unless_a_file_beside_the_scenario_has_tha
     scenario.write_text('duration_s = 1.0\nparams = "sub/fbl_opt_seed1.toml"\n')  # a path is only a path
     with pytest.raises(ParamsError, match="sub/fbl_opt_seed1.toml"):
         load_scenario(scenario)
+
+
+def test_the_contact_table_sets_the_ground_law_and_is_checked(tmp_path: Path) -> None:
+    import dataclasses
+
+    from reflexwalk.mechanics import ContactParameters
+    from reflexwalk.simulation import simulate
+
+    params = REPO / "params" / "gh2010.toml"
+    plain = tmp_path / "plain.toml"
+    plain.write_text(f'duration_s = 0.3\nparams = "{params}"\n')
+    soft = tmp_path / "soft.toml"
+    soft.write_text(f'duration_s = 0.3\nparams = "{params}"\n[contact]\nnormal_relaxation_speed = 0.3\n')
+    default, changed = load_scenario(plain), load_scenario(soft)
+    assert default.contact == ContactParameters()  # GH2010's ground unless a study changes it
+    assert changed.contact == dataclasses.replace(ContactParameters(), normal_relaxation_speed=0.3)
+    assert changed.to_provenance()["contact"]["normal_relaxation_speed"] == 0.3
+    # it reaches the body: the same walk on the changed ground loads the feet differently
+    force = [simulate(s).trace["left.ground_force"] for s in (default, changed)]
+    assert force[0][0] == force[1][0] and (force[0] != force[1]).any()
+    for table, fragment in (("colour = 1", "unknown key 'colour'"), ("mu_slide = 0.95", "mu_slide"),
+                            ("normal_stiffness = -1.0", "normal_stiffness")):
+        soft.write_text(f'duration_s = 0.3\nparams = "{params}"\n[contact]\n{table}\n')
+        with pytest.raises(ScenarioError, match=fragment) as info:
+            load_scenario(soft)
+        assert "[contact]" in str(info.value)
