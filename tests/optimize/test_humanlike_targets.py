@@ -51,6 +51,6 @@ def test_worst_terrain_counts_and_fallen_candidates_are_left_out(tmp_path: Path)
 
 
 def test_the_probe_configs_are_valid() -> None:
-    for name in ("impact", "band", "shape"):
+    for name in ("impact", "band", "shape", "gentle"):
         config = load_config(REPO / f"studies/optimize/humanlike_probes/{name}.toml")
         assert config.fitness.humanlike and config.terrains == 1
