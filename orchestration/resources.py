@@ -117,15 +117,24 @@ def shipped_names(folder: Path) -> list[str]:
     return sorted(p.stem for p in folder.glob("*.toml"))
 
 
+def shipped_file(folder: Path, text: str | Path) -> Path | None:
+    """The shipped file `folder`/NAME.toml that a bare name ("walk_slopes", "fbl_opt_seed1.toml") names, or None
+    (a path with a folder in it, or no such file)."""
+    path = Path(text)
+    name = path.name[:-5] if path.name.endswith(".toml") else path.name
+    candidate = folder / f"{name}.toml"
+    return candidate if path.parent == Path(".") and candidate.is_file() else None
+
+
 def _resolve(text: str | Path, folder: Path, what: str, shipped: str) -> Path:
     if "\0" in str(text):
         raise UserError(f"{text!r}: a {what} path cannot contain a NUL character")
     path = Path(text)
     if path.is_file():
         return path
-    name = path.name[:-5] if path.name.endswith(".toml") else path.name
-    if path.parent == Path(".") and (folder / f"{name}.toml").is_file():
-        return folder / f"{name}.toml"
+    found = shipped_file(folder, path)
+    if found is not None:
+        return found
     raise UserError(f"{text}: {what} not found, nor a shipped {shipped} of that name; shipped {shipped}s: "
                     f"{', '.join(shipped_names(folder))} (`reflexwalk init DIR` copies them for editing)")
 

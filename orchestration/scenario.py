@@ -30,7 +30,7 @@ from reflexwalk.mechanics import ContactParameters, InitialState, Push, TerrainC
 from .config_tables import dataclass_from_table, read_toml
 from .errors import ScenarioError
 from .params import ParamValue, flatten, load_params
-from .resources import params_dir
+from .resources import params_dir, shipped_file
 
 EXCHANGE_STEP_S = 1e-3  # the co-simulation exchange step (docs/architecture.md); fixed by design
 
@@ -231,10 +231,8 @@ def _params_path(scenario_path: Path, value: str) -> Path:
     """The scenario's `params`: a path relative to the scenario file, else (a bare name such as "fbl_opt_seed1" with
     no such file beside the scenario) the shipped parameter set of that name, as `--params` resolves it."""
     beside = (scenario_path.parent / value).resolve()
-    if beside.is_file() or Path(value).parent != Path("."):
-        return beside
-    shipped = params_dir() / (value if value.endswith(".toml") else f"{value}.toml")
-    return shipped.resolve() if shipped.is_file() else beside
+    shipped = None if beside.is_file() else shipped_file(params_dir(), value)
+    return beside if shipped is None else shipped.resolve()
 
 
 def load_scenario(path: Path) -> Scenario:
