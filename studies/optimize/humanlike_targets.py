@@ -26,12 +26,15 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from reflexwalk.optimize.config import FitnessConfig  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 DEFAULT_HISTORIES = [HERE / name / "history.jsonl" for name in (
     "humanlike_fbl", "humanlike_ta", "humanlike_loading", "humanlike_probes/impact", "humanlike_probes/band",
     "humanlike_probes/shape")]
 FORCE_TICKS_BW = (1, 1.5, 2, 3, 5, 10, 20)
+STANCE = FitnessConfig()  # its stance_min_pct / stance_max_pct defaults are the 60-64 %
 
 
 @dataclass(frozen=True)
@@ -82,7 +85,8 @@ def read_candidates(path: Path) -> tuple[int, list[Candidate]]:
             values = {f"r_{j}": min(h["r"][j] for h in humans) for j in ("hip", "knee", "ankle")}
             values["hip_rom_off"] = max(abs(h["hip_rom_ratio"] - 1.0) for h in humans)
             values["peak_grf_bw"] = max(h["peak_grf_bw"] for h in humans)
-            values["stance_pct_out"] = max(max(60.0 - h["stance_pct"], h["stance_pct"] - 64.0, 0.0) for h in humans)
+            values["stance_pct_out"] = max(max(STANCE.stance_min_pct - h["stance_pct"],
+                                               h["stance_pct"] - STANCE.stance_max_pct, 0.0) for h in humans)
             values["cot"] = max(s["cot_j_per_kg_m"] for s in summaries)
             values["speed"] = min(s["steady_speed_m_s"] or 0.0 for s in summaries)
             out.append(Candidate(study, record["generation"], record["index"], values))
