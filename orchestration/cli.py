@@ -133,7 +133,9 @@ def cmd_build(args: argparse.Namespace) -> int:
 def cmd_init(args: argparse.Namespace) -> int:
     from .resources import params_dir, scenarios_dir
     from .runs.atomic import write_bytes_atomic
+    from .runs.folder import check_folder_path
 
+    check_folder_path(args.dir, args.dir, "expected a new folder for init")
     target = Path(args.dir)
     pairs = [(src, target / folder.name / src.name) for folder in (scenarios_dir(), params_dir())
              for src in sorted(folder.iterdir()) if src.is_file()]
@@ -142,7 +144,10 @@ def cmd_init(args: argparse.Namespace) -> int:
         raise UserError(f"{existing[0]}: already exists ({len(existing)} of the example files do); "
                         "choose a new DIR, nothing was copied")
     for src, dst in pairs:
-        write_bytes_atomic(dst, src.read_bytes())
+        try:
+            write_bytes_atomic(dst, src.read_bytes())
+        except OSError as exc:  # e.g. no permission, a full disk: the user's place, not a bug
+            raise UserError(f"{dst}: cannot write the copy of {src.name} ({exc.strerror})") from None
     print(f"copied {len(pairs)} files into {target}/scenarios and {target}/params; try:\n"
           f"  reflexwalk run {target / 'scenarios' / 'walk_slopes.toml'} --duration 5")
     return 0

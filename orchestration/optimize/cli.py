@@ -15,6 +15,7 @@ import threading
 from pathlib import Path
 
 from ..errors import UserError
+from ..runs.folder import check_folder_path
 from .config import load_config
 
 EXIT_USER_ERROR = 2
@@ -57,6 +58,7 @@ def run(args: argparse.Namespace) -> int:
     previous = signal.signal(signal.SIGTERM, _interrupt) if in_main_thread else None
     try:
         config = load_config(args.config)
+        check_folder_path(str(args.out), f"--out {args.out}", "expected a run folder")
         if args.workers is not None and args.workers < 1:
             raise UserError(f"--workers {args.workers}: expected at least 1")
         result = optimize(config, args.out, scheduler=args.scheduler, n_workers=args.workers,

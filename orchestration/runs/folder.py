@@ -85,6 +85,51 @@ def _signals_blocked() -> Iterator[None]:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
+def _limit(existing: str, name: str, default: int) -> int:
+    try:
+        return int(os.pathconf(existing, name))
+    except (OSError, ValueError):
+        return default
+
+
+def check_folder_path(text: str, shown: str, expected: str) -> Path:
+    """The absolute path of a folder a command will create or replace, checked before any work.
+
+    UserError, starting with `shown` (e.g. "--out runs/x"), if it cannot be one: a NUL, a name or a path
+    longer than the file system allows (ENAMETOOLONG), an existing file there (`expected` says what was
+    wanted instead) or above it, or a place that cannot be looked at.
+    """
+    if "\0" in text:
+        raise UserError(f"{shown}: a path cannot contain a NUL character")
+    absolute = os.path.realpath(text)
+    existing = absolute
+    while not os.path.isdir(existing) and existing != os.path.dirname(existing):
+        existing = os.path.dirname(existing)
+    name_max = _limit(existing, "PC_NAME_MAX", 255)
+    for part in Path(absolute).parts:
+        size = len(os.fsencode(part))
+        if size > name_max:
+            raise UserError(f"{shown}: the name {part[:12]}... is {size} bytes long; a name may have at most "
+                            f"{name_max}")
+    path_max = _limit(existing, "PC_PATH_MAX", 4096)
+    if len(os.fsencode(absolute)) >= path_max:
+        raise UserError(f"{shown}: the path is {len(os.fsencode(absolute))} bytes long; a path may have at "
+                        f"most {path_max - 1}")
+    typed = Path(text)
+    for above in typed.parents:  # as the user wrote it, so the message names their path
+        if above != Path(".") and os.path.lexists(above) and not os.path.isdir(above):
+            raise UserError(f"{shown}: {above} is a file, so no folder can be made under it")
+    try:
+        os.stat(absolute)
+    except FileNotFoundError:
+        return Path(absolute)
+    except OSError as exc:
+        raise UserError(f"{shown}: cannot look at {absolute} ({exc.strerror})") from None
+    if not os.path.isdir(absolute):
+        raise UserError(f"{shown}: exists and is not a folder; {expected}")
+    return Path(absolute)
+
+
 def _fsync_dir(path: Path) -> None:
     with contextlib.suppress(OSError):
         fd = os.open(path, os.O_RDONLY)
@@ -111,15 +156,13 @@ class OutputFolder:
             raise UserError(f"{what} {text!r}: expected a folder name")
         if "\0" in text:
             raise UserError(f"{what} {text!r}: a path cannot contain a NUL character")
-        self.target = Path(os.path.realpath(text))
+        self.target = check_folder_path(text, f"{what} {text}", "give a folder path")
         if self.target == Path(self.target.anchor):
             raise UserError(f"{what} {text}: the root folder cannot be an output folder")
         cwd = Path(os.path.realpath(os.getcwd()))
         if self.target == cwd or self.target in cwd.parents:
             raise UserError(f"{what} {text}: this is the current folder or one above it; "
                             "give a folder of its own, e.g. runs/NAME")
-        if self.target.exists() and not self.target.is_dir():
-            raise UserError(f"{what} {text}: exists and is not a folder; give a folder path")
         if owned is not None and self.target.is_dir():
             try:
                 entries = sorted(os.listdir(self.target))

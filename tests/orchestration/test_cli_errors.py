@@ -44,3 +44,40 @@ def test_help_shows_examples(tmp_path: Path) -> None:
     proc = _cli("--help", cwd=tmp_path)
     assert proc.returncode == 0
     assert "reflexwalk run scenarios/push.toml" in proc.stdout
+
+
+LONG = "x" * 300  # longer than any file system's name limit (255 bytes): ENAMETOOLONG
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        # issue 28 item 9: each was a traceback (OSError ENAMETOOLONG, NotADirectoryError)
+        (["run", "ok.toml", "--out", LONG], "is 300 bytes long; a name may have at most 255"),
+        (["run", "ok.toml", "--out", f"runs/{LONG}/r"], "is 300 bytes long; a name may have at most 255"),
+        (["init", "afile"], "afile: exists and is not a folder; expected a new folder for init"),
+        (["init", "afile/x"], "afile/x: afile is a file, so no folder can be made under it"),
+        (["init", LONG], "is 300 bytes long; a name may have at most 255"),
+        (["optimize", "opt.toml", "--out", LONG], "is 300 bytes long; a name may have at most 255"),
+        (["optimize", "opt.toml", "--out", "afile/x"], "afile is a file, so no folder can be made under it"),
+        (["optimize", "opt.toml", "--out", "afile"], "afile: exists and is not a folder"),
+    ],
+    ids=["run-long-out", "run-long-component", "init-on-a-file", "init-under-a-file", "init-long",
+         "optimize-long-out", "optimize-under-a-file", "optimize-on-a-file"],
+)
+def test_bad_output_paths_exit_2_with_one_line(tmp_path: Path, args: list[str], fragment: str) -> None:
+    (tmp_path / "p.toml").write_text("[reflex]\nG_SOL = 1.2\n")
+    (tmp_path / "ok.toml").write_text('duration_s = 1.0\nparams = "p.toml"\n')
+    (tmp_path / "afile").write_text("the user's")
+    (tmp_path / "start.toml").write_text("[p]\na = 0.5\n")
+    (tmp_path / "opt.toml").write_text(
+        'algorithm = "pso"\npopulation = 2\ngenerations = 1\nstart = "start.toml"\nduration_s = 1.0\n'
+        '[evaluator]\nfunction = "reflexwalk.optimize.synthetic:evaluate"\n[parameters]\n"p.a" = [0.0, 1.0]\n')
+    before = sorted(p.name for p in tmp_path.iterdir())
+    proc = _cli(*args, cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and fragment in lines[0], proc.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == before, "nothing is created for a refused command"
+    assert (tmp_path / "afile").read_text() == "the user's"
