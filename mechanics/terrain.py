@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import bisect
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,6 +26,22 @@ SEGMENT_LENGTH_RANGE_M = (0.01, 100.0)
 """Allowed (min, max) of the random ramp, plateau and gap lengths (m): at least 1 cm, so the profile of at
 most 1000 m has a bounded number of break points (a length of 1e-300 would never reach the end), and at
 most 100 m, far beyond the paper's metre-scale slopes."""
+KIND_FIELDS = {
+    "flat": (),
+    "slope": ("slope_percent",),
+    "random": ("seed", "max_slope_percent", "min_slope_percent", "flat_start_m", "random_length_m",
+               "ramp_length_m", "plateau_length_m", "gap_length_m"),
+    "step": ("step_x_m", "step_height_m", "step_ramp_m"),
+}
+"""The TerrainConfig fields each kind reads (besides `kind`): a value set for another kind is a mistake."""
+
+
+def unused_terrain_fields(kind: str, names: Iterable[str]) -> list[str]:
+    """The names among `names` (e.g. the keys of a [terrain] table) that terrain `kind` does not use."""
+    used = ("kind", *KIND_FIELDS.get(kind, ()))
+    return [name for name in names if name not in used]
+
+
 MAX_STEP_HEIGHT_M = 1.0  # a step up or down of more than a metre is a wall or a cliff, not walking terrain
 MAX_STEP_RAMP_M = 10.0
 

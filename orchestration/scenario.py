@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from reflexwalk.mechanics import ContactParameters, InitialState, Push, TerrainConfig
+from reflexwalk.mechanics.terrain import KIND_FIELDS, unused_terrain_fields
 
 from .config_tables import dataclass_from_table, read_toml
 from .errors import ScenarioError
@@ -235,6 +236,18 @@ def _params_path(scenario_path: Path, value: str) -> Path:
     return beside if shipped is None else shipped.resolve()
 
 
+def _check_terrain_fields(path: Path, terrain: dict[str, Any]) -> None:
+    """A field the chosen kind does not read would be ignored without a word; refuse it (issue 28)."""
+    kind = terrain.get("kind", "flat")
+    if not isinstance(kind, str) or kind not in KIND_FIELDS:
+        return  # an unknown kind is refused by TerrainConfig's own check, with the list of kinds
+    unused = unused_terrain_fields(kind, terrain)
+    if unused:
+        uses = ", ".join(f for f in KIND_FIELDS[kind] if f != "seed") or "no other field"  # seed: top level
+        raise ScenarioError(f"{path} [terrain]: {unused[0]} is not used by kind = {kind!r}; kind {kind!r} uses only "
+                            f"{uses} (remove {unused[0]}, or choose the kind that uses it)")
+
+
 def load_scenario(path: Path) -> Scenario:
     """Read and check a scenario file; raises ScenarioError / ParamsError naming the file and key."""
     path = Path(path)
@@ -258,6 +271,7 @@ def load_scenario(path: Path) -> Scenario:
 
     if "seed" in table.get("terrain", {}):
         raise ScenarioError(f"{path} [terrain]: 'seed' is set by the top-level key 'seed' (and --seed)")
+    _check_terrain_fields(path, table.get("terrain", {}))
 
     pushes = []
     for i, push_table in enumerate(table.get("push", [])):

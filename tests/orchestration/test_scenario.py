@@ -114,3 +114,42 @@ def test_the_contact_table_sets_the_ground_law_and_is_checked(tmp_path: Path) ->
         with pytest.raises(ScenarioError, match=fragment) as info:
             load_scenario(soft)
         assert "[contact]" in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("terrain", "fragment"),
+    [
+        # issue 28 item 10: each was accepted and silently ignored
+        ('kind = "flat"\nslope_percent = 5.0', "[terrain]: slope_percent is not used by kind = 'flat'"),
+        ('slope_percent = 5.0', "[terrain]: slope_percent is not used by kind = 'flat'"),  # flat by default
+        ('kind = "slope"\nmax_slope_percent = 5.0', "max_slope_percent is not used by kind = 'slope'"),
+        ('kind = "random"\nslope_percent = 3.0', "slope_percent is not used by kind = 'random'"),
+        ('kind = "random"\nstep_height_m = 0.1', "step_height_m is not used by kind = 'random'"),
+        ('kind = "step"\nramp_length_m = [1.0, 2.0]', "ramp_length_m is not used by kind = 'step'"),
+        ('kind = "step"\nflat_start_m = 1.0', "flat_start_m is not used by kind = 'step'"),
+    ],
+)
+def test_terrain_fields_the_kind_does_not_use_are_refused(tmp_path: Path, terrain: str, fragment: str) -> None:
+    path = _write(tmp_path, GOOD.replace('kind = "flat"', terrain, 1))
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert "s.toml" in str(info.value) and fragment in str(info.value)
+    assert "uses only" in str(info.value)
+
+
+@pytest.mark.parametrize("terrain", ['kind = "slope"\nslope_percent = 5.0',
+                                     'kind = "random"\nmax_slope_percent = 4.0\nramp_length_m = [1.0, 2.0]',
+                                     'kind = "step"\nstep_height_m = -0.05\nstep_x_m = 3.0'])
+def test_terrain_fields_of_the_kind_are_accepted(tmp_path: Path, terrain: str) -> None:
+    assert load_scenario(_write(tmp_path, GOOD.replace('kind = "flat"', terrain, 1))).terrain.kind in terrain
+
+
+def test_no_shipped_or_study_scenario_sets_an_unused_terrain_field() -> None:
+    import tomllib
+
+    from reflexwalk.mechanics.terrain import unused_terrain_fields
+
+    for path in sorted([*REPO.glob("scenarios/*.toml"), *REPO.glob("studies/**/*.toml")]):
+        table = tomllib.loads(path.read_text(encoding="utf-8")).get("terrain")
+        if isinstance(table, dict):
+            assert unused_terrain_fields(table.get("kind", "flat"), table) == [], path
