@@ -17,6 +17,7 @@ from pathlib import Path
 from ..errors import UserError
 from ..runs.folder import check_folder_path
 from .config import load_config
+from .dask_pool import DEFAULT_DASHBOARD, check_dashboard_address
 
 EXIT_USER_ERROR = 2
 EXIT_INTERRUPTED = 130
@@ -32,6 +33,9 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, default=None, metavar="N",
                    help="worker processes of the embedded cluster (default: number of cores)")
     p.add_argument("--resume", action="store_true", help="continue the run in DIR from its checkpoint")
+    p.add_argument("--dashboard", metavar="HOST:PORT", default=None,
+                   help=f"where the embedded cluster's Dask dashboard listens (default {DEFAULT_DASHBOARD}: this "
+                        "machine only, a free port); it has no authentication, so another address exposes it")
 
 
 def _log_to_stderr() -> None:
@@ -49,6 +53,17 @@ def _interrupt(signum: int, frame: object) -> None:
     raise KeyboardInterrupt
 
 
+def _dashboard(args: argparse.Namespace) -> str:
+    """The checked --dashboard address; only the embedded cluster has one to place."""
+    value = getattr(args, "dashboard", None)
+    if value is None:
+        return DEFAULT_DASHBOARD
+    if args.scheduler is not None:
+        raise UserError(f"--dashboard {value}: only for the embedded cluster; the scheduler at {args.scheduler} "
+                        "serves its own dashboard")
+    return check_dashboard_address(value)
+
+
 def run(args: argparse.Namespace) -> int:
     from .run import optimize
 
@@ -59,10 +74,12 @@ def run(args: argparse.Namespace) -> int:
     try:
         config = load_config(args.config)
         check_folder_path(str(args.out), f"--out {args.out}", "expected a run folder")
+        dashboard = _dashboard(args)
         if args.workers is not None and args.workers < 1:
             raise UserError(f"--workers {args.workers}: expected at least 1")
         result = optimize(config, args.out, scheduler=args.scheduler, n_workers=args.workers,
-                          resume=args.resume, on_generation=lambda report: print(report.line(), flush=True))
+                          resume=args.resume, on_generation=lambda report: print(report.line(), flush=True),
+                          dashboard_address=dashboard)
     except UserError as exc:
         print(f"reflexwalk optimize: {exc}", file=sys.stderr)
         return EXIT_USER_ERROR

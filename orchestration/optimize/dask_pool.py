@@ -33,15 +33,30 @@ CONNECT_TIMEOUT_S = 30  # to reach an existing scheduler
 CAPACITY_REFRESH_S = 5.0  # how often the number of worker threads is asked again (workers may come and go)
 
 
+DEFAULT_DASHBOARD = "127.0.0.1:0"
+"""The embedded cluster's dashboard: loopback only, a free port. It has no authentication and shows (and lets
+anyone who reaches it act on) the cluster, so it is never put on every interface unasked (issue 28)."""
+
+
+def check_dashboard_address(value: str) -> str:
+    """`--dashboard HOST:PORT` (an IPv6 host in brackets), port 0 (any free one) to 65535; UserError if not."""
+    host, sep, port = value.rpartition(":")
+    if not sep or not host or not port.isdigit() or int(port) > 65535:
+        raise OptimizeConfigError(f"--dashboard {value}: expected HOST:PORT, e.g. {DEFAULT_DASHBOARD} (the "
+                                  "default) or 0.0.0.0:8787 for every interface")
+    return value
+
+
 def default_worker_count() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
 
 
 @contextlib.contextmanager
 def dask_client(scheduler: str | None = None, n_workers: int | None = None,
-                worker_death_retries: int = 1) -> Iterator[Any]:
+                worker_death_retries: int = 1, dashboard_address: str = DEFAULT_DASHBOARD) -> Iterator[Any]:
     """A `distributed.Client`: connected to `scheduler`, or to an embedded LocalCluster (one process per
-    core, one thread per worker, scratch space in a temporary folder that is removed afterwards)."""
+    core, one thread per worker, scratch space in a temporary folder that is removed afterwards, its
+    dashboard at `dashboard_address`)."""
     import dask
     from distributed import Client, LocalCluster
 
@@ -64,7 +79,7 @@ def dask_client(scheduler: str | None = None, n_workers: int | None = None,
                               "distributed.scheduler.worker-saturation": 1.0,
                               "temporary-directory": scratch}):
             cluster = LocalCluster(n_workers=n_workers or default_worker_count(), threads_per_worker=1,
-                                   processes=True, dashboard_address=":0", local_directory=scratch,
+                                   processes=True, dashboard_address=dashboard_address, local_directory=scratch,
                                    silence_logs=logging.ERROR)
         with cluster, Client(cluster) as client:
             yield client

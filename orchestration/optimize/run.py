@@ -24,7 +24,7 @@ import numpy as np
 
 from .algorithms import make_optimizer
 from .config import SIMULATION_EVALUATOR, OptimizeConfig, OptimizeConfigError
-from .dask_pool import EvaluationPool, dask_client
+from .dask_pool import DEFAULT_DASHBOARD, EvaluationPool, dask_client
 from .evaluation import SUMMARY_KEYS, EvaluationOutcome, EvaluationRequest, load_evaluator
 from .fitness import FAILED, Fitness, best_index, score, stage_fitness, stage_names, to_loss, worst
 from .run_folder import BEST, PLOT, RunFolder
@@ -293,14 +293,15 @@ class Optimization:
 
 def optimize(config: OptimizeConfig, out_dir: Path, *, client: Any = None, scheduler: str | None = None,
              n_workers: int | None = None, resume: bool = False,
-             on_generation: Callable[[GenerationReport], None] | None = None) -> OptimizeResult:
+             on_generation: Callable[[GenerationReport], None] | None = None,
+             dashboard_address: str = DEFAULT_DASHBOARD) -> OptimizeResult:
     """Run (or with `resume`, continue) an optimization into `out_dir`.
 
     Evaluations go to `client` if given, else to the cluster at `scheduler`, else to an embedded
-    LocalCluster with `n_workers` processes (default: one per core).
+    LocalCluster with `n_workers` processes (default: one per core) and its dashboard at `dashboard_address`.
     """
     optimization = Optimization(config, Path(out_dir))
     if client is not None:
         return optimization.run(client, resume, on_generation)
-    with dask_client(scheduler, n_workers, config.worker_death_retries) as own_client:
+    with dask_client(scheduler, n_workers, config.worker_death_retries, dashboard_address) as own_client:
         return optimization.run(own_client, resume, on_generation)

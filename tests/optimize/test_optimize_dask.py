@@ -200,3 +200,35 @@ def test_a_studys_convergence_plot_is_redrawn_from_its_history(tmp_path: Path, c
     assert (tmp_path / "convergence.png").stat().st_size > 10_000
     assert convergence_plot.main([str(config), str(tmp_path / "missing.jsonl")]) == 2
     assert "missing.jsonl" in capsys.readouterr().err
+
+
+def _dashboard_hosts(client: Any) -> set[str]:
+    """The addresses the embedded scheduler's dashboard (its HTTP server) listens on."""
+    return {sock.getsockname()[0] for sock in client.cluster.scheduler.http_server._sockets.values()}
+
+
+def test_the_dashboard_listens_on_loopback_only(local_client: Any) -> None:
+    # issue 28 item 12: ":0" bound the unauthenticated dashboard to every interface (0.0.0.0)
+    assert _dashboard_hosts(local_client) == {"127.0.0.1"}
+    assert local_client.dashboard_link.startswith("http://127.0.0.1:")
+
+
+def test_another_dashboard_address_is_the_users_choice() -> None:
+    from reflexwalk.optimize.dask_pool import dask_client
+
+    with dask_client(n_workers=1, dashboard_address="127.0.0.2:0") as client:
+        assert _dashboard_hosts(client) == {"127.0.0.2"}
+
+
+@pytest.mark.parametrize(("value", "fragment"), [
+    ("nonsense", "--dashboard nonsense: expected HOST:PORT"),
+    ("127.0.0.1:99999", "--dashboard 127.0.0.1:99999: expected HOST:PORT"),
+])
+def test_a_bad_dashboard_address_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str], value: str,
+                                         fragment: str) -> None:
+    from reflexwalk.optimize.cli import main
+
+    assert main([str(write_config(tmp_path)), "--out", str(tmp_path / "run"), "--dashboard", value]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and fragment in err, err
+    assert not (tmp_path / "run").exists()
