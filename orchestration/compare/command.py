@@ -2,8 +2,11 @@
 
 Exit codes: 0 all comparisons pass, 1 differences found, 2 unusable input or not comparable (one line on
 stderr). Not comparable: time ranges that differ by more than one sample at either end, or a trace whose run
-folder says the run is not complete (summary.json `complete = false`); `--overlap` compares the common time
-range instead. The tube itself (tube.py) is csv-compare's, unchanged.
+folder says the run is not complete (summary.json or trace.json `complete = false`); `--overlap` compares the
+common time range instead. A run folder's metadata (summary.json, trace.json) that cannot be read as a JSON
+object is unusable input. The tube itself (tube.py) is csv-compare's, unchanged; it is run both ways (NEW in
+BASE's tube and BASE in NEW's), so a glitch is caught whichever trace has it. A selected channel that only one
+trace has is a difference, in either order, unless it is excluded by name (``--exclude``).
 """
 
 from __future__ import annotations
@@ -11,7 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +28,7 @@ from reflexwalk.runs.folder import OutputFolder
 from reflexwalk.runs.trace_io import Trace, TraceError, read_trace
 
 TRACE_FILE_IN_RUN_DIR = "trace.csv"
+METADATA_FILES = ("summary.json", "trace.json")  # beside trace.csv in a run folder (runs/output.py)
 EXIT_PASSED, EXIT_DIFFERENT, EXIT_UNUSABLE = 0, 1, 2
 
 
@@ -37,15 +41,23 @@ class Comparison:
     base: Trace
     new: Trace
     tolerance: float
-    signals: dict[str, TubeResult]
-    skipped: list[str]  # BASE columns NEW lacks
+    signals: dict[str, TubeResult]  # valid: NEW inside BASE's tube and BASE inside NEW's (r.reverse)
     gait: GaitComparison | None
     notes: list[str]
+    missing_in_new: list[str] = field(default_factory=list)  # selected BASE channels NEW lacks: a difference
+    missing_in_base: list[str] = field(default_factory=list)  # selected NEW channels BASE lacks: a difference
+    excluded: list[str] = field(default_factory=list)  # left out by name (--exclude)
     human_norm: dict[str, object] | None = None  # BASE and NEW against the human norm (compare/norm.py)
 
     @property
+    def skipped(self) -> list[str]:
+        """Channels that were not compared: one-sided or excluded."""
+        return sorted(self.missing_in_new + self.missing_in_base + self.excluded)
+
+    @property
     def passed(self) -> bool:
-        return all(r.valid for r in self.signals.values()) and (self.gait is None or self.gait.passed)
+        return (all(r.valid for r in self.signals.values()) and not self.missing_in_new
+                and not self.missing_in_base and (self.gait is None or self.gait.passed))
 
     def as_json(self) -> dict[str, object]:
         return {
@@ -55,6 +67,8 @@ class Comparison:
             "base": self.base.source,
             "new": self.new.source,
             "skipped_signals": self.skipped,
+            "one_sided_signals": {"missing_in_new": self.missing_in_new, "missing_in_base": self.missing_in_base},
+            "excluded_signals": self.excluded,
             "cycles": self.gait.as_json() if self.gait is not None else None,
             "notes": self.notes,
             "human_norm": self.human_norm,
@@ -84,18 +98,36 @@ def load(argument: str) -> Trace:
         raise UnusableInput(str(error)) from None
 
 
-def incomplete_run(trace_path: Path) -> str | None:
-    """Why the run that wrote `trace_path` is incomplete, from the summary.json beside it; None if it is
-    complete or nothing says otherwise (a bare CSV, or a folder written before summaries said so)."""
-    summary = trace_path.parent / "summary.json"
-    if trace_path.name != TRACE_FILE_IN_RUN_DIR or not summary.is_file():
-        return None
+def read_metadata(path: Path) -> dict[str, object]:
+    """A run folder's summary.json or trace.json; a truncated or unreadable one is unusable input (a run
+    whose provenance is lost cannot be trusted to be the run it claims to be)."""
     try:
-        data = json.loads(summary.read_text(encoding="utf-8"))
+        data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise UnusableInput(f"{summary}: cannot tell whether the run is complete ({error})") from None
-    if isinstance(data, dict) and data.get("complete") is False:
-        return f"{summary} says complete = false ({data.get('stop_reason') or 'interrupted'})"
+        raise UnusableInput(f"{path}: truncated or unreadable ({error}); expected the run's metadata as a "
+                            "JSON object") from None
+    if not isinstance(data, dict):
+        raise UnusableInput(f"{path}: holds a JSON {type(data).__name__}; expected the run's metadata as a "
+                            "JSON object")
+    complete = data.get("complete", True)
+    if not isinstance(complete, bool):
+        raise UnusableInput(f"{path}: complete = {complete!r}; expected true or false")
+    return data
+
+
+def incomplete_run(trace_path: Path) -> str | None:
+    """Why the run that wrote `trace_path` is incomplete, from the summary.json and trace.json beside it
+    (both are checked to be readable); None if it is complete or nothing says otherwise (a bare CSV, or a
+    folder written before the metadata said so)."""
+    if trace_path.name != TRACE_FILE_IN_RUN_DIR:
+        return None
+    for name in METADATA_FILES:
+        path = trace_path.parent / name
+        if not path.exists():
+            continue
+        data = read_metadata(path)
+        if data.get("complete") is False:
+            return f"{path} says complete = false ({data.get('stop_reason') or 'interrupted'})"
     return None
 
 
@@ -140,11 +172,14 @@ def is_report_file(name: str) -> bool:
 
 def compare_traces(base: Trace, new: Trace, *, tolerance: float = DEFAULT_TOLERANCE,
                    patterns: list[str] | None = None, cycles: bool | None = None,
-                   cycle_tolerances: CycleTolerances | None = None, allow_overlap: bool = False) -> Comparison:
+                   cycle_tolerances: CycleTolerances | None = None, allow_overlap: bool = False,
+                   exclude: list[str] | None = None) -> Comparison:
     """Tube verdict per selected common signal; gait cycles if ``cycles`` (None: when both are walks).
 
-    Traces whose time ranges differ by more than one sample are not comparable (UnusableInput) unless
-    ``allow_overlap``: then both are cut to their common range first, and a note says so.
+    A signal is valid when NEW lies in BASE's tube (csv-compare's verdict and counts) and BASE in NEW's
+    (``TubeResult.reverse``). Selected channels that one trace lacks are differences, unless named in
+    ``exclude``. Traces whose time ranges differ by more than one sample are not comparable (UnusableInput)
+    unless ``allow_overlap``: then both are cut to their common range first, and a note says so.
     """
     mismatch = range_mismatch(base, new)
     range_note = []
@@ -154,8 +189,14 @@ def compare_traces(base: Trace, new: Trace, *, tolerance: float = DEFAULT_TOLERA
         base, new = overlap(base, new)
         range_note = [f"compared on the common time range [{base.time[0]:.6g}, {base.time[-1]:.6g}] s only "
                       f"(--overlap): {mismatch}"]
-    common = [n for n in base.names if new.has(n)]
-    skipped = [n for n in base.names if not new.has(n)]
+    excluded = sorted(set(exclude or []))
+    unknown = [n for n in excluded if not base.has(n) and not new.has(n)]
+    if unknown:
+        raise UnusableInput(f"--exclude {unknown[0]}: no such signal in BASE {base.source} or NEW {new.source}; "
+                            "expected the exact name of a column")
+    common = [n for n in base.names if new.has(n) and n not in excluded]
+    missing_in_new = [n for n in select_columns(base.names, patterns) if not new.has(n) and n not in excluded]
+    missing_in_base = [n for n in select_columns(new.names, patterns) if not base.has(n) and n not in excluded]
     if not common:
         raise UnusableInput(f"no common signals: BASE {base.source} has {base.names[:5]}..., NEW {new.source} "
                             f"has {new.names[:5]}...; expected some columns with the same names")
@@ -166,8 +207,8 @@ def compare_traces(base: Trace, new: Trace, *, tolerance: float = DEFAULT_TOLERA
     if not (new.time[0] <= base.time[-1]):
         raise UnusableInput(f"no common time: NEW {new.source} starts at {new.time[0]} s, after BASE "
                             f"{base.source} ends at {base.time[-1]} s")
-    notes = range_note + ([f"{len(skipped)} BASE signals are missing in NEW and were skipped"] if skipped else [])
-    signals = {n: compare_signal(n, base.time, base[n], new.time, new[n], tolerance) for n in selected}
+    notes = range_note
+    signals = {n: _both_ways(n, base, new, tolerance) for n in selected}
     gait = None
     walks = is_walk(base) and is_walk(new)
     if cycles or (cycles is None and walks):
@@ -179,19 +220,41 @@ def compare_traces(base: Trace, new: Trace, *, tolerance: float = DEFAULT_TOLERA
     elif cycles is None:
         notes.append("gait-cycle comparison skipped: the traces are not both walks (ground forces of both "
                      "feet with complete cycles)")
-    return Comparison(base=base, new=new, tolerance=tolerance, signals=signals, skipped=skipped, gait=gait,
-                      notes=notes)
+    return Comparison(base=base, new=new, tolerance=tolerance, signals=signals, gait=gait, notes=notes,
+                      missing_in_new=missing_in_new, missing_in_base=missing_in_base, excluded=excluded)
+
+
+def _both_ways(name: str, base: Trace, new: Trace, tolerance: float) -> TubeResult:
+    """csv-compare's verdict (NEW in BASE's tube), made symmetric: a glitch in BASE widens BASE's own tube
+    and hides there, but it lies outside NEW's tube."""
+    forward = compare_signal(name, base.time, base[name], new.time, new[name], tolerance)
+    reverse = compare_signal(name, new.time, new[name], base.time, base[name], tolerance)
+    return replace(forward, valid=forward.valid and reverse.valid, reverse=reverse)
+
+
+def _names(names: list[str], limit: int = 10) -> str:
+    return ", ".join(names[:limit]) + (f", ... ({len(names) - limit} more)" if len(names) > limit else "")
 
 
 def summary_lines(result: Comparison) -> list[str]:
     failed = [r for r in result.signals.values() if not r.valid]
     lines = [f"tube (tolerance {result.tolerance}): {len(result.signals) - len(failed)} of "
              f"{len(result.signals)} signals valid"]
-    for r in sorted(failed, key=lambda r: -r.max_error)[:20]:
-        lines.append(f"  {r.name}: invalid, {r.n_errors} of {r.n_compared} samples outside the tube, "
-                     f"largest error {r.max_error:.6g}")
+    for r in sorted(failed, key=lambda r: -max(r.max_error, r.reverse.max_error if r.reverse else 0.0))[:20]:
+        line = (f"  {r.name}: invalid, {r.n_errors} of {r.n_compared} NEW samples outside BASE's tube, "
+                f"largest error {r.max_error:.6g}")
+        if r.reverse is not None and not r.reverse.valid:
+            line += (f"; {r.reverse.n_errors} of {r.reverse.n_compared} BASE samples outside NEW's tube, "
+                     f"largest error {r.reverse.max_error:.6g}")
+        lines.append(line)
     if len(failed) > 20:
         lines.append(f"  ... and {len(failed) - 20} more invalid signals")
+    for word, names in (("NEW", result.missing_in_new), ("BASE", result.missing_in_base)):
+        if names:
+            lines.append(f"missing in {word}: {len(names)} signals ({_names(names)}); a difference "
+                         "(--exclude NAME leaves a signal out)")
+    if result.excluded:
+        lines.append(f"excluded (--exclude): {_names(result.excluded)}")
     if result.gait is not None:
         g = result.gait
         bad = [c for c in g.channels.values() if not c.passed]
@@ -226,6 +289,9 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
                    help="relative tube width in time, csv-compare's meaning (default %(default)s)")
     p.add_argument("--signals", nargs="+", metavar="PATTERN",
                    help="compare only signals matching these shell patterns, e.g. 'left.*' trunk.pitch")
+    p.add_argument("--exclude", nargs="+", metavar="NAME", default=[],
+                   help="leave these signals out by exact name; without it, a selected signal that only one "
+                        "trace has is a difference")
     p.add_argument("--cycles", action="store_true",
                    help="require the gait-cycle comparison (default: done when both traces are walks)")
     p.add_argument("--overlap", action="store_true",
@@ -258,7 +324,8 @@ def run(args: argparse.Namespace) -> int:
         if report is not None:
             report.probe()
         result = compare_traces(base, new, tolerance=args.tolerance, patterns=args.signals,
-                                cycles=True if args.cycles else None, allow_overlap=overlap_ok)
+                                cycles=True if args.cycles else None, allow_overlap=overlap_ok,
+                                exclude=getattr(args, "exclude", []))
         if result.gait is not None:
             from reflexwalk.compare.norm import compare_norm
 

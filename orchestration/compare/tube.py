@@ -50,9 +50,16 @@ class TubeResult:
     n_compared: int  # NEW samples inside the reference's time range (the others are dropped)
     size: TubeSize
     error_times: np.ndarray  # times of the samples outside the tube
+    # the reference checked against the compared trace's tube (compare_traces sets it, and then valid means
+    # valid both ways); None from compare_signal alone
+    reverse: TubeResult | None = None
 
     def as_json(self) -> dict[str, object]:
-        return {"valid": self.valid, "n_errors": self.n_errors, "max_error": self.max_error}
+        out: dict[str, object] = {"valid": self.valid, "n_errors": self.n_errors, "max_error": self.max_error}
+        if self.reverse is not None:
+            out["reverse"] = {"valid": self.reverse.valid, "n_errors": self.reverse.n_errors,
+                              "max_error": self.reverse.max_error}
+        return out
 
 
 def tube_size(t_ref: np.ndarray, y_ref: np.ndarray, tolerance: float = DEFAULT_TOLERANCE,

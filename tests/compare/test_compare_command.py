@@ -29,7 +29,9 @@ def test_identical_walks_pass_with_exit_0_and_json_schema(tmp_path: Path, capsys
     data = json.loads(out.read_text())
     assert set(data["signals"]) == set(walk().names)
     for entry in data["signals"].values():
-        assert entry == {"valid": True, "n_errors": 0, "max_error": 0.0}
+        assert entry == {"valid": True, "n_errors": 0, "max_error": 0.0,
+                         "reverse": {"valid": True, "n_errors": 0, "max_error": 0.0}}  # BASE in NEW's tube
+    assert data["one_sided_signals"] == {"missing_in_new": [], "missing_in_base": []}
     assert data["passed"] is True and data["cycles"]["passed"] is True  # walks: cycles by default
     assert "PASSED" in capsys.readouterr().out
 
