@@ -190,21 +190,40 @@ def _run_and_write(scenario_path: str, out_dir: str, args: argparse.Namespace) -
     try:
         result = simulate(scenario, overrides=overrides, progress=sys.stderr.isatty() or scenario.duration_s > 5)
     except RunInterrupted as stop:
-        if getattr(args, "keep_partial", False):
-            write_run_folder(folder, stop.result, title=scenario.name, norm=args.norm)
-            print(f"reflexwalk {args.command}: {stop.result.stop_reason}; the partial run is in {out_dir} "
-                  "(summary.json: complete = false)", file=sys.stderr)
-        else:
+        if not getattr(args, "keep_partial", False):
             print(f"reflexwalk {args.command}: {stop.result.stop_reason}; {out_dir} is left as it was",
                   file=sys.stderr)
+            return interrupt.exit_status()
+        try:
+            write_run_folder(folder, stop.result, title=scenario.name, norm=args.norm)
+        except KeyboardInterrupt:
+            return _stopped_while_writing(args, folder, out_dir, "the partial run")
+        print(f"reflexwalk {args.command}: {stop.result.stop_reason}; the partial run is in {out_dir} "
+              "(summary.json: complete = false)", file=sys.stderr)
         return interrupt.exit_status()
-    summary = write_run_folder(folder, result, title=scenario.name, norm=args.norm)
-    _print_summary(summary, Path(out_dir))
-    if getattr(args, "animate", False) and result.trace is not None and len(result.trace.time) > 1:
-        from .visual.cli import animate_run  # issue 14
+    try:
+        summary = write_run_folder(folder, result, title=scenario.name, norm=args.norm)
+        _print_summary(summary, Path(out_dir))
+        if getattr(args, "animate", False) and result.trace is not None and len(result.trace.time) > 1:
+            from .visual.cli import animate_run  # issue 14
 
-        print(f"  animation       {animate_run(Path(out_dir), progress=sys.stderr.isatty())}")
+            print(f"  animation       {animate_run(Path(out_dir), progress=sys.stderr.isatty())}")
+    except KeyboardInterrupt:
+        return _stopped_while_writing(args, folder, out_dir, "the complete new run")
     return 0
+
+
+def _stopped_while_writing(args: argparse.Namespace, folder: Any, out_dir: str, what: str) -> int:
+    """Ctrl-C or SIGTERM once the run was over: say which of the two states DIR is in (runs/folder.py)."""
+    from .runs import interrupt
+
+    signal_name = interrupt.received() or "SIGINT"
+    if folder.written:
+        state = f"{out_dir} holds {what}"
+    else:
+        state = f"{out_dir} is left as it was"
+    print(f"reflexwalk {args.command}: stopped by {signal_name} while writing the run; {state}", file=sys.stderr)
+    return interrupt.exit_status()
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -321,6 +340,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         command = "reflexwalk"
         try:
             args = build_parser().parse_args(argv)
+            args.argv = list(sys.argv[1:] if argv is None else argv)  # a stopped study's "continue with" line
             command = f"reflexwalk {args.command}"
             return int(args.func(args) or 0)
         except UserError as exc:

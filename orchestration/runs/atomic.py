@@ -9,14 +9,19 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from .interrupt import held
+
 
 def write_bytes_atomic(path: Path | str, data: bytes) -> None:
     """Write `data` to `path` atomically: a temporary file in the same folder, fsync, then os.replace."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    tmp: str | None = None
     try:
-        with os.fdopen(fd, "wb") as fh:
+        with held():  # the temporary file never exists without `tmp` naming it (a signal here left it behind)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            fh = os.fdopen(fd, "wb")
+        with fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
@@ -25,7 +30,8 @@ def write_bytes_atomic(path: Path | str, data: bytes) -> None:
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual permissions
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
         raise
 
 

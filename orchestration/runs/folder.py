@@ -14,8 +14,10 @@ the golden update) goes through `OutputFolder`:
    process died between the two renames.
 
 An exception, Ctrl-C or SIGTERM before the swap deletes the temporary folder and leaves the target exactly
-as it was; SIGINT and SIGTERM are blocked during the swap itself. A SIGKILL leaves at most a temporary
-folder of a dead process, which the next write to the same target removes.
+as it was. Once the swap has begun, SIGINT and SIGTERM wait (`interrupt.held`) until the new contents are in
+place and the old ones deleted, and then stop the command; `written` then says that the target holds the
+complete new contents. A SIGKILL leaves at most a temporary folder of a dead process, which the next write to
+the same target removes.
 """
 
 from __future__ import annotations
@@ -26,13 +28,13 @@ import os
 import re
 import secrets
 import shutil
-import signal
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 from typing import TypeVar
 
 from ..errors import UserError
+from .interrupt import held
 
 T = TypeVar("T")
 _PARTIAL, _OLD = "partial", "old"
@@ -68,21 +70,6 @@ def _exchange(a: Path, b: Path) -> bool:
     if err in (22, 38, 95):  # EINVAL, ENOSYS, EOPNOTSUPP: this file system does not exchange
         return False
     raise OSError(err, os.strerror(err), str(b))
-
-
-@contextlib.contextmanager
-def _signals_blocked() -> Iterator[None]:
-    """No Ctrl-C or SIGTERM between the swap and the bookkeeping after it."""
-    mask = {signal.SIGINT, signal.SIGTERM}
-    try:
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, mask)
-    except (AttributeError, OSError, ValueError):
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _limit(existing: str, name: str, default: int) -> int:
@@ -157,6 +144,7 @@ class OutputFolder:
         if "\0" in text:
             raise UserError(f"{what} {text!r}: a path cannot contain a NUL character")
         self.target = check_folder_path(text, f"{what} {text}", "give a folder path")
+        self.written = False  # True once the new contents are in place (what a stop signal then left)
         if self.target == Path(self.target.anchor):
             raise UserError(f"{what} {text}: the root folder cannot be an output folder")
         cwd = Path(os.path.realpath(os.getcwd()))
@@ -187,7 +175,8 @@ class OutputFolder:
         if not base.is_dir():
             raise UserError(f"{self.what} {self.shown}: {base} is a file, so no folder can be made under it")
         try:
-            Path(tempfile.mkdtemp(prefix=f".{self.target.name}.probe-", dir=base)).rmdir()
+            with held():  # a signal between the two calls would leave the probe folder behind
+                Path(tempfile.mkdtemp(prefix=f".{self.target.name}.probe-", dir=base)).rmdir()
         except OSError as exc:
             raise UserError(f"{self.what} {self.shown}: cannot write in {base} ({exc.strerror})") from None
 
@@ -209,29 +198,32 @@ class OutputFolder:
         With `keep_existing` the temporary folder starts as a copy of the current target (for commands
         that add files to a study folder). Returns what `fill` returns.
         """
+        tmp: Path | None = None
+        self.written = False
         try:
-            self.parent.mkdir(parents=True, exist_ok=True)
-            self._clean_stale()
-            tmp = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.{_PARTIAL}-{os.getpid()}-",
-                                        dir=self.parent))
-        except OSError as exc:
-            raise UserError(f"{self.what} {self.shown}: cannot write in {self.parent} ({exc.strerror})") from None
-        committed = False
-        try:
+            try:
+                self.parent.mkdir(parents=True, exist_ok=True)
+                self._clean_stale()
+                with held():  # the temporary folder never exists without `tmp` naming it
+                    tmp = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.{_PARTIAL}-{os.getpid()}-",
+                                                dir=self.parent))
+            except OSError as exc:
+                raise UserError(f"{self.what} {self.shown}: cannot write in {self.parent} ({exc.strerror})") from None
             os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes 0700; give the folder the usual permissions
             if keep_existing and self.target.is_dir():
                 shutil.copytree(self.target, tmp, symlinks=True, dirs_exist_ok=True)
             value = fill(tmp)
             _fsync_dir(tmp)
-            with _signals_blocked():
+            with held():  # the swap and the removal of the old contents finish once begun (issue 28)
                 self._swap_in(tmp)
-                committed = True
+                self.written = True
                 shutil.rmtree(tmp, ignore_errors=True)  # after an exchange it holds the old contents
                 _fsync_dir(self.parent)
             return value
         finally:
-            if not committed:
-                shutil.rmtree(tmp, ignore_errors=True)
+            if tmp is not None and not self.written:
+                with held():  # a second Ctrl-C does not leave half a temporary folder
+                    shutil.rmtree(tmp, ignore_errors=True)
 
     def _swap_in(self, tmp: Path) -> None:
         if not self.target.exists():
@@ -241,7 +233,11 @@ class OutputFolder:
             return
         aside = self.parent / f".{self.target.name}.{_OLD}-{os.getpid()}-{secrets.token_hex(4)}"
         os.rename(self.target, aside)
-        os.rename(tmp, self.target)
+        try:
+            os.rename(tmp, self.target)
+        except OSError:
+            os.rename(aside, self.target)  # the previous folder goes back: nothing changed
+            raise
         os.rename(aside, tmp)  # deleted by write() like the exchanged old contents
 
 

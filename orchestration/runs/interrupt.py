@@ -14,6 +14,7 @@ import contextlib
 import signal
 from collections.abc import Iterator
 from types import FrameType
+from typing import Any
 
 EXIT_STATUS = {"SIGINT": 130, "SIGTERM": 143}
 
@@ -60,6 +61,43 @@ def deferred() -> Iterator[None]:
         yield
     finally:
         _deferring = outer
+
+
+@contextlib.contextmanager
+def held() -> Iterator[None]:
+    """Ctrl-C and SIGTERM wait until the block is done: a step that must finish once begun (the swap of an
+    output folder, creating a temporary file and naming it). A signal that arrived is then acted on by the
+    handler that was there before (raising KeyboardInterrupt; the default action for SIGTERM).
+
+    Blocking the signals (pthread_sigmask) is not enough: it blocks them in this thread only, and in a process
+    with other threads (NumPy's BLAS pool, exudyn's) the kernel hands them to another thread, after which
+    Python runs the handler here, at any line (issue 28: a run said "stopped" after its swap, and left half a
+    temporary folder). So the handlers themselves are replaced for the block.
+    """
+    caught: list[int] = []
+
+    def hold(signum: int, frame: FrameType | None) -> None:
+        caught.append(signum)
+
+    previous: dict[int, Any] = {}
+    try:
+        with contextlib.suppress(ValueError):  # not the main thread: Python never runs a handler here
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                previous[sig] = signal.signal(sig, hold)
+        yield
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+        if caught:
+            _deliver(caught[0], previous.get(caught[0]))
+
+
+def _deliver(signum: int, handler: Any) -> None:
+    """Act on a held signal as its handler would have when it arrived."""
+    if callable(handler):
+        handler(signum, None)
+    elif handler != signal.SIG_IGN:  # SIG_DFL, or a handler not set from Python: the default action
+        signal.raise_signal(signum)
 
 
 def exit_status() -> int:
