@@ -1,13 +1,17 @@
 """`reflexwalk animate RUN_DIR`: the walker as a video (MP4 through imageio-ffmpeg's ffmpeg, or GIF through Pillow).
 
-Each frame: the planar body at its true proportions (equal axis scales), the terrain profile, the ground force
-of each foot as an arrow, each muscle as a line coloured by its activation (schematic paths, see geometry.py),
-the time stamp; the camera follows the hip.
+Each frame: the planar body at its true proportions (equal axis scales), the terrain profile with a distance
+mark every metre, the ground force of each foot as an arrow, each muscle as a line coloured by its activation
+(schematic paths, see geometry.py), the time and the hip's distance; the camera follows the hip.
+
+Speed: the figure (frame, title, colour bar, scale bar) is drawn once and saved; each frame restores that
+background and draws only the moving artists (blitting), and its RGBA buffer goes to ffmpeg as it is. Redrawing
+the whole figure per frame (tick labels, colour bar) cost ~20x more, which is why the axes carry no tick labels:
+a 1 m scale bar and the distance marks on the ground give the scale instead.
 """
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import matplotlib
@@ -15,92 +19,145 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.colors import Normalize  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.colors import LinearSegmentedColormap, Normalize  # noqa: E402
+from matplotlib.patches import Polygon  # noqa: E402
 
 from reflexwalk.mechanics import Terrain  # noqa: E402
 
 from ..runs.channels import SEGMENTS  # noqa: E402
 from .geometry import FORCE_SCALE_M_PER_N, WalkerFrames  # noqa: E402
+from .palette import (  # noqa: E402
+    ACTIVATION_SCALE,
+    FORCE_COLOUR,
+    HAT_COLOUR,
+    SIDE_COLOUR,
+    TERRAIN_FILL,
+    TERRAIN_LINE,
+)
 
 FPS = 25.0
 VIEW_HALF_WIDTH_M = 1.9
 VIEW_BELOW_HIP_M = 1.25
 VIEW_ABOVE_HIP_M = 1.0
-ACTIVATION_CMAP = "plasma"
-SIDE_COLOUR = {"left": "#2b2b2b", "right": "#a8a8a8"}  # near (left) and far (right) leg
+FORCE_MIN_N = 5.0  # arrows below this are hidden
+ACTIVATION_CMAP = LinearSegmentedColormap.from_list("activation", list(ACTIVATION_SCALE))
+
+
+def camera(frames: WalkerFrames, terrain: Terrain | None) -> tuple[np.ndarray, np.ndarray]:
+    """(n,) left and bottom edges of the view: it follows the hip and keeps the ground under it in sight."""
+    cx, cy = frames.hip[:, 0], frames.hip[:, 1]
+    ground = terrain.height(cx) if terrain is not None else np.zeros_like(cx)
+    return cx - VIEW_HALF_WIDTH_M, np.minimum(cy - VIEW_BELOW_HIP_M, ground - 0.15)
 
 
 class WalkerFigure:
-    """A matplotlib figure whose artists are moved frame by frame (no redraw of the axes)."""
+    """A matplotlib figure drawn once; each frame moves the camera and redraws only the walker (blitting)."""
 
     def __init__(self, frames: WalkerFrames, terrain: Terrain | None, title: str, size_px: tuple[int, int]) -> None:
         self.frames = frames
-        self.terrain = terrain
         dpi = 100
         self.fig, self.ax = plt.subplots(figsize=(size_px[0] / dpi, size_px[1] / dpi), dpi=dpi)
         ax = self.ax
         ax.set_aspect("equal", adjustable="box")
+        ax.set_xlim(0, 2 * VIEW_HALF_WIDTH_M)
+        ax.set_ylim(0, VIEW_BELOW_HIP_M + VIEW_ABOVE_HIP_M)
         ax.set_title(title, fontsize=10)
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        self.cmap = plt.get_cmap(ACTIVATION_CMAP)
-        self.norm = Normalize(0.0, 1.0)
-        sm = plt.cm.ScalarMappable(norm=self.norm, cmap=self.cmap)
+        ax.set_xticks([])
+        ax.set_yticks([])
+        sm = plt.cm.ScalarMappable(norm=Normalize(0.0, 1.0), cmap=ACTIVATION_CMAP)
         self.fig.colorbar(sm, ax=ax, fraction=0.03, pad=0.02, label="muscle activation")
-        # the ground of the whole walk, drawn once (the camera only moves the axis limits)
-        gx = np.linspace(float(frames.segments[..., 0].min()) - 3.0, float(frames.segments[..., 0].max()) + 3.0,
-                         max(400, int(40 * (float(np.ptp(frames.segments[..., 0])) + 6.0))))
-        gy = terrain.height(gx) if terrain is not None else np.zeros_like(gx)
-        ax.plot(gx, gy, color="0.35", lw=1.5)
-        ax.fill_between(gx, gy, float(gy.min()) - 3.0, color="0.88", zorder=0)
-        self.segments = {}
-        for seg in SEGMENTS:  # right leg (far side) first, so the left leg is drawn over it
-            side = "right" if seg.startswith("right") else "left"
-            self.segments[seg] = ax.plot([], [], color=SIDE_COLOUR[side], lw=7 if seg == "HAT" else 5,
-                                         solid_capstyle="round", zorder=2 if side == "right" else 4)[0]
-        self.muscles = {name: ax.plot([], [], lw=3, solid_capstyle="round",
-                                      zorder=3 if name.startswith("right") else 5)[0]
-                        for name in frames.muscles}
+        self.x0, self.y0 = camera(frames, terrain)
+        # the ground of the whole walk in world coordinates; each frame draws only the part in view
+        xs = frames.segments[..., 0]
+        self.gx = np.linspace(float(xs.min()) - 3.0, float(xs.max()) + 3.0, max(400, int(40 * (np.ptp(xs) + 6.0))))
+        self.gy = terrain.height(self.gx) if terrain is not None else np.zeros_like(self.gx)
+        self.ground_fill = ax.add_patch(Polygon(np.zeros((3, 2)), closed=True, color=TERRAIN_FILL, lw=0))
+        self.ground_line = ax.plot([], [], color=TERRAIN_LINE, lw=1.5)[0]
+        # a distance mark every metre along the ground, so the scrolling ground shows the walk's progress
+        self.marks = []
+        for m in range(int(np.ceil(self.gx[0])), int(np.floor(self.gx[-1])) + 1):
+            h = float(np.interp(m, self.gx, self.gy))
+            tick = ax.plot([m, m], [h, h - 0.06], color=TERRAIN_LINE, lw=1)[0]
+            label = ax.text(m, h - 0.08, f"{m} m", fontsize=8, color="0.3", ha="center", va="top")
+            self.marks.append((m, tick, label))
+        # one line collection per depth layer (far leg, its muscles, near leg and HAT, its muscles): four draw
+        # calls a frame instead of 21 lines
+        self.far = [b for b, seg in enumerate(SEGMENTS) if seg.startswith("right")]
+        self.near = [b for b, seg in enumerate(SEGMENTS) if not seg.startswith("right")]
+        self.bones = {}
+        for layer, idx, z in (("far", self.far, 2), ("near", self.near, 4)):
+            colours = [HAT_COLOUR if b == 0 else SIDE_COLOUR[SEGMENTS[b].split("_")[0]] for b in idx]
+            widths = [7 if b == 0 else 5 for b in idx]
+            self.bones[layer] = ax.add_collection(LineCollection([], colors=colours, linewidths=widths,
+                                                                 capstyle="round", zorder=z))
+        self.muscle_names = {"far": [n for n in frames.muscles if n.startswith("right")],
+                             "near": [n for n in frames.muscles if not n.startswith("right")]}
+        self.muscle_lines = {layer: ax.add_collection(LineCollection([], linewidths=3, capstyle="round", zorder=z))
+                             for layer, z in (("far", 3), ("near", 5))}
+        self.muscle_rgba = {layer: np.stack([ACTIVATION_CMAP(frames.activation[n]) for n in names], axis=1)
+                            for layer, names in self.muscle_names.items()}  # (n frames, muscles, 4)
         self.arrows = {side: ax.annotate("", xy=(0, 0), xytext=(0, 0), zorder=6,
-                                         arrowprops=dict(arrowstyle="->", color="tab:green", lw=2))
+                                         arrowprops=dict(arrowstyle="-|>", color=FORCE_COLOUR, lw=2))
                        for side in frames.force}
         self.stamp = ax.text(0.02, 0.96, "", transform=ax.transAxes, fontsize=11, family="monospace", va="top")
+        # a 1 m scale bar, fixed on screen at the top right (x and y have the same scale)
+        bar = 1.0 / (2 * VIEW_HALF_WIDTH_M)
+        ax.plot([0.97 - bar, 0.97], [0.93, 0.93], color="0.2", lw=2, transform=ax.transAxes)
+        ax.text(0.97 - bar / 2, 0.94, "1 m", ha="center", va="bottom", fontsize=9, color="0.2", transform=ax.transAxes)
+        self.layers = [self.ground_fill, self.ground_line, self.bones["far"], self.muscle_lines["far"],
+                       self.bones["near"], self.muscle_lines["near"]]
+        self.overlay = [*self.arrows.values(), self.stamp]
+        for artist in [*self.layers, *self.overlay] + [a for _, t, lab in self.marks for a in (t, lab)]:
+            artist.set_animated(True)
+            artist.set_in_layout(False)  # the ground spans the whole walk, far outside the view
         self.fig.tight_layout()
+        self.fig.canvas.draw()
+        self.background = self.fig.canvas.copy_from_bbox(self.fig.bbox)
 
     def draw(self, k: int) -> None:
+        """Draw frame k into the canvas' buffer."""
         f = self.frames
-        cx, cy = f.hip[k]
-        x0, x1 = cx - VIEW_HALF_WIDTH_M, cx + VIEW_HALF_WIDTH_M
-        ground_here = float(self.terrain.height(cx)) if self.terrain is not None else 0.0
-        y0 = min(cy - VIEW_BELOW_HIP_M, ground_here - 0.15)
+        x0, y0 = float(self.x0[k]), float(self.y0[k])
+        x1 = x0 + 2 * VIEW_HALF_WIDTH_M
         self.ax.set_xlim(x0, x1)
         self.ax.set_ylim(y0, y0 + VIEW_BELOW_HIP_M + VIEW_ABOVE_HIP_M)
-        for b, seg in enumerate(SEGMENTS):
-            self.segments[seg].set_data(f.segments[k, b, :, 0], f.segments[k, b, :, 1])
-        for name, line in self.muscles.items():
-            ends = f.muscles[name][k]
-            line.set_data(ends[:, 0], ends[:, 1])
-            line.set_color(self.cmap(self.norm(f.activation[name][k])))
+        i0, i1 = np.searchsorted(self.gx, (x0 - 0.1, x1 + 0.1))
+        gx, gy = self.gx[max(i0 - 1, 0):i1 + 1], self.gy[max(i0 - 1, 0):i1 + 1]
+        self.ground_line.set_data(gx, gy)
+        floor = float(gy.min()) - 3.0
+        self.ground_fill.set_xy(np.vstack([np.column_stack((gx, gy)), [(gx[-1], floor), (gx[0], floor)]]))
+        for layer, idx in (("far", self.far), ("near", self.near)):
+            self.bones[layer].set_segments(f.segments[k, idx])
+            self.muscle_lines[layer].set_segments([f.muscles[n][k] for n in self.muscle_names[layer]])
+            self.muscle_lines[layer].set_color(self.muscle_rgba[layer][k])
         for side, arrow in self.arrows.items():
             origin = f.force_origin[side][k]
             tip = origin + FORCE_SCALE_M_PER_N * f.force[side][k]
             arrow.xy = (tip[0], tip[1])
             arrow.set_position((origin[0], origin[1]))
-            arrow.set_visible(bool(np.hypot(*f.force[side][k]) > 5.0))
-        self.stamp.set_text(f"t = {f.time[k]:6.2f} s")
+            arrow.set_visible(bool(np.hypot(*f.force[side][k]) > FORCE_MIN_N))
+        self.stamp.set_text(f"t = {f.time[k]:6.2f} s   hip x = {f.hip[k, 0]:5.2f} m")
+        canvas = self.fig.canvas
+        canvas.restore_region(self.background)
+        ax = self.ax
+        for artist in self.layers:
+            ax.draw_artist(artist)
+        for m, tick, label in self.marks:
+            if x0 - 0.3 < m < x1 + 0.3:  # only the marks in view
+                ax.draw_artist(tick)
+                ax.draw_artist(label)
+        for artist in self.overlay:
+            ax.draw_artist(artist)
+
+    def rgba(self, k: int) -> np.ndarray:
+        """Frame k as an (h, w, 4) uint8 view of the canvas buffer (valid until the next frame is drawn)."""
+        self.draw(k)
+        return np.asarray(self.fig.canvas.buffer_rgba())
 
     def rgb(self, k: int) -> np.ndarray:
-        """Frame k as an (h, w, 3) uint8 image."""
-        self.draw(k)
-        self.fig.canvas.draw()
-        buf = np.asarray(self.fig.canvas.buffer_rgba())
-        return np.ascontiguousarray(buf[:, :, :3])
-
-    def png(self, k: int) -> bytes:
-        self.draw(k)
-        out = io.BytesIO()
-        self.fig.savefig(out, format="png")
-        return out.getvalue()
+        """Frame k as an (h, w, 3) uint8 image (a copy)."""
+        return np.ascontiguousarray(self.rgba(k)[:, :, :3])
 
     def close(self) -> None:
         plt.close(self.fig)
@@ -124,15 +181,18 @@ def write_video(path: Path, figure: WalkerFigure, *, fps: float = FPS, progress:
     elif suffix == ".mp4":
         import imageio_ffmpeg
 
-        first = figure.rgb(0)
-        h, w = first.shape[:2]
+        h, w = figure.rgba(0).shape[:2]
         h2, w2 = h - h % 2, w - w % 2  # yuv420p needs even sizes
-        writer = imageio_ffmpeg.write_frames(str(tmp), (w2, h2), fps=fps, codec="libx264", pix_fmt_out="yuv420p",
-                                             macro_block_size=1, output_params=["-f", "mp4"])
+        writer = imageio_ffmpeg.write_frames(str(tmp), (w2, h2), fps=fps, codec="libx264", pix_fmt_in="rgba",
+                                             pix_fmt_out="yuv420p", macro_block_size=1,
+                                             # veryfast: a third of the default preset's encoding time
+                                             output_params=["-preset", "veryfast", "-f", "mp4"])
         writer.send(None)
         try:
             for k in frames:
-                writer.send(np.ascontiguousarray((first if k == 0 else figure.rgb(k))[:h2, :w2]))
+                image = figure.rgba(k)
+                # ffmpeg converts RGBA itself; the buffer goes as it is unless an odd size must be cropped
+                writer.send(image if (h2, w2) == (h, w) else np.ascontiguousarray(image[:h2, :w2]))
         finally:
             writer.close()
     else:

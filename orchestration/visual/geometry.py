@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from reflexwalk.mechanics import BodyParameters
-from reflexwalk.mechanics.kinematics import BodyLayout, rotate, stick_figure
+from reflexwalk.mechanics.kinematics import BodyLayout
 
 from ..runs.channels import MUSCLES, SEGMENTS, SIDES
 from ..runs.trace_io import Trace
@@ -35,13 +35,65 @@ MUSCLE_PATHS: dict[str, tuple[tuple[str, tuple[float, float]], tuple[str, tuple[
 }
 FORCE_SCALE_M_PER_N = 0.5 / 785.0  # an arrow of 0.5 m is one body weight (80 kg * 9.81)
 
+Point = tuple[int, tuple[float, float]]  # (body index in SEGMENTS order, local offset from its centre of mass)
+
+
+@dataclass(frozen=True)
+class BodyPoints:
+    """Every point the walker draws, as (body, local position): computed once, shared by all frames.
+
+    A world position is `pose.xy + rotate(pose.angle, local)`, so a frame needs only the 7 poses
+    (`world_points`; view.html does the same in the browser).
+    """
+
+    segments: tuple[tuple[Point, Point], ...]  # SEGMENTS order: [proximal/top, distal] (foot: heel, ball)
+    muscles: dict[str, tuple[Point, Point]]  # "left.GLU" -> (origin, insertion)
+    force_origin: dict[str, Point]  # side -> the middle of the heel and ball contact points
+
+
+def body_points(params: BodyParameters | None = None) -> BodyPoints:
+    """The local points of the simulated body (`stick_figure`'s layout) and of the schematic muscle lines."""
+    layout = BodyLayout.from_parameters(params or BodyParameters())
+    segments = []
+    for b, seg in enumerate(SEGMENTS):
+        if seg.endswith("foot"):
+            ends = (layout.heel, layout.ball)
+        else:
+            ends = (layout.proximal[b], layout.distal[b])
+        segments.append(((b, _pair(ends[0])), (b, _pair(ends[1]))))
+    muscles: dict[str, tuple[Point, Point]] = {}
+    for side in SIDES:
+        for muscle in MUSCLES:
+            ends = []
+            for segment, offset in MUSCLE_PATHS[muscle]:
+                b = SEGMENTS.index(segment if segment == "HAT" else f"{side}_{segment}")
+                # offsets are from the proximal joint (HAT: the hip, its distal end; foot: the heel)
+                base = layout.heel if segment == "foot" else layout.distal[b] if b == 0 else layout.proximal[b]
+                ends.append((b, _pair(base + np.asarray(offset))))
+            muscles[f"{side}.{muscle}"] = (ends[0], ends[1])
+    force_origin = {side: (SEGMENTS.index(f"{side}_foot"), _pair(0.5 * (layout.heel + layout.ball)))
+                    for side in SIDES}
+    return BodyPoints(tuple(segments), muscles, force_origin)
+
+
+def _pair(v: np.ndarray) -> tuple[float, float]:
+    return (float(v[0]), float(v[1]))
+
+
+def world_points(poses: np.ndarray, point: Point) -> np.ndarray:
+    """(n, 2) world positions of one body point over n poses (n, 7, 3)."""
+    b, (lx, ly) = point
+    c, s = np.cos(poses[:, b, 2]), np.sin(poses[:, b, 2])
+    return np.column_stack((poses[:, b, 0] + c * lx - s * ly, poses[:, b, 1] + s * lx + c * ly))
+
 
 @dataclass
 class WalkerFrames:
     """Everything to draw at n chosen sample times."""
 
     time: np.ndarray  # (n,) s
-    segments: np.ndarray  # (n, 7, 2, 2): [frame, segment (SEGMENTS order), end, xy]
+    poses: np.ndarray  # (n, 7, 3): [frame, segment (SEGMENTS order), x|y|angle] (m, rad)
+    segments: np.ndarray  # (n, 7, 2, 2): [frame, segment, end, xy]
     muscles: dict[str, np.ndarray]  # "left.GLU" -> (n, 2, 2) line end points
     activation: dict[str, np.ndarray]  # "left.GLU" -> (n,) in [0, 1] (zeros if not recorded)
     force_origin: dict[str, np.ndarray]  # side -> (n, 2)
@@ -57,54 +109,29 @@ def missing_channels(trace: Trace) -> list[str]:
     return [c for c in REQUIRED if not trace.has(c)]
 
 
-def _point(pose: np.ndarray, layout: BodyLayout, body: int, offset: tuple[float, float]) -> np.ndarray:
-    """(n, 2) world position of a point given relative to the body's proximal joint (HAT: the hip)."""
-    base = layout.distal[body] if body == 0 else layout.proximal[body]
-    if SEGMENTS[body].endswith("foot"):
-        base = layout.heel  # foot offsets are from the heel
-    local = base + np.asarray(offset)
-    out = np.empty((len(pose), 2))
-    for k in range(len(pose)):
-        out[k] = pose[k, :2] + rotate(pose[k, 2], local)
-    return out
-
-
 def walker_frames(trace: Trace, times: np.ndarray) -> WalkerFrames:
-    """Interpolate the trace at `times` and build the geometry of every frame."""
+    """Interpolate the trace at `times` and build the geometry of every frame (vectorised over frames)."""
     missing = missing_channels(trace)
     if missing:
         raise KeyError(f"{trace.source}: the walker needs the pose channels; missing {', '.join(missing[:3])}"
                        + (" ..." if len(missing) > 3 else ""))
     times = np.asarray(times, dtype=float)
-    layout = BodyLayout.from_parameters(BodyParameters())
+    points = body_points()
 
     def at(name: str) -> np.ndarray:
         return np.interp(times, trace.time, trace[name]) if trace.has(name) else np.zeros(len(times))
 
     poses = np.stack([np.column_stack([at(f"pose.{seg}.{a}") for a in ("x", "y", "angle")]) for seg in SEGMENTS],
                      axis=1)  # (n, 7, 3)
-    segments = np.stack([stick_figure(layout, poses[k]) for k in range(len(times))])
-    muscles: dict[str, np.ndarray] = {}
-    activation: dict[str, np.ndarray] = {}
-    for side in SIDES:
-        for muscle in MUSCLES:
-            ends = []
-            for segment, offset in MUSCLE_PATHS[muscle]:
-                body = SEGMENTS.index(segment if segment == "HAT" else f"{side}_{segment}")
-                ends.append(_point(poses[:, body], layout, body, offset))
-            muscles[f"{side}.{muscle}"] = np.stack(ends, axis=1)
-            activation[f"{side}.{muscle}"] = np.clip(at(f"{side}.{muscle}.activation"), 0.0, 1.0)
-    force_origin, force = {}, {}
-    for side in SIDES:
-        heel = np.column_stack((at(f"{side}.heel.x"), at(f"{side}.heel.y")))
-        ball = np.column_stack((at(f"{side}.ball.x"), at(f"{side}.ball.y")))
-        if not trace.has(f"{side}.heel.x"):  # fall back on the foot line
-            f = SEGMENTS.index(f"{side}_foot")
-            heel, ball = segments[:, f, 0], segments[:, f, 1]
-        force_origin[side] = 0.5 * (heel + ball)
-        force[side] = np.column_stack((at(f"{side}.ground_force_x"), at(f"{side}.ground_force")))
+    segments = np.stack([np.stack([world_points(poses, p) for p in ends], axis=1) for ends in points.segments],
+                        axis=1)
+    muscles = {name: np.stack([world_points(poses, p) for p in ends], axis=1) for name, ends in points.muscles.items()}
+    activation = {name: np.clip(at(f"{name}.activation"), 0.0, 1.0) for name in points.muscles}
+    # the heel and ball contact points are points of the foot body, so the arrow starts from the foot pose
+    force_origin = {side: world_points(poses, p) for side, p in points.force_origin.items()}
+    force = {side: np.column_stack((at(f"{side}.ground_force_x"), at(f"{side}.ground_force"))) for side in SIDES}
     hip = segments[:, 0, 1]  # HAT distal end = hip
-    return WalkerFrames(times, segments, muscles, activation, force_origin, force, hip)
+    return WalkerFrames(times, poses, segments, muscles, activation, force_origin, force, hip)
 
 
 def frame_times(trace: Trace, fps: float, speed: float, t_from: float | None = None,
