@@ -38,6 +38,47 @@ examples:
 """
 
 
+COMMAND_HELP = {
+    "build": ("Build the controller FMU if its sources changed, and print where it is.",
+              ("reflexwalk build", "reflexwalk build --platforms all --fmi3")),
+    "run": ("Run one scenario and write its run folder: trace, provenance, summary and report.",
+            ("reflexwalk run scenarios/push.toml --out runs/push",
+             "reflexwalk run walk_slopes --params fbl_opt_seed1 --duration 10")),
+    "walk": ("Walk on flat ground with the Geyer & Herr 2010 gains (building the FMU if needed).",
+             ("reflexwalk walk", "reflexwalk walk --duration 5 --out runs/short")),
+    "init": ("Copy the shipped scenarios and parameter files into a folder of your own, for editing.",
+             ("reflexwalk init my_study",)),
+    "report": ("Redraw a run folder's report.png from its trace.csv.",
+               ("reflexwalk report runs/walk", "reflexwalk report runs/walk --norm schwartz2008")),
+    "compare": ("Regression-compare two traces: a csv-compare tube per signal and the gait cycles.",
+                ("reflexwalk compare runs/walk runs/k --json cmp.json",)),
+    "optimize": ("Optimize the reflex parameters from a CONFIG file (PSO / CMA-ES on Dask).",
+                 ("reflexwalk optimize studies/optimize/quick_fbl.toml --out runs/opt",)),
+    "cpg": ("3FBL: learn the CPG shapes, check them and run the model studies (Dzeladini et al. 2014).",
+            ("reflexwalk cpg models", "reflexwalk cpg grid hipB --n 5 --duration 10")),
+    "robustness": ("Sweep trunk pushes and initial speeds of a gait, and tabulate which it survives.",
+                   ("reflexwalk robustness", "reflexwalk robustness --duration 10 --out runs/rob10")),
+    "animate": ("Film the walker of a run folder as an MP4 or GIF.",
+                ("reflexwalk animate runs/walk", "reflexwalk animate runs/walk --out walk.gif --from 5 --to 10")),
+    "view": ("Write a run folder's interactive page view.html (walker playback beside the plots).",
+             ("reflexwalk view runs/walk",)),
+    "reproduce": ("Put the seed paper's results beside this project's, one result or all.",
+                  ("reflexwalk reproduce --list", "reflexwalk reproduce fig8 --quick --out runs/reproduce")),
+}
+"""Every subcommand's --help: the line that says what it does, then its examples (tests/orchestration/
+test_cli_help.py walks them all)."""
+
+
+def _describe(p: argparse.ArgumentParser, name: str) -> None:
+    """The one-line description and the examples of `name` on its parser; the details the command's own module
+    gives (its docstring) follow the line."""
+    line, examples = COMMAND_HELP[name]
+    p.description = f"{line}\n\n{p.description.strip()}" if p.description else line
+    own = f"\n\n{p.epilog}" if p.epilog else ""
+    p.epilog = ("example:\n" if len(examples) == 1 else "examples:\n") + "".join(f"  {e}\n" for e in examples) + own
+    p.formatter_class = argparse.RawDescriptionHelpFormatter
+
+
 def _parse_set(items: Sequence[str]) -> dict[str, Any]:
     """`--set NAME=VALUE` -> {NAME: value}, VALUE read as a TOML value (1.2, 3, true)."""
     values: dict[str, Any] = {}
@@ -285,8 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="human reference of summary.json and report.png: " +
                        "; ".join(f"{k} = {v}" for k, v in NORM_LABELS.items()) + " (default %(default)s)")
 
-    p = sub.add_parser("run", help="run a scenario file", epilog=EXAMPLES,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser("run", help="run a scenario file")
     p.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file, or the name of a shipped one "
                    "(e.g. walk_flat, walk_slopes, push; an unknown name lists them all)")
     p.add_argument("--out", metavar="DIR", help="output folder, replaced whole when the run is written "
@@ -320,6 +360,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     register_visual(sub)
     _add_module_command(sub, "reproduce", "reflexwalk.reproduce.cli", "the seed paper's results beside this project's")
+    for name, p in sub.choices.items():
+        _describe(p, name)
     return parser
 
 

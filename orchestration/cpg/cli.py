@@ -1,13 +1,16 @@
 """`reflexwalk cpg ...`: the 3FBL commands (docs/cpg.md).
 
-    reflexwalk cpg models   [--out params]           FBL reference walk -> params/3fbl_<model>.toml
+    reflexwalk cpg models   [--out DIR]              FBL reference walk -> DIR/3fbl_<model>.toml
     reflexwalk cpg passive  [--params FILE]          section 3.2.1 check (predictor vs feedback r >= 0.98)
     reflexwalk cpg grid     MODEL [--out DIR]        omega x mu 11 x 11 grid on Dask -> grid.csv + heat maps
     reflexwalk cpg replacement [--out DIR]           beta sweep per pathway -> feedback sensitivity table
     reflexwalk cpg alpha    [--out DIR]              alpha sweeps, cst and osc -> Figure 6 plots
     reflexwalk cpg transition [--out DIR]            speed-transition scenario -> speed over time plot
-    reflexwalk cpg fdbmin   [--base FILE]            fdb_min procedure (--kinds osc_first) -> params/3fbl_fdb_min*.toml
+    reflexwalk cpg fdbmin   [--base FILE]            fdb_min procedure (--kinds osc_first) -> 3fbl_fdb_min*.toml
     reflexwalk cpg speedmap MODEL [--grid CSV]       measured speed map from the grid -> [speed_map] of the params
+
+Outputs go under runs/ by default. The committed files (params/, studies/) are rewritten only with
+--update-committed, for whoever maintains the studies (docs/cpg.md).
 """
 
 from __future__ import annotations
@@ -17,27 +20,48 @@ import sys
 from pathlib import Path
 
 from ..resources import params_dir, project_dir
+from ..runs import committed
 
 PARAMS_DIR = params_dir()  # the shipped parameter sets (read)
+MODELS_OUT = "runs/cpg_models"
+SPEEDMAP_OUT = "runs/cpg_speedmap"
+
+
+def _example(q: argparse.ArgumentParser, text: str) -> None:
+    q.epilog = f"example:\n  {text}"
+    q.formatter_class = argparse.RawDescriptionHelpFormatter
 
 
 def configure_parser(p: argparse.ArgumentParser) -> None:
-    p.description = __doc__
+    p.description = (__doc__ or "").split("\n\n", 1)[-1]  # the table; reflexwalk.cli adds the line above it
     sub = p.add_subparsers(dest="cpg_command", metavar="COMMAND", required=True)
 
-    q = sub.add_parser("models", help="write params/3fbl_<model>.toml from the FBL reference walk")
-    q.add_argument("--out", default=str(project_dir() / "params"), metavar="DIR",
-                   help="output folder (default params/ of the checkout, else of the current folder)")
+    q = sub.add_parser("models", help="write the 3FBL parameter files 3fbl_<model>.toml from the FBL reference walk",
+                       description="Walk the FBL gait, learn the CPG shapes from it and write one parameter "
+                       "file per 3FBL model (3fbl_<model>.toml).")
+    q.add_argument("--out", metavar="DIR", help=f"output folder (default {MODELS_OUT}; with --update-committed "
+                   "params/ of the checkout, else of the current folder)")
     q.add_argument("--duration", type=float, default=30.0, metavar="S", help="reference walk length (30 s)")
+    committed.add_option(q, "params/")
+    _example(q, f"reflexwalk cpg models --duration 30                 -> {MODELS_OUT}/3fbl_*.toml")
 
-    q = sub.add_parser("passive", help="run the CPGs without acting and correlate them with the feedbacks")
+    q = sub.add_parser("passive", help="run the CPGs without acting and correlate them with the feedbacks",
+                       description="The passive check (paper 3.2.1): the CPGs run without acting; each "
+                       "predictor must follow its feedback (r >= 0.98).")
     q.add_argument("--params", default=str(PARAMS_DIR / "3fbl_passive.toml"), metavar="FILE")
     q.add_argument("--duration", type=float, default=20.0, metavar="S")
+    _example(q, "reflexwalk cpg passive --duration 20")
 
-    q = sub.add_parser("speedmap", help="write the model's measured speed map (from its grid.csv) into its params")
+    q = sub.add_parser("speedmap", help="write a model's measured speed map (from its grid.csv) into its params",
+                       description="Measure a model's speed map from its omega x mu grid and write its parameter "
+                       "file with the [speed_map] table.")
     q.add_argument("model", metavar="MODEL", help="3FBL model name: params/3fbl_<MODEL>.toml")
     q.add_argument("--grid", metavar="CSV", help="grid study (default studies/cpg_grid_<MODEL>/grid.csv)")
-    q.add_argument("--params", metavar="FILE", help="parameter file to update (default params/3fbl_<MODEL>.toml)")
+    q.add_argument("--params", metavar="FILE", help="parameter file to read (default params/3fbl_<MODEL>.toml)")
+    q.add_argument("--out", metavar="FILE", help=f"parameter file to write (default {SPEEDMAP_OUT}/3fbl_<MODEL>.toml; "
+                   "with --update-committed the --params file itself)")
+    committed.add_option(q, "params/3fbl_<MODEL>.toml")
+    _example(q, f"reflexwalk cpg speedmap hipB_SOLcst                 -> {SPEEDMAP_OUT}/3fbl_hipB_SOLcst.toml")
 
     from .fdb_min import fdb_min_search
     from .studies import configure_study_parsers
@@ -49,9 +73,12 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
 def _models(args: argparse.Namespace) -> int:
     from .model_files import reference_patterns, write_model_files
 
+    out = Path(args.out or (project_dir() / "params" if args.update_committed else MODELS_OUT))
+    committed.refuse_committed(out, args.update_committed)
     ref = reference_patterns(duration_s=args.duration)
-    command = f"reflexwalk cpg models --duration {args.duration:g}"
-    for path in write_model_files(Path(args.out), ref, command):
+    command = f"reflexwalk cpg models{' --update-committed' if args.update_committed else ''} " \
+              f"--duration {args.duration:g}"
+    for path in write_model_files(out, ref, command):
         print(f"wrote {path}")
     print(f"omega = {ref.patterns.frequency_hz:.4f} Hz from {ref.patterns.n_cycles} gait cycles")
     return 0
@@ -80,6 +107,9 @@ def _speedmap(args: argparse.Namespace) -> int:
     for path, what in ((grid, "grid study"), (params, "parameter file")):
         if not path.is_file():
             raise UserError(f"{path}: {what} not found")
+    out = Path(args.out) if args.out else params if args.update_committed else \
+        Path(SPEEDMAP_OUT) / f"3fbl_{args.model}.toml"
+    committed.refuse_committed(out, args.update_committed)
     try:
         speed_map = from_grid(grid)
     except (KeyError, ValueError) as exc:
@@ -89,9 +119,9 @@ def _speedmap(args: argparse.Namespace) -> int:
     except ValueError:
         source = str(grid)
     speed_map = type(speed_map)(speed_map.speed_m_s, speed_map.omega_hz, speed_map.mu, source=source)
-    write_text_atomic(params, with_speed_map(params.read_text(encoding="utf-8"), speed_map))
+    write_text_atomic(out, with_speed_map(params.read_text(encoding="utf-8"), speed_map))
     low, high = speed_map.range_m_s
-    print(f"{params}: speed map {low:.3f} .. {high:.3f} m/s through {len(speed_map.speed_m_s)} grid cells of {grid}")
+    print(f"{out}: speed map {low:.3f} .. {high:.3f} m/s through {len(speed_map.speed_m_s)} grid cells of {grid}")
     return 0
 
 

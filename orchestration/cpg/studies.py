@@ -9,14 +9,21 @@
 - alpha: alpha from 1 to 0 in steps of 0.1 per pathway with cst and osc (paper 3.2.3, Figure 6) -> alpha.csv
   + speed / stride / CoT plots.
 - transition: `scenarios/speed_transition.toml` (omega and mu scheduled during the run) -> speed plot.
+
+Each writes `runs/cpg_<study>` by default and its committed folder `studies/cpg_<study>` with
+`--update-committed` (reflexwalk.runs.committed). Ctrl-C or SIGTERM keeps the finished cells in
+`<out>/<study>.partial.json`; `--resume` walks only the rest.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import shlex
-from collections.abc import Mapping, Sequence
+import signal
+import sys
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -25,7 +32,10 @@ import numpy as np
 
 from ..errors import UserError
 from ..resources import default_fmu_path, params_dir, project_dir, scenarios_dir
+from ..runs import committed, interrupt
 from ..runs.folder import OutputFolder
+from ..runs.partial import PartialRows, command_line
+from ..runs.progress import Progress
 from .models import MODELS
 from .pathways import PATHWAYS, TYPE_CODE
 
@@ -70,33 +80,69 @@ def reproduce_command(params_file: Path, duration_s: float, overrides: Mapping[s
 
 def run_cells(cells: Sequence[Cell], params_file: Path, duration_s: float, *, scheduler: str | None = None,
               workers: int | None = None, timeout_s: float = 600.0, client: Any = None,
-              evaluator: str = EVALUATOR, options: Mapping[str, Any] | None = None) -> list[dict[str, Any]]:
+              evaluator: str = EVALUATOR, options: Mapping[str, Any] | None = None,
+              finished: dict[str, dict[str, Any]] | None = None,
+              progress: Progress | None = None) -> list[dict[str, Any]]:
     """Every cell on the Dask pool (`client`, or a new one from `scheduler` / `workers`); rows = label + summary +
     reproduce command, in cell order. `evaluator`/`options`: another Dask evaluator (e.g. the fdb_min search's
-    gait criterion, `gait_criterion.evaluate`) and its options besides `params_file`."""
+    gait criterion, `gait_criterion.evaluate`) and its options besides `params_file`.
+
+    With `finished` (rows by reproduce command) or `progress`, the cells go in batches of two per worker thread:
+    a cell already in `finished` is not walked again, each batch's rows are added to it as the batch ends (so a
+    Ctrl-C loses at most the batch in flight) and counted in `progress`."""
     from reflexwalk.optimize.dask_pool import EvaluationPool, dask_client
     from reflexwalk.optimize.evaluation import EvaluationRequest
 
     if client is None:
-        with dask_client(scheduler, workers) as own:
+        with contextlib.ExitStack() as stack:
+            with _sigint_blocked():  # the workers started now never see Ctrl-C: the main process stops them
+                own = stack.enter_context(dask_client(scheduler, workers))
             return run_cells(cells, params_file, duration_s, timeout_s=timeout_s, client=own, evaluator=evaluator,
-                             options=options)
+                             options=options, finished=finished, progress=progress)
     fmu = default_fmu_path()
-    requests = [EvaluationRequest(overrides=dict(c.overrides), unit_point=(), terrain_seed=0, duration_s=duration_s,
-                                  scenario=scenarios_dir() / Path(WALK).name, fmu_path=fmu) for c in cells]
-    outcomes = EvaluationPool(client, timeout_s).map(evaluator, {"params_file": str(params_file), **(options or {})},
-                                                     requests)
-    rows = []
-    for cell, outcome in zip(cells, outcomes, strict=True):
-        row = dict(cell.label)
-        row.update({k: outcome.summary.get(k) for k in KEEP})
-        row.update({k: v for k, v in outcome.summary.items() if k not in KEEP})
-        if outcome.error:
-            row["fell"] = True
-        row["error"] = outcome.error or ""
-        row["reproduce"] = reproduce_command(params_file, duration_s, cell.overrides)
-        rows.append(row)
-    return rows
+    pool = EvaluationPool(client, timeout_s)
+    keys = [reproduce_command(params_file, duration_s, c.overrides) for c in cells]
+    store = finished if finished is not None else {}
+    todo = [i for i, key in enumerate(keys) if key not in store]
+    batch = len(todo)
+    if finished is not None or progress is not None:
+        batch = 2 * max(1, sum(int(n) for n in client.nthreads().values()))
+    rows: dict[int, dict[str, Any]] = {}
+    for start in range(0, len(todo), max(1, batch)):
+        chunk = todo[start:start + batch]
+        requests = [EvaluationRequest(overrides=dict(cells[i].overrides), unit_point=(), terrain_seed=0,
+                                      duration_s=duration_s, scenario=scenarios_dir() / Path(WALK).name, fmu_path=fmu)
+                    for i in chunk]
+        outcomes = pool.map(evaluator, {"params_file": str(params_file), **(options or {})}, requests)
+        for i, outcome in zip(chunk, outcomes, strict=True):
+            row = dict(cells[i].label)
+            row.update({k: outcome.summary.get(k) for k in KEEP})
+            row.update({k: v for k, v in outcome.summary.items() if k not in KEEP})
+            if outcome.error:
+                row["fell"] = True
+            row["error"] = outcome.error or ""
+            row["reproduce"] = keys[i]
+            rows[i] = row
+            store[keys[i]] = row
+        if progress is not None:
+            progress.update(len(chunk))
+    return [rows[i] if i in rows else {**store[keys[i]], **cells[i].label} for i in range(len(cells))]
+
+
+@contextlib.contextmanager
+def _sigint_blocked() -> Iterator[None]:
+    """SIGINT blocked in this thread while inside: threads and processes started here inherit the mask, so a
+    Ctrl-C (sent to the whole process group) reaches only this process, once the block ends; without that each
+    Dask worker printed its own KeyboardInterrupt traceback."""
+    try:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    except (AttributeError, OSError, ValueError):
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def write_csv(path: Path, rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> None:
@@ -212,27 +258,66 @@ def sweep_plots(rows: Sequence[Mapping[str, Any]], out_png: Path) -> None:
 
 # -- commands ----------------------------------------------------------------------------------------------
 
+STUDY_OUT = {"grid": "cpg_grid_{model}", "replacement": "cpg_replacement", "alpha": "cpg_alpha",
+             "transition": "cpg_transition"}
+"""Each study's folder: under runs/ by default, under studies/ (committed) with --update-committed."""
+
+
 def configure_study_parsers(sub: Any) -> None:
-    def common(q: argparse.ArgumentParser, default_out: str) -> None:
-        q.add_argument("--out", default=default_out, metavar="DIR")
+    def out_option(q: argparse.ArgumentParser, study: str) -> None:
+        q.add_argument("--out", metavar="DIR", help=f"output folder (default runs/{STUDY_OUT[study]}, with "
+                       f"--update-committed studies/{STUDY_OUT[study]})")
+        committed.add_option(q, f"studies/{STUDY_OUT[study]}/")
+
+    def common(q: argparse.ArgumentParser, study: str) -> None:
+        out_option(q, study)
         q.add_argument("--duration", type=float, default=STUDY_DURATION_S, metavar="S", help="per walk (20 s)")
         q.add_argument("--scheduler", metavar="ADDRESS", help="existing Dask scheduler (default: local cluster)")
         q.add_argument("--workers", type=int, metavar="N", help="local workers (default: one per core)")
+        q.add_argument("--resume", action="store_true",
+                       help=f"walk only the cells a stopped study did not finish (DIR/{study}.partial.json)")
 
-    q = sub.add_parser("grid", help="omega x mu grid of one 3FBL model on Dask")
+    def example(q: argparse.ArgumentParser, text: str) -> None:
+        q.epilog = f"example:\n  {text}"
+        q.formatter_class = argparse.RawDescriptionHelpFormatter
+
+    q = sub.add_parser("grid", help="omega x mu grid of one 3FBL model on Dask (Figure 8)",
+                       description="The omega x mu grid of one 3FBL model on Dask (Figure 8): grid.csv and "
+                       "heat_maps.png.")
     q.add_argument("model", choices=MODELS)
     q.add_argument("--n", type=int, default=GRID_N, help="points per axis (11)")
     q.add_argument("--replot", action="store_true", help="only redraw heat_maps.png from an existing grid.csv")
-    common(q, "studies/cpg_grid_{model}")
-    q = sub.add_parser("replacement", help="feedback replacement beta sweep (osc) -> sensitivity table")
+    common(q, "grid")
+    example(q, "reflexwalk cpg grid hipB --n 5 --duration 10     -> runs/cpg_grid_hipB/")
+    q = sub.add_parser("replacement", help="feedback replacement beta sweep (osc) -> sensitivity table",
+                       description="Feedback replacement: a beta sweep per pathway with the osc predictor "
+                       "(Table 4): replacement.csv and sensitivity.csv.")
     q.add_argument("--params", default=str(params_dir() / "3fbl_passive.toml"), metavar="FILE")
-    common(q, "studies/cpg_replacement")
-    q = sub.add_parser("alpha", help="alpha sweeps with cst and osc per pathway -> Figure 6 plots")
+    common(q, "replacement")
+    example(q, "reflexwalk cpg replacement --duration 10            -> runs/cpg_replacement/")
+    q = sub.add_parser("alpha", help="alpha sweeps with cst and osc per pathway -> Figure 6 plots",
+                       description="Alpha sweeps with the cst and osc predictors per pathway (Figure 6): "
+                       "alpha.csv and figure6.png.")
     q.add_argument("--params", default=str(params_dir() / "3fbl_passive.toml"), metavar="FILE")
-    common(q, "studies/cpg_alpha")
-    q = sub.add_parser("transition", help="speed-transition scenario -> speed over time")
+    common(q, "alpha")
+    example(q, "reflexwalk cpg alpha --duration 10                  -> runs/cpg_alpha/")
+    q = sub.add_parser("transition", help="speed-transition scenario -> speed over time",
+                       description="Walk a speed-transition scenario: the speed over time in speed.png, each "
+                       "hold's speed in summary.json.")
     q.add_argument("--scenario", default=str(scenarios_dir() / "speed_transition.toml"), metavar="FILE")
-    q.add_argument("--out", default="studies/cpg_transition", metavar="DIR")
+    q.add_argument("--duration", type=float, metavar="S", help="simulated seconds (default: the scenario's)")
+    out_option(q, "transition")
+    example(q, "reflexwalk cpg transition --scenario speed_sweep_direct --duration 85   -> runs/cpg_transition/")
+
+
+def study_out(args: argparse.Namespace, study: str) -> str:
+    """--out, else runs/<study folder> (studies/<study folder> with --update-committed); refused if it would
+    overwrite committed files without --update-committed."""
+    update = getattr(args, "update_committed", False)
+    out = args.out or str(Path("studies" if update else "runs") / STUDY_OUT[study])
+    out = out.format(model=getattr(args, "model", ""))
+    committed.refuse_committed(out, update)
+    return out
 
 
 def _relative(value: Any) -> Any:
@@ -271,17 +356,40 @@ STUDY_FILES = {
     "alpha": ("provenance.json", "alpha.csv", "figure6.png"),
 }
 """What each study writes into its --out folder, which is replaced whole when the study ends
-(reflexwalk.runs.folder); a folder holding anything else is refused before the study starts."""
+(reflexwalk.runs.folder); a folder holding anything else (but a stopped run's <study>.partial.json) is refused
+before the study starts."""
 
 
 def study_folder(out: str, command: str) -> OutputFolder:
-    files = STUDY_FILES[command]
+    files = (*STUDY_FILES[command], f"{command}.partial.json")
     return OutputFolder(out, owned=lambda name: name in files)
+
+
+def _walk_cells(args: argparse.Namespace, folder: OutputFolder, cells: list[Cell],
+                params: Path) -> list[dict[str, Any]] | None:
+    """Every cell of the study `args.cpg_command` with progress; None when Ctrl-C or SIGTERM stopped it, after
+    keeping the finished cells in the folder and saying how to continue."""
+    study = args.cpg_command
+    config = {"study": study, "params": _relative(params), "duration_s": args.duration,
+              "cells": len(cells)}
+    partial = PartialRows(folder, study, config)
+    done = partial.load(getattr(args, "resume", False))
+    folder.probe()
+    n_done = sum(reproduce_command(params, args.duration, c.overrides) in done for c in cells)
+    try:
+        with Progress(len(cells), f"reflexwalk cpg {study}", unit="cells", done=n_done) as progress:
+            return run_cells(cells, params, args.duration, scheduler=args.scheduler, workers=args.workers,
+                             finished=done, progress=progress)
+    except KeyboardInterrupt:
+        line = partial.stop(f"reflexwalk cpg {study}", len(cells), "cells",
+                            command_line(getattr(args, "argv", None) or ["cpg", study]))
+        print(line, file=sys.stderr)
+        return None
 
 
 def run_study(args: argparse.Namespace) -> int:
     if args.cpg_command == "grid":
-        out = args.out.format(model=args.model)
+        out = study_out(args, "grid")
         folder = study_folder(out, "grid")
         params = params_dir() / f"3fbl_{args.model}.toml"
         if args.replot:
@@ -294,8 +402,10 @@ def run_study(args: argparse.Namespace) -> int:
                          keep_existing=True)
             _print_range(rows)
             return 0
-        folder.probe()
-        rows = run_cells(grid_cells(args.n), params, args.duration, scheduler=args.scheduler, workers=args.workers)
+        found = _walk_cells(args, folder, grid_cells(args.n), params)
+        if found is None:
+            return interrupt.exit_status()
+        rows = found
 
         def fill_grid(tmp: Path) -> None:
             write_provenance(tmp, args)
@@ -306,11 +416,12 @@ def run_study(args: argparse.Namespace) -> int:
         _print_range(rows)
         return 0
     if args.cpg_command in ("replacement", "alpha"):
-        folder = study_folder(args.out, args.cpg_command)
+        folder = study_folder(study_out(args, args.cpg_command), args.cpg_command)
         kinds = ["osc"] if args.cpg_command == "replacement" else ["cst", "osc"]
-        folder.probe()
-        rows = run_cells(sweep_cells(kinds), Path(args.params), args.duration, scheduler=args.scheduler,
-                         workers=args.workers)
+        found = _walk_cells(args, folder, sweep_cells(kinds), Path(args.params))
+        if found is None:
+            return interrupt.exit_status()
+        rows = found
         table = sensitivity(rows) if args.cpg_command == "replacement" else []
 
         def fill_sweep(tmp: Path) -> None:
@@ -325,9 +436,11 @@ def run_study(args: argparse.Namespace) -> int:
         for r in table:
             print(f"{r['pathway']:30s} FDB_sen {r['fdb_sen']:.1f}")
         return 0
+    from ..resources import resolve_scenario
     from .speed.transition import run_transition
 
-    return run_transition(Path(args.scenario), Path(args.out))
+    return run_transition(resolve_scenario(args.scenario), Path(study_out(args, "transition")),
+                          duration_s=getattr(args, "duration", None))
 
 
 def _print_range(rows: Sequence[Mapping[str, Any]]) -> None:

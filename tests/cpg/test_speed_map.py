@@ -137,7 +137,8 @@ def test_speedmap_command_writes_the_table(tmp_path: Path, capsys: pytest.Captur
     params = tmp_path / "p.toml"
     params.write_text("# a model\n[reflex]\nG_SOL = 1.2\n")
     proc = subprocess.run([sys.executable, "-m", "reflexwalk.cli", "cpg", "speedmap", "x", "--grid", str(grid),
-                           "--params", str(params)], capture_output=True, text=True, timeout=120)
+                           "--params", str(params), "--out", str(params)], capture_output=True, text=True,
+                          timeout=120, cwd=tmp_path)  # in place: --out (the default is runs/cpg_speedmap/)
     assert proc.returncode == 0, proc.stderr
     assert load_speed_map(params).speed_m_s == (0.6, 0.9, 1.3)
     assert load_params(params) == {"reflex.G_SOL": 1.2}

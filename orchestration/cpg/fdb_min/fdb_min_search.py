@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from ...params import ParamValue, load_params, write_params
+from ...runs import committed
 from ..models import CpgSetting, cpg_parameters, feedback_activity
 from ..studies import Cell
 from .gait_criterion import MEASURES, GaitCriterion
@@ -123,18 +124,22 @@ def search(base_params: Path, *, duration_s: float = SEARCH_DURATION_S, min_spee
            scheduler: str | None = None, workers: int | None = None, progress: bool = True,
            reuse: Mapping[str, dict[str, Any]] | None = None,
            order: tuple[tuple[str, str], ...] = ORDER, keep_gait: bool = True,
-           fallback: Mapping[str, tuple[str, ...]] = FALLBACK, push_n: float = 0.0) -> SearchResult:
+           fallback: Mapping[str, tuple[str, ...]] = FALLBACK, push_n: float = 0.0,
+           walked: dict[str, dict[str, Any]] | None = None) -> SearchResult:
     """Run the procedure of the module docstring on the Dask pool. `reuse`: rows of an earlier search keyed by
     their `reproduce` command; a trial with the same command is not walked again (walks are deterministic; with
     `keep_gait` only rows that carry the gait measures are reused). `keep_gait`: the gait criterion, against a
     reference walk of `base_params` with no CPG acting (the FBL). `push_n` > 0: a trial that walks (and keeps the
     gait) is also walked with a forward and a backward trunk push of `push_n` N (`push_check`) and counts only if
-    it survives both (`push_fell`)."""
+    it survives both (`push_fell`). `walked`: filled with every trial row by its reproduce command as it is known
+    (the rows to keep when the search is stopped; they are what `reuse` reads back)."""
     from reflexwalk.optimize.dask_pool import dask_client
 
     from ..studies import reproduce_command, run_cells
 
-    known = {k: r for k, r in (reuse or {}).items() if not keep_gait or all(r.get(m) is not None for m in MEASURES)}
+    known = walked if walked is not None else {}
+    known.update({k: r for k, r in (reuse or {}).items()
+                  if not keep_gait or all(r.get(m) is not None for m in MEASURES)})
     criterion = None
     options: dict[str, Any] = {}
     if keep_gait:
@@ -310,16 +315,22 @@ def configure_parser(sub: Any) -> None:
     from ...resources import params_dir
 
     q = sub.add_parser("fdbmin", help="rerun the paper's fdb_min procedure (--kinds osc_first: "
-                       "params/3fbl_fdb_min.toml)")
+                       "3fbl_fdb_min.toml)",
+                       description="Rerun the paper's fdb_min procedure (section 2.6): the lowest feedback share "
+                       "that still walks, pathway by pathway.",
+                       epilog="example:\n  reflexwalk cpg fdbmin --kinds osc_first       -> "
+                       "runs/cpg_fdb_min_osc/3fbl_fdb_min.toml, trials.csv",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     q.add_argument("--base", default=str(params_dir() / "3fbl_passive.toml"), metavar="FILE",
                    help="FBL gains + CPG shapes to start from (default params/3fbl_passive.toml)")
-    q.add_argument("--out", metavar="FILE", help="parameter file to write (default params/ + KIND_RULES[kinds]"
-                   ".params_file: 3fbl_fdb_min_paper_kinds.toml, with osc_first 3fbl_fdb_min.toml)")
+    q.add_argument("--out", metavar="FILE", help="parameter file to write (default runs/<trials folder>/ + "
+                   "KIND_RULES[kinds].params_file: 3fbl_fdb_min_paper_kinds.toml, with osc_first 3fbl_fdb_min.toml; "
+                   "with --update-committed in params/)")
     q.add_argument("--keep-gait", action=argparse.BooleanOptionalAction, default=True,
                    help="accept a share only if the gait stays the FBL's (gait_criterion; default on). "
                    "--no-keep-gait is the search that gave params/3fbl_fdb_min_limping.toml")
     q.add_argument("--trials", metavar="DIR", help="folder for trials.csv and provenance.json (default "
-                   "studies/cpg_fdb_min, with osc_first studies/cpg_fdb_min_osc)")
+                   "runs/cpg_fdb_min, with osc_first runs/cpg_fdb_min_osc; with --update-committed under studies/)")
     q.add_argument("--duration", type=float, default=SEARCH_DURATION_S, metavar="S", help="per trial walk (60 s)")
     q.add_argument("--check-duration", type=float, default=CHECK_DURATION_S, metavar="S",
                    help="final check walk (60 s)")
@@ -334,6 +345,7 @@ def configure_parser(sub: Any) -> None:
                    "again (the walks are deterministic)")
     q.add_argument("--scheduler", metavar="ADDRESS")
     q.add_argument("--workers", type=int, metavar="N")
+    committed.add_option(q, "params/ and studies/")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -341,20 +353,42 @@ def run(args: argparse.Namespace) -> int:
     import sys
 
     from ...resources import project_dir
+    from ...runs import interrupt
+    from ...runs.partial import command_line
     from ..runs import run as run_walk
     from ..runs import scenario_with
     from ..studies import write_csv, write_provenance
 
     rule = KIND_RULES[args.kinds]
     base = Path(args.base)
-    args.out = args.out or str(project_dir() / "params" / rule.params_file)
-    args.trials = args.trials or str(project_dir() / "studies" / rule.trials_dir)
+    update = getattr(args, "update_committed", False)
+    trials_default = project_dir() / "studies" / rule.trials_dir if update else Path("runs") / rule.trials_dir
+    args.trials = args.trials or str(trials_default)
+    args.out = args.out or str(project_dir() / "params" / rule.params_file if update
+                               else Path(args.trials) / rule.params_file)
     trials_dir = Path(args.trials)
-    write_provenance(trials_dir, args)
+    for path, what in ((args.out, "--out"), (trials_dir / "trials.csv", "--trials"),
+                       (trials_dir / "provenance.json", "--trials")):
+        committed.refuse_committed(path, update, what)
     reuse = read_trials(Path(args.reuse)) if args.reuse else None
-    result = search(base, duration_s=args.duration, min_speed_m_s=args.min_speed, scheduler=args.scheduler,
-                    workers=args.workers, reuse=reuse, order=rule.order(ORDERS[args.order]), keep_gait=args.keep_gait,
-                    fallback=rule.fallback, push_n=args.push)
+    write_provenance(trials_dir, args)
+    walked: dict[str, dict[str, Any]] = {}
+    try:
+        result = search(base, duration_s=args.duration, min_speed_m_s=args.min_speed, scheduler=args.scheduler,
+                        workers=args.workers, reuse=reuse, order=rule.order(ORDERS[args.order]),
+                        keep_gait=args.keep_gait, fallback=rule.fallback, push_n=args.push, walked=walked)
+    except KeyboardInterrupt:
+        kept = trials_dir / "trials.partial.csv"
+        if walked:
+            write_csv(kept, list(walked.values()), TRIAL_COLUMNS)
+        again = list(getattr(args, "argv", None) or ["cpg", "fdbmin"])
+        if "--reuse" in again:  # the kept trials include the reused ones
+            del again[again.index("--reuse"):again.index("--reuse") + 2]
+        again = [a for a in again if not a.startswith("--reuse=")]
+        how = f"kept {len(walked)} trials in {kept}; continue with: {command_line(again)} --reuse {kept}" \
+            if walked else "no trial finished"
+        print(f"reflexwalk cpg fdbmin: stopped by {interrupt.received() or 'SIGINT'}; {how}", file=sys.stderr)
+        return interrupt.exit_status()
     write_csv(trials_dir / "trials.csv", result.trials, TRIAL_COLUMNS)
     overrides = cpg_parameters(result.settings)
     check = run_walk(scenario_with(params_file=base, duration_s=args.check_duration), overrides, record=False)

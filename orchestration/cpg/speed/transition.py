@@ -36,14 +36,26 @@ def held_speed_command(points: Sequence[SupraspinalPoint], a: float, b: float) -
     return start if start is not None and end == start else None
 
 
-def run_transition(scenario_path: Path, out_dir: Path | str) -> int:
+def run_transition(scenario_path: Path, out_dir: Path | str, duration_s: float | None = None) -> int:
+    """Walk the scenario (for `duration_s` if given, e.g. to stop before a final jump) and write the plot."""
+    import dataclasses
+
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from ...errors import UserError
+    from ...scenario import check_runnable, duration_problem
+
     folder = OutputFolder(out_dir, owned=lambda name: name in TRANSITION_FILES)
     scenario = load_scenario(scenario_path)
+    if duration_s is not None:
+        problem = duration_problem(duration_s)
+        if problem:
+            raise UserError(f"--duration {duration_s!r}: {problem}")
+        scenario = dataclasses.replace(scenario, duration_s=float(duration_s))
+        check_runnable(scenario)
     folder.probe()
     result = run(scenario)
     trace = result.trace
@@ -59,7 +71,8 @@ def run_transition(scenario_path: Path, out_dir: Path | str) -> int:
     png = io.BytesIO()
     fig.savefig(png, format="png", dpi=110)
     plt.close(fig)
-    points = [0.0] + [p.time_s for p in scenario.supraspinal if p.time_s > 0.0] + [scenario.duration_s]
+    inside = [p.time_s for p in scenario.supraspinal if 0.0 < p.time_s < scenario.duration_s]
+    points = [0.0, *inside, scenario.duration_s]
     plateaus = []
     for a, b in zip(points[:-1], points[1:], strict=True):
         sel = (t >= a + WINDOW_S) & (t <= b - WINDOW_S / 2)

@@ -1,0 +1,44 @@
+"""Every command's --help starts with one line that says what it does and ends with an example (issue 29 d)."""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+
+import pytest
+
+from reflexwalk.cli import build_parser, main
+
+
+def _commands(parser: argparse.ArgumentParser, path: tuple[str, ...] = ()) -> list[tuple[str, ...]]:
+    found = []
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                found.append((*path, name))
+                found += _commands(sub, (*path, name))
+    return found
+
+
+COMMANDS = _commands(build_parser())
+
+
+def test_the_walk_finds_every_command() -> None:
+    assert {("walk",), ("init",), ("report",), ("cpg", "grid"), ("cpg", "fdbmin"), ("robustness",)} <= set(COMMANDS)
+
+
+@pytest.mark.parametrize("command", COMMANDS, ids=" ".join)
+def test_help_has_a_description_line_and_an_example(command: tuple[str, ...]) -> None:
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out), pytest.raises(SystemExit) as exit_:
+        main([*command, "--help"])
+    assert exit_.value.code == 0
+    blocks = out.getvalue().split("\n\n")
+    assert blocks[0].startswith(f"usage: reflexwalk {' '.join(command)}")
+    description = blocks[1]
+    assert "\n" not in description and description.endswith("."), f"not one line: {description!r}"
+    assert not description[0].islower() and len(description) <= 120, description
+    examples = out.getvalue().rpartition("\nexample")[2]
+    assert examples.startswith(("s:\n", ":\n")), "no 'example:' section at the end"
+    assert f"  reflexwalk {' '.join(command)}" in examples, examples
