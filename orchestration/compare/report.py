@@ -1,4 +1,10 @@
-"""HTML report of a comparison: per signal the tube plot, per channel the overlaid cycle bands (PNG)."""
+"""HTML report of a comparison: per signal the tube plot, per channel the overlaid cycle bands (PNG).
+
+Speed (issue 26: two 20 s runs, 191 signals, 382 PNGs): one figure per kind of plot is built once and its
+artists are given new data for every signal, the layout is fixed instead of recomputed (tight_layout measured
+the text of every plot), and the time plots draw each line through the extreme samples of every pixel column
+(`envelope`) rather than all 20,000 samples, which gives the same picture.
+"""
 
 from __future__ import annotations
 
@@ -11,6 +17,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
 import numpy as np  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+from PIL import Image  # noqa: E402  (matplotlib's own PNG writer)
 
 from reflexwalk.compare.command import Comparison  # noqa: E402
 from reflexwalk.compare.tube import tube_bounds  # noqa: E402
@@ -18,76 +27,229 @@ from reflexwalk.runs.atomic import write_text_atomic  # noqa: E402
 
 PLOT_SIZE_IN = (9.0, 3.2)
 PLOT_DPI = 80
+# fixed margins (fractions of the figure) that leave room for the tick labels, axis label and title
+MARGINS = dict(left=0.085, right=0.985, bottom=0.25, top=0.9)  # the legend is in the bottom row
+PNG_COMPRESSION = 1  # zlib level: 1 is several times faster than PIL's default 6 for files about 1.3x larger
+ENVELOPE_BINS = 1500  # time plots: about two bins per pixel column of the 720-pixel-wide figure
 
 
 def _file_name(prefix: str, name: str) -> str:
     return f"{prefix}_{re.sub(r'[^A-Za-z0-9_.-]+', '_', name)}.png"
 
 
-def _tube_plot(ax: plt.Axes, result: Comparison, name: str) -> None:
-    base, new = result.base, result.new
-    r = result.signals[name]
-    t_new = new.time[new.time <= base.time[-1]]
-    lower, upper = tube_bounds(base.time, base[name], r.size, t_new)
-    ax.fill_between(t_new, lower, upper, color="tab:blue", alpha=0.25, linewidth=0, label="tube")
-    ax.plot(base.time, base[name], color="tab:blue", linewidth=0.8, label="BASE")
-    ax.plot(new.time, new[name], color="tab:orange", linewidth=0.8, label="NEW")
-    if r.n_errors:
-        y_err = np.interp(r.error_times, new.time, new[name])
-        ax.plot(r.error_times, y_err, "x", color="tab:red", markersize=3, label="outside the tube")
-    ax.set_xlabel("time (s)")
-    ax.set_title(f"{name}: {'valid' if r.valid else f'{r.n_errors} errors, largest {r.max_error:.3g}'}")
-    ax.legend(loc="upper right", fontsize="small")
+def _bin_edges(n: int, n_bins: int) -> np.ndarray:
+    return np.linspace(0, n, n_bins + 1).astype(np.int64)
 
 
-def _cycle_plot(ax: plt.Axes, result: Comparison, name: str) -> None:
-    c = result.gait.channels[name]  # type: ignore[union-attr]
-    pct = np.linspace(0, 100, c.base_mean.size)
-    ax.fill_between(pct, c.base_mean - c.base_sd, c.base_mean + c.base_sd, color="tab:blue", alpha=0.25,
-                    linewidth=0, label="BASE mean +- SD")
-    ax.fill_between(pct, c.base_mean - c.band, c.base_mean + c.band, color="tab:blue", alpha=0.08,
-                    linewidth=0, label="pass band")
-    ax.plot(pct, c.base_mean, color="tab:blue", label="BASE mean")
-    ax.fill_between(pct, c.new_mean - c.new_sd, c.new_mean + c.new_sd, color="tab:orange", alpha=0.25,
-                    linewidth=0, label="NEW mean +- SD")
-    ax.plot(pct, c.new_mean, color="tab:orange", label="NEW mean")
-    ax.set_xlabel(f"% of {c.side} gait cycle")
-    ax.set_title(f"{name}: RMSE {c.rmse:.3g}, max difference {c.max_difference:.3g}, "
+def envelope(t: np.ndarray, y: np.ndarray, n_bins: int = ENVELOPE_BINS) -> tuple[np.ndarray, np.ndarray]:
+    """The samples a line needs at this resolution: first, last, and the lowest and highest of each of
+    n_bins consecutive groups, in time order (the line between them covers the same pixels as the full one)."""
+    n = y.size
+    if n <= 4 * n_bins:
+        return t, y
+    starts = _bin_edges(n, n_bins)[:-1]
+    width = int(np.max(np.diff(_bin_edges(n, n_bins))))
+    # every bin as a row of `width` samples (the last sample repeated to fill short rows)
+    rows = np.minimum(starts[:, None] + np.arange(width)[None, :], n - 1)
+    groups = y[rows]
+    picks = np.concatenate([[0, n - 1], rows[np.arange(n_bins), np.argmin(groups, axis=1)],
+                            rows[np.arange(n_bins), np.argmax(groups, axis=1)]])
+    keep = np.unique(picks)
+    return t[keep], y[keep]
+
+
+def band_envelope(t: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                  n_bins: int = ENVELOPE_BINS) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A band (lower, upper) over t reduced to n_bins steps: per group the lowest lower and highest upper,
+    drawn over the group's time span, so the filled area never shrinks."""
+    n = t.size
+    if n <= 4 * n_bins:
+        return t, lower, upper
+    edges = _bin_edges(n, n_bins)
+    starts = edges[:-1]
+    lo = np.minimum.reduceat(lower, starts)
+    hi = np.maximum.reduceat(upper, starts)
+    # each group drawn flat from its first to its last time: two points per group
+    tt = np.column_stack([t[starts], t[edges[1:] - 1]]).ravel()
+    return tt, np.repeat(lo, 2), np.repeat(hi, 2)
+
+
+class _Plot:
+    """One figure drawn once with everything that is the same for every signal (frame, time axis, axis
+    label, legend), kept as a background image; per signal only the data, the value axis and the title are
+    drawn on a copy of that background (blitting), and the pixels are written as PNG."""
+
+    def __init__(self, handles: list, x_range: tuple[float, float], xlabel: str) -> None:
+        self.fig, self.ax = plt.subplots(figsize=PLOT_SIZE_IN, dpi=PLOT_DPI)
+        self.fig.subplots_adjust(**MARGINS)
+        ax = self.ax
+        lo, hi = x_range
+        pad = ax.margins()[0] * (hi - lo)  # as autoscale would
+        ax.set_xlim(lo - pad, hi + pad)
+        ax.set_xlabel(xlabel)
+        self.fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize="small", frameon=False)
+        self.title = ax.set_title("")
+        self.temporary: list = []
+        ax.yaxis.set_visible(False)
+        self.fig.canvas.draw()
+        self.background = self.fig.canvas.copy_from_bbox(self.fig.bbox)
+        ax.yaxis.set_visible(True)
+
+    def _set_ylim(self, lo: float, hi: float) -> None:
+        lo, hi = self.ax.yaxis.get_major_locator().nonsingular(lo, hi)
+        pad = self.ax.margins()[1] * (hi - lo)
+        self.ax.set_ylim(lo - pad, hi + pad)
+
+    def render(self, artists: list, y_range: tuple[float, float], title: str, path: Path,
+               extra_text: list | None = None) -> None:
+        ax = self.ax
+        self._set_ylim(*y_range)
+        self.title.set_text(title)
+        self.fig.canvas.restore_region(self.background)
+        for artist in [*artists, ax.yaxis, *ax.spines.values(), self.title, *(extra_text or [])]:
+            ax.draw_artist(artist)
+        for artist in self.temporary:
+            artist.remove()
+        self.temporary = []
+        rgb = np.asarray(self.fig.canvas.buffer_rgba())[..., :3]
+        Image.fromarray(rgb).save(path, compress_level=PNG_COMPRESSION)
+
+    def close(self) -> None:
+        plt.close(self.fig)
+
+
+class _TubeFigure:
+    """The time plot of one signal: BASE, its tube, NEW and the samples outside the tubes."""
+
+    def __init__(self, result: Comparison) -> None:
+        base, new = result.base, result.new
+        self.base_line = Line2D([], [], color="tab:blue", linewidth=0.8, label="BASE")
+        self.new_line = Line2D([], [], color="tab:orange", linewidth=0.8, label="NEW")
+        self.errors = Line2D([], [], linestyle="none", marker="x", color="tab:red", markersize=3,
+                             label="NEW outside BASE's tube")
+        self.reverse = Line2D([], [], linestyle="none", marker="+", color="tab:purple", markersize=4,
+                              label="BASE outside NEW's tube")
+        tube = Patch(color="tab:blue", alpha=0.25, linewidth=0, label="tube")
+        handles = [tube, self.base_line, self.new_line, self.errors, self.reverse]
+        x_range = (min(base.time[0], new.time[0]), max(base.time[-1], new.time[-1]))
+        self.plot = _Plot(handles, (float(x_range[0]), float(x_range[1])), "time (s)")
+        for line in (self.base_line, self.new_line, self.errors, self.reverse):
+            self.plot.ax.add_line(line)
+
+    def draw(self, result: Comparison, name: str, path: Path) -> None:
+        base, new, ax = result.base, result.new, self.plot.ax
+        r = result.signals[name]
+        t_new = new.time[new.time <= base.time[-1]]
+        lower, upper = tube_bounds(base.time, base[name], r.size, t_new)
+        tb, lo, hi = band_envelope(t_new, lower, upper)
+        band = ax.fill_between(tb, lo, hi, color="tab:blue", alpha=0.25, linewidth=0, zorder=1)
+        self.plot.temporary.append(band)
+        self.base_line.set_data(*envelope(base.time, base[name]))
+        self.new_line.set_data(*envelope(new.time, new[name]))
+        self.errors.set_data(*self._pixels(r.error_times, np.interp(r.error_times, new.time, new[name])))
+        rev_times = r.reverse.error_times if r.reverse is not None else np.empty(0)
+        self.reverse.set_data(*self._pixels(rev_times, np.interp(rev_times, base.time, base[name])))
+        y_lo = min(float(np.min(base[name])), float(np.min(new[name])), float(np.min(lo)))
+        y_hi = max(float(np.max(base[name])), float(np.max(new[name])), float(np.max(hi)))
+        self.plot.render([band, self.base_line, self.new_line, self.errors, self.reverse], (y_lo, y_hi),
+                         f"{name}: {_tube_verdict(result, name)}", path)
+
+    def _pixels(self, t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Markers thinned to one per pixel column and value bin (thousands of crosses on the same pixels
+        cost time and show nothing more); the y bins are 1/300 of the marked values' range."""
+        if t.size <= 2 * ENVELOPE_BINS:
+            return t, y
+        lo, hi = self.plot.ax.get_xlim()
+        column = np.floor((t - lo) / (hi - lo) * ENVELOPE_BINS)
+        span = float(np.ptp(y)) or 1.0
+        row = np.floor((y - float(np.min(y))) / span * 300)
+        _, keep = np.unique(np.column_stack([column, row]), axis=0, return_index=True)
+        keep.sort()
+        return t[keep], y[keep]
+
+    def close(self) -> None:
+        self.plot.close()
+
+
+class _CycleFigure:
+    """The cycle plot of one channel: BASE mean +- SD, the pass band, NEW mean +- SD."""
+
+    def __init__(self) -> None:
+        self.base_line = Line2D([], [], color="tab:blue", label="BASE mean")
+        self.new_line = Line2D([], [], color="tab:orange", label="NEW mean")
+        handles = [Patch(color="tab:blue", alpha=0.25, linewidth=0, label="BASE mean +- SD"),
+                   Patch(color="tab:blue", alpha=0.08, linewidth=0, label="pass band"), self.base_line,
+                   Patch(color="tab:orange", alpha=0.25, linewidth=0, label="NEW mean +- SD"), self.new_line]
+        self.plot = _Plot(handles, (0.0, 100.0), "")
+        for line in (self.base_line, self.new_line):
+            self.plot.ax.add_line(line)
+
+    def draw(self, result: Comparison, name: str, path: Path) -> None:
+        c = result.gait.channels[name]  # type: ignore[union-attr]
+        ax = self.plot.ax
+        pct = np.linspace(0, 100, c.base_mean.size)
+        bands = [(c.base_mean - c.base_sd, c.base_mean + c.base_sd, "tab:blue", 0.25),
+                 (c.base_mean - c.band, c.base_mean + c.band, "tab:blue", 0.08),
+                 (c.new_mean - c.new_sd, c.new_mean + c.new_sd, "tab:orange", 0.25)]
+        fills = [ax.fill_between(pct, lo, hi, color=colour, alpha=alpha, linewidth=0, zorder=1)
+                 for lo, hi, colour, alpha in bands]
+        self.plot.temporary += fills
+        self.base_line.set_data(pct, c.base_mean)
+        self.new_line.set_data(pct, c.new_mean)
+        y_lo = min(float(np.min(lo)) for lo, _, _, _ in bands)
+        y_hi = max(float(np.max(hi)) for _, hi, _, _ in bands)
+        ax.xaxis.label.set_text(f"% of {c.side} gait cycle")
+        title = (f"{name}: RMSE {c.rmse:.3g}, max difference {c.max_difference:.3g}, "
                  f"{'inside the band' if c.passed else f'{c.n_outside_band} points outside the band'}")
-    ax.legend(loc="upper right", fontsize="small")
+        self.plot.render([*fills, self.base_line, self.new_line], (y_lo, y_hi), title, path,
+                         extra_text=[ax.xaxis.label])
+
+    def close(self) -> None:
+        self.plot.close()
+
+
+def _tube_verdict(result: Comparison, name: str) -> str:
+    r = result.signals[name]
+    if r.valid:
+        return "valid"
+    parts = [f"{r.n_errors} errors, largest {r.max_error:.3g}"]
+    if r.reverse is not None and not r.reverse.valid:
+        parts.append(f"BASE outside NEW's tube: {r.reverse.n_errors}, largest {r.reverse.max_error:.3g}")
+    return "; ".join(parts)
 
 
 def write_report(result: Comparison, directory: Path) -> Path:
     """Write index.html and one PNG per signal and per cycle channel into directory; returns index.html."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    fig, ax = plt.subplots(figsize=PLOT_SIZE_IN, dpi=PLOT_DPI)
     rows = []
+    tube_figure = _TubeFigure(result)
     try:
         for name in sorted(result.signals, key=lambda n: (result.signals[n].valid, n)):
-            ax.clear()
-            _tube_plot(ax, result, name)
-            fig.tight_layout()
             png = _file_name("tube", name)
-            fig.savefig(directory / png)
+            tube_figure.draw(result, name, directory / png)
             r = result.signals[name]
+            rev = r.reverse
             rows.append(f"<tr class='{'ok' if r.valid else 'bad'}'><td>{html.escape(name)}</td>"
                         f"<td>{'valid' if r.valid else 'invalid'}</td><td>{r.n_errors}</td>"
-                        f"<td>{r.max_error:.4g}</td><td><img src='{png}'></td></tr>")
-        cycle_rows = []
-        if result.gait is not None:
+                        f"<td>{r.max_error:.4g}</td><td>{rev.n_errors if rev is not None else 'n/a'}</td>"
+                        f"<td>{f'{rev.max_error:.4g}' if rev is not None else 'n/a'}</td>"
+                        f"<td><img src='{png}'></td></tr>")
+    finally:
+        tube_figure.close()
+    cycle_rows = []
+    if result.gait is not None:
+        cycle_figure = _CycleFigure()
+        try:
             for name, c in result.gait.channels.items():
-                ax.clear()
-                _cycle_plot(ax, result, name)
-                fig.tight_layout()
                 png = _file_name("cycle", name)
-                fig.savefig(directory / png)
+                cycle_figure.draw(result, name, directory / png)
                 corr = "n/a" if c.correlation is None else f"{c.correlation:.4f}"
                 cycle_rows.append(f"<tr class='{'ok' if c.passed else 'bad'}'><td>{html.escape(name)}</td>"
                                   f"<td>{c.rmse:.4g}</td><td>{c.max_difference:.4g}</td><td>{corr}</td>"
                                   f"<td>{c.n_outside_band}</td><td><img src='{png}'></td></tr>")
-    finally:
-        plt.close(fig)
+        finally:
+            cycle_figure.close()
     from reflexwalk.compare.command import summary_lines  # the same words as on the terminal
 
     parts = [
@@ -98,9 +260,15 @@ def write_report(result: Comparison, directory: Path) -> Path:
         f"<p>BASE: {html.escape(result.base.source)}<br>NEW: {html.escape(result.new.source)}</p>",
         "<pre>" + html.escape("\n".join(summary_lines(result))) + "</pre>",
         f"<h2>Tube comparison (csv-compare, tolerance {result.tolerance})</h2>",
-        "<table><tr><th>signal</th><th>verdict</th><th>errors</th><th>largest error</th><th>plot</th></tr>",
+        "<table><tr><th>signal</th><th>verdict</th><th>errors (NEW outside BASE's tube)</th><th>largest error</th>"
+        "<th>errors (BASE outside NEW's tube)</th><th>largest error</th><th>plot</th></tr>",
         *rows, "</table>",
     ]
+    one_sided = [(n, "NEW") for n in result.missing_in_new] + [(n, "BASE") for n in result.missing_in_base]
+    if one_sided:
+        parts += ["<h2>Signals on one side only (differences)</h2>", "<table><tr><th>signal</th><th>missing in</th>"
+                  "</tr>", *[f"<tr class='bad'><td>{html.escape(n)}</td><td>{side}</td></tr>" for n, side in one_sided],
+                  "</table>"]
     if result.gait is not None:
         parts += ["<h2>Gait cycles</h2>",
                   "<table><tr><th>channel</th><th>RMSE</th><th>max difference</th><th>correlation</th>"
