@@ -13,6 +13,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable
+from typing import Any
 
 import exudyn as exu
 import numpy as np
@@ -25,6 +26,9 @@ from exudyn.utilities import (
     ObjectRigidBody2D,
 )
 
+from . import compiled
+from . import contact as contact_module
+from . import ligaments as ligaments_module
 from .config import STEP_S, MechanicsConfig
 from .contact import GroundContact
 from .errors import MechanicsError
@@ -32,7 +36,6 @@ from .kinematics import (
     CONTACT_BODIES,
     HAT,
     JOINT_MATRIX,
-    JOINT_OFFSET,
     JOINTS,
     L_FOOT,
     L_SHANK,
@@ -60,6 +63,8 @@ Newton iterations more than 2 in total (2: the least a step takes with a good Ja
 starts from zero Lagrange multipliers). A Jacobian with its factorization costs about 45-50 us, a
 residual with its back substitution about 8-9 us, so this is the break-even (docs/mechanics.md, timing)."""
 _MIN_ITERATIONS = 2
+_FORCE_GROUP_BODIES = ((HAT,), (L_THIGH, L_SHANK, L_FOOT), (R_THIGH, R_SHANK, R_FOOT))
+"""The bodies of each mass-less force object (one forceVector write per group and step, see _build)."""
 
 
 class _StopRun(Exception):
@@ -177,7 +182,7 @@ class Mechanics:
         # object order, so the residual and the Jacobian are the same to the bit.
         self._force = self._gravity_force.copy()  # the generalized forces of the coming step (_begin_step)
         self._force_groups = []  # (object, view of its coordinates in self._force: written every step)
-        for bodies in ((HAT,), (L_THIGH, L_SHANK, L_FOOT), (R_THIGH, R_SHANK, R_FOOT)):
+        for bodies in _FORCE_GROUP_BODIES:
             coordinates = slice(3 * bodies[0], 3 * bodies[-1] + 3)
             obj = mbs.AddObject(ObjectGenericODE2(nodeNumbers=[self._nodes[b] for b in bodies],
                                                   forceVector=self._gravity_force[coordinates].tolist()))
@@ -213,6 +218,8 @@ class Mechanics:
         self._controller: Callable[[], np.ndarray | list[float] | None] | None = None  # of the current run()
         self._interval_end = 0.0  # run(): end time of the 1 ms step in progress
         self._callback_error: BaseException | None = None  # run(): what the solver callback raised
+        self._exchange: compiled.CompiledExchange | None = None  # of the current run_compiled()
+        self._compiled_force_views: tuple | None = None  # (exchange, [(object, view of exchange.force)])
         if cfg.reuse_jacobian:
             self._solver.SetUserFunctionInitializeStep(mbs, self._initialize_step)
         # generalized force vector written every step: gravity, plus the joint torques on the 7 angle
@@ -237,19 +244,47 @@ class Mechanics:
         return True
 
     def _build_sensor_maps(self) -> None:
-        """Linear maps from q (21) and q_t (21) to the sensor quantities that are linear in them."""
-        masses = self.layout.masses
+        """The weights of the sensor quantities that are sums over the bodies (sensor_sums())."""
+        masses = self.layout.masses.tolist()
         m = self.total_mass
-        pos = np.zeros((10, 21))  # rows: 6 joint angles, trunk pitch, com x, com y, potential energy
-        pos[0:6, 2::3] = JOINT_MATRIX
-        pos[6, 2] = -1.0
-        pos[7, 0::3] = masses / m
-        pos[8, 1::3] = masses / m
-        pos[9, 1::3] = masses * GRAVITY
-        self._position_map = pos
-        self._position_offset = np.concatenate((JOINT_OFFSET, np.zeros(4)))
-        self._velocity_map = pos[:9].copy()  # same rows for rates (no constant part)
-        self._kinetic_weights = 0.5 * np.stack((masses, masses, self.layout.inertias), axis=1).reshape(21)
+        self._com_weights = [mb / m for mb in masses]
+        self._potential_weights = [mb * GRAVITY for mb in masses]
+        self._kinetic_weights = [0.5 * w for mb, inertia in zip(masses, self.layout.inertias.tolist(), strict=True)
+                                 for w in (mb, mb, inertia)]
+        # per joint: (proximal, distal angle coordinate, constant, sign) of phi = constant + sign * (a_d - a_p)
+        self._joint_coordinates = [(3 * prox + 2, 3 * dist + 2, constant, sign)
+                                   for prox, dist, constant, sign, _kind in JOINTS]
+
+    def sensor_sums(self, ql: list[float], qtl: list[float]) -> tuple[list[float], list[float]]:
+        """The sensor quantities linear in q and q_t, from the coordinates as lists: ([6 joint angles, trunk
+        pitch, com x, com y, potential energy], [6 joint rates, trunk pitch rate, com vx, com vy]).
+
+        Every sum is written out in a fixed order (bodies 0..6, left to right), so that the compiled exchange
+        step (orchestration/native/exchange.c, rw_sensor_sums) computes the same bits; a BLAS product would
+        choose its own order."""
+        angles, rates = [], []
+        for i_prox, i_dist, constant, sign in self._joint_coordinates:
+            angles.append(constant + sign * (ql[i_dist] - ql[i_prox]))
+            rates.append(sign * (qtl[i_dist] - qtl[i_prox]))
+        angles.append(-ql[2])
+        rates.append(-qtl[2])
+        cx = cy = vx = vy = potential = 0.0
+        for b, (w, g) in enumerate(zip(self._com_weights, self._potential_weights, strict=True)):
+            cx += w * ql[3 * b]
+            cy += w * ql[3 * b + 1]
+            vx += w * qtl[3 * b]
+            vy += w * qtl[3 * b + 1]
+            potential += g * ql[3 * b + 1]
+        angles += [cx, cy, potential]
+        rates += [vx, vy]
+        return angles, rates
+
+    def kinetic_energy(self) -> float:
+        """Kinetic energy of the 7 bodies (J), summed in coordinate order (as the compiled exchange step)."""
+        energy = 0.0
+        for w, v in zip(self._kinetic_weights, self._qt.tolist(), strict=True):
+            energy += w * (v * v)
+        return energy
 
     def _contact_positions(self, poses: np.ndarray) -> list[tuple[float, float]]:
         out = []
@@ -386,6 +421,173 @@ class Mechanics:
             raise
         return True
 
+    # ------------------------------------------------------------------ compiled exchange step
+    def step_tables(self) -> compiled.StepTables:
+        """The constants of this body's per-step logic, for a compiled twin of it (mechanics/compiled.py)."""
+        cfg = self.config
+        return compiled.StepTables(
+            gravity_force=self._gravity_force.tolist(),
+            com_weights=list(self._com_weights),
+            potential_weights=list(self._potential_weights),
+            kinetic_weights=list(self._kinetic_weights),
+            joint_coordinates=list(self._joint_coordinates),
+            angle_torques=list(self._angle_torques),
+            foot_bases=[b for b, _ in self._contact_feet],
+            point_local_x=[lx for _, points in self._contact_feet for lx in points],
+            hip_local=self._hip_local,
+            fall_hip_height_m=cfg.fall_hip_height_m,
+            fall_trunk_pitch_rad=cfg.fall_trunk_pitch_rad,
+            pushes=list(self._push_schedule),
+            min_iterations=_MIN_ITERATIONS,
+            jacobian_cost_iterations=_JACOBIAN_COST_ITERATIONS,
+            ligaments=self.ligaments.watch_list() if self.ligaments is not None else [],
+            ligament_margin=(ligaments_module.ACTIVATION_MARGIN_RAD, ligaments_module.ACTIVATION_LOOKAHEAD_S),
+            contact_clearance=(contact_module.ACTIVATION_CLEARANCE_M, contact_module.ACTIVATION_LOOKAHEAD_S),
+        )
+
+    def discrete_state(self) -> dict:
+        """The discrete state the per-step logic carries from step to step (for a compiled twin to start from)."""
+        c = self.contact
+        return {
+            "refresh_jacobian": self._refresh_jacobian, "jacobians": self._jacobians,
+            "extra_iterations": self._extra_iterations, "forces": [tuple(f) for f in self._forces],
+            "points": list(self._contact_points),
+            "segment": list(c.segment) if c else [-1] * 4, "mode": list(c.mode) if c else [1.0] * 4,
+            "anchor": list(c.anchor) if c else [(0.0, 0.0)] * 4, "anchor_t": list(c._anchor_t) if c else [0.0] * 4,
+            "lines": list(c.lines) if c else [(1.0, 0.0, 0.0)] * 4, "contact_active": list(c.active) if c else [0] * 4,
+            "ligament_active": list(self.ligaments.active) if self.ligaments else [],
+        }
+
+    def run_compiled(self, exchange: compiled.CompiledExchange, max_steps: int) -> int:
+        """``run`` with the exchange step in compiled code: before every 1 ms step exudyn calls back, the body's
+        coordinates go to ``exchange.step``, which does what ``_finish_step``, the controller and ``_begin_step``
+        do in ``run`` (the same bits, tested), and what it decided (forces, contact and connector state) goes
+        to exudyn. Returns the steps taken; after it the Mechanics is at the last state, as after ``run``.
+
+        A stop (``STOP``: a fall, an FMU outcome, a margin error) ends the run like a controller returning None;
+        the exchange says why. Needs ``reuse_jacobian`` (the default)."""
+        if not self.config.reuse_jacobian:
+            raise MechanicsError("run_compiled needs MechanicsConfig.reuse_jacobian = True")
+        start_index = self._step_index
+        if max_steps <= 0:
+            return 0
+        it = self._it
+        bits = exchange.step(0, it.newtonJacobiCount, it.newtonSteps, 0)
+        if bits & compiled.STOP:
+            self._adopt_compiled(exchange)
+            return 0
+        self._write_compiled_forces(exchange)
+        self._refresh_jacobian = bool(bits & compiled.REFRESH_JACOBIAN)
+        n = self._step_index
+        it.currentTime = n * STEP_S
+        it.endTime = (start_index + max_steps) * STEP_S
+        self._interval_end = (n + 1) * STEP_S
+        self._exchange = exchange
+        self._callback_error = None
+        self._solver.SetUserFunctionInitializeStep(self.mbs, self._compiled_initialize_step)
+        stopped = False
+        try:
+            ok = self._solver.SolveSteps(self.mbs, self._settings)
+        except BaseException as exc:
+            if exc is not self._callback_error:
+                raise MechanicsError(f"exudyn step at t = {self.time:.3f} s failed: {exc}") from exc
+            if not isinstance(exc, _StopRun):
+                raise
+            stopped = True
+        finally:
+            self._exchange = None
+            self._solver.SetUserFunctionInitializeStep(self.mbs, self._initialize_step)
+        if not stopped:
+            if not ok:
+                raise MechanicsError(f"exudyn step at t = {self.time:.3f} s failed: {self._solver.GetErrorString()}")
+            sd = self._system_data
+            exchange.q[:] = sd.GetODE2Coordinates()
+            exchange.qt[:] = sd.GetODE2Coordinates_t()
+            self._step_index += 1
+            bits = exchange.step(1, it.newtonJacobiCount, it.newtonSteps, 1)  # the last state, observed
+            if bits & compiled.DISCRETE_CHANGED:
+                self._apply_compiled(exchange)
+        self._adopt_compiled(exchange)
+        return self._step_index - start_index
+
+    def _compiled_initialize_step(self, solver: exu.MainSolverImplicitSecondOrder, mbs: exu.MainSystem,
+                                  settings: exu.SimulationSettings) -> bool:
+        """The InitializeStep of run_compiled: _run_initialize_step with the exchange in compiled code."""
+        try:
+            it, conv = self._it, self._conv
+            t = it.currentTime
+            if t >= self._interval_end - 1e-10:  # this 1 ms step is complete
+                exchange = self._exchange
+                sd = self._system_data
+                exchange.q[:] = sd.GetODE2Coordinates()
+                exchange.qt[:] = sd.GetODE2Coordinates_t()
+                n = self._step_index = self._step_index + 1
+                bits = exchange.step(1, it.newtonJacobiCount, it.newtonSteps, 0)
+                if bits & compiled.DISCRETE_CHANGED:
+                    self._apply_compiled(exchange)
+                if bits & compiled.STOP or (bits & compiled.PROGRESS and exchange.tick()):
+                    raise _StopRun
+                self._write_compiled_forces(exchange)
+                self._refresh_jacobian = refresh = bool(bits & compiled.REFRESH_JACOBIAN)
+                t = n * STEP_S
+                end = self._interval_end = (n + 1) * STEP_S
+                dt = self._max_step
+                if refresh:
+                    conv.jacobianUpdateRequested = True
+                elif conv.jacobianUpdateRequested:
+                    conv.jacobianUpdateRequested = False
+            else:  # the next sub-step of a halved step, or a retry
+                end = self._interval_end
+                dt = it.currentStepSize
+                if not self._refresh_jacobian and conv.jacobianUpdateRequested:
+                    conv.jacobianUpdateRequested = False
+            if t + dt > end:
+                dt = end - t
+            if dt != it.currentStepSize:
+                it.currentStepSize = dt
+            t += dt
+            it.currentTime = t
+            self._system_data.SetTime(t)
+        except BaseException as exc:
+            self._callback_error = exc
+            raise
+        return True
+
+    def _write_compiled_forces(self, exchange: compiled.CompiledExchange) -> None:
+        views = self._compiled_force_views
+        if views is None or views[0] is not exchange:
+            force = exchange.force
+            views = self._compiled_force_views = (exchange, [
+                (obj, force[3 * bodies[0]:3 * bodies[-1] + 3])
+                for (obj, _), bodies in zip(self._force_groups, _FORCE_GROUP_BODIES, strict=True)])
+        set_parameter = self.mbs.SetObjectParameter
+        for obj, view in views[1]:
+            set_parameter(obj, "forceVector", view)
+
+    def _apply_compiled(self, exchange: Any) -> None:
+        """Hand the contact and connector state the compiled step decided to exudyn."""
+        if self.contact is not None:
+            for i in range(4):
+                self.contact.adopt(i, int(exchange.segment[i]), (float(exchange.anchor_x[i]),
+                                   float(exchange.anchor_y[i])), float(exchange.anchor_t[i]),
+                                   float(exchange.mode[i]), bool(exchange.contact_active[i]))
+        if self.ligaments is not None:
+            for k in range(len(self.ligaments.active)):
+                self.ligaments.adopt(k, bool(exchange.ligament_active[k]))
+
+    def _adopt_compiled(self, exchange: Any) -> None:
+        """After run_compiled: the Python state as the compiled step left it (sensors(), fall_reason(), ...)."""
+        sd = self._system_data
+        self._q = sd.GetODE2Coordinates()
+        self._qt = sd.GetODE2Coordinates_t()
+        self._forces = [tuple(f) for f in exchange.forces.tolist()]
+        self._contact_points = [tuple(p) for p in exchange.points.tolist()]
+        self._apply_compiled(exchange)
+        self._refresh_jacobian = bool(exchange.refresh_jacobian)
+        self._jacobians = int(exchange.jacobians)
+        self._extra_iterations = int(exchange.extra_iterations)
+        self._fall = self._check_fall(self._q.tolist(), self._qt.tolist())
+
     def _begin_step(self, torques: np.ndarray | list[float]) -> None:
         """Write the generalized forces of the coming step and decide whether it starts with a new Jacobian."""
         if type(torques) is list and len(torques) == 6:
@@ -476,24 +678,21 @@ class Mechanics:
     # ------------------------------------------------------------------ outputs
     def sensors(self) -> Sensors:
         """The body state at ``time`` (conventions.md)."""
-        q, qt = self._q, self._qt
-        lin = self._position_map.dot(q)  # .dot: the same BLAS call as @, without the ufunc overhead
-        lin += self._position_offset
-        rate = self._velocity_map.dot(qt)
+        lin, rate = self.sensor_sums(self._q.tolist(), self._qt.tolist())
         (hx, hy), (bx, by), (rhx, rhy), (rbx, rby) = self._forces
         # positional arguments, in the field order of Sensors (keywords cost 0.5 us more per call)
         return Sensors(
             self._step_index * STEP_S,  # time
-            lin[0:6],  # joint_angle
-            rate[0:6],  # joint_velocity
-            float(lin[6]),  # trunk_pitch
-            float(rate[6]),  # trunk_pitch_rate
+            np.array(lin[0:6]),  # joint_angle
+            np.array(rate[0:6]),  # joint_velocity
+            lin[6],  # trunk_pitch
+            rate[6],  # trunk_pitch_rate
             np.array((hx + bx, hy + by, rhx + rbx, rhy + rby)).reshape(2, 2),  # grf
             np.array(self._contact_points),  # contact_points
-            lin[7:9],  # com_position
-            rate[7:9],  # com_velocity
-            float(self._kinetic_weights.dot(qt * qt)),  # kinetic_energy
-            float(lin[9]),  # potential_energy
+            np.array(lin[7:9]),  # com_position
+            np.array(rate[7:9]),  # com_velocity
+            self.kinetic_energy(),  # kinetic_energy
+            lin[9],  # potential_energy
         )
 
     def controller_values(self) -> list[float]:
@@ -501,10 +700,7 @@ class Mechanics:
         joint velocities, trunk pitch, trunk pitch rate, the vertical ground force on the left and on the right
         foot, and the centre-of-mass x: the same numbers as the fields of ``sensors()``, bit for bit, at about a
         quarter of its cost (no Sensors record with its seven arrays is built)."""
-        lin = self._position_map.dot(self._q)  # the same products and sums as in sensors()
-        lin += self._position_offset
-        rate = self._velocity_map.dot(self._qt).tolist()
-        angles = lin.tolist()
+        angles, rate = self.sensor_sums(self._q.tolist(), self._qt.tolist())
         self._linear_values = (self._step_index, angles, rate)  # for channel_values() at the same step
         (_, hy), (_, by), (_, rhy), (_, rby) = self._forces
         return angles[0:6] + rate[0:6] + [angles[6], rate[6], hy + by, rhy + rby, angles[7]]
@@ -513,17 +709,16 @@ class Mechanics:
         """The values of the trace channels the mechanics adds (``runs.channels.MECHANICS_CHANNELS``, in order)
         as a list of 37 floats: the same numbers as the fields of ``sensors()`` and ``segment_poses()``, bit for
         bit, without building them (the master records this every recorded step). Cheapest right after
-        ``controller_values()`` at the same step, whose linear maps it reuses."""
+        ``controller_values()`` at the same step, whose sums it reuses."""
         cached = self._linear_values
         if cached is None or cached[0] != self._step_index:
             self.controller_values()
             cached = self._linear_values
         _, lin, rate = cached
-        qt = self._qt
         (hx, _), (bx, _), (rhx, _), (rbx, _) = self._forces
         (p0x, p0y), (p1x, p1y), (p2x, p2y), (p3x, p3y) = self._contact_points
         return [lin[7], lin[8], rate[7], rate[8], hx + bx, rhx + rbx, p0x, p0y, p1x, p1y, p2x, p2y, p3x, p3y,
-                float(self._kinetic_weights.dot(qt * qt)), lin[9], *self._q.tolist()]
+                self.kinetic_energy(), lin[9], *self._q.tolist()]
 
     def contact_forces(self) -> np.ndarray:
         """(4, 2) force of the ground on left heel, left ball, right heel, right ball (N)."""

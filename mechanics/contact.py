@@ -229,6 +229,23 @@ class GroundContact:
                 changed = True
         return forces, changed
 
+    def adopt(self, i: int, segment: int, anchor: tuple[float, float], anchor_t: float, mode: float,
+              active: bool) -> None:
+        """Take point i's discrete state as a compiled exchange step decided it (Mechanics.run_compiled), handing
+        to exudyn only what differs from the state last set."""
+        if segment != self.segment[i]:
+            self.anchor[i] = anchor
+            self.set_line(i, segment)  # sets the line and re-expresses the anchor, as update() does
+        if anchor != self.anchor[i] or anchor_t != self._anchor_t[i]:
+            self.anchor[i] = anchor
+            self._anchor_t[i] = anchor_t
+            self._vars[i][3].SetValue(anchor_t)
+        if mode != self.mode[i]:
+            self._set_mode(i, mode)
+        if active != self.active[i]:
+            self.mbs.SetObjectParameter(self.objects[i], "activeConnector", active)
+            self.active[i] = active
+
     def _set_mode(self, i: int, mode: float) -> None:
         self.mode[i] = mode
         self._vars[i][4].SetValue(mode)

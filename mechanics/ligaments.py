@@ -87,6 +87,16 @@ class Ligaments:
                 active[k] = near
 
 
+    def adopt(self, k: int, active: bool) -> None:
+        """Switch connector k as a compiled exchange step decided (Mechanics.run_compiled)."""
+        if active != self.active[k]:
+            self.mbs.SetObjectParameter(self.objects[k], "activeConnector", active)
+            self.active[k] = active
+
+    def watch_list(self) -> list[tuple[int, int, float, float, float, float, int]]:
+        """Per connector: (proximal, distal angle coordinate, constant, sign, lower, upper limit, joint)."""
+        return [(*w, j) for w, j in zip(self._watch, self.joint_of_object, strict=True)]
+
 def _limit_law(k: float, omega: float, constant: float, sign: float, lower: float | None, upper: float | None):
     """Symbolic user function of one joint: phi = constant + sign * u (kinematics.JOINTS)."""
 

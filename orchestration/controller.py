@@ -199,6 +199,26 @@ class ControllerFmu:
         if status > FMI2_WARNING:
             self._check(status, "fmi2GetInteger")
 
+    def native_handles(self) -> dict:
+        """What a compiled master needs to drive this instance through the FMU's own exported functions: the
+        component, the addresses of fmi2SetReal / fmi2GetReal / fmi2GetInteger / fmi2DoStep in the loaded
+        binary, and the value-reference and value arrays of `inputs`, `outputs` and `watch_integers`."""
+        ints = getattr(self, "_vr_int", None)
+        return {
+            "component": self._c_component.value,
+            "set_real": _address(self._set_real), "get_real": _address(self._get_real),
+            "get_integer": _address(self._get_integer), "do_step": _address(self._do_step),
+            "vr_in": ctypes.addressof(self._vr_in), "vr_out": ctypes.addressof(self._vr_out),
+            "vr_int": ctypes.addressof(ints) if ints is not None else None,
+            "n_in": self._n_in, "n_out": self._n_out, "n_int": len(ints) if ints is not None else 0,
+            "u": ctypes.addressof(self._u), "y": ctypes.addressof(self._y),
+            "limb": ctypes.addressof(self._ints) if ints is not None else None,
+        }
+
+    def raise_for(self, status: int, call: str) -> None:
+        """Raise the ControllerError of a failed call, with the FMU's last log lines (as `step` does)."""
+        self._check(status, call)
+
     # -- teardown ------------------------------------------------------------------------------------
 
     def close(self) -> None:

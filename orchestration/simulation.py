@@ -39,11 +39,14 @@ class StepTiming:
 
     n_steps: int
     wall_s: float
-    fmu_s: float  # fmi2SetReal + fmi2DoStep + fmi2GetReal
-    mechanics_s: float  # Mechanics.step + Mechanics.sensors
+    fmu_s: float | None  # fmi2SetReal + fmi2DoStep + fmi2GetReal (None: the native step, not split)
+    mechanics_s: float | None  # Mechanics.step + Mechanics.sensors
 
     def per_step_us(self) -> dict[str, float]:
+        """Microseconds per step: total, and for the Python path its split (NaN for the native step)."""
         n = max(1, self.n_steps)
+        if self.fmu_s is None or self.mechanics_s is None:
+            return {"total": 1e6 * self.wall_s / n, "fmu": math.nan, "mechanics": math.nan, "master": math.nan}
         master = self.wall_s - self.fmu_s - self.mechanics_s
         return {"total": 1e6 * self.wall_s / n, "fmu": 1e6 * self.fmu_s / n,
                 "mechanics": 1e6 * self.mechanics_s / n, "master": 1e6 * master / n}
@@ -76,6 +79,7 @@ class _Recorder:
         self.names: list[str] = []
         self.every = every
         self._copies: list[tuple[int, int, np.ndarray | None]] = []  # per block: dest start, stop, picks
+        self._block_sizes = [len(block) for block in blocks]
         for block in blocks:
             picks = [i for i, name in enumerate(block) if any(fnmatch.fnmatchcase(name, p) for p in patterns)]
             start = len(self.names)
@@ -98,6 +102,14 @@ class _Recorder:
         self.time[r] = t
         self.rows = r + 1
 
+    def column_sources(self) -> list[int]:
+        """Per trace column, its index in the concatenation of the source blocks (the compiled step's row)."""
+        sources, offset = [], 0
+        for (start, stop, picks), size in zip(self._copies, self._block_sizes, strict=True):
+            sources += [offset + i for i in (range(stop - start) if picks is None else picks.tolist())]
+            offset += size
+        return sources
+
     def trace(self) -> Trace:
         return Trace(time=self.time[: self.rows].copy(), names=list(self.names),
                      values=self.values[: self.rows].copy())
@@ -111,6 +123,42 @@ class RunInterrupted(KeyboardInterrupt):
         self.result = result
 
 
+MASTERS = ("native", "python")
+"""The two implementations of the exchange step: the compiled one (orchestration/native, the default) and the
+Python reference path below. Both give the same trace, bit for bit (tests/orchestration/test_native_master.py)."""
+
+
+@dataclass
+class _Setup:
+    """Everything one run needs, built and checked before the first step."""
+
+    scenario: Scenario
+    source: str
+    params: dict[str, Any]
+    interface: Any
+    mech: Mechanics
+    fmu: ControllerFmu
+    inputs: list[str]
+    outputs: list[str]
+    i_energy: int
+    schedule: np.ndarray | None
+    recorder: _Recorder | None
+    limb_states: np.ndarray | None
+    signals: AnalysisSignals
+
+
+@dataclass
+class _Outcome:
+    """What the stepping loop leaves: why it ended (None: the whole duration), and the wall times."""
+
+    stop_reason: str | None = None
+    fall_reason: str | None = None
+    interrupted: bool = False
+    initialized: bool = False
+    fmu_s: float | None = None
+    mechanics_s: float | None = None
+
+
 def simulate(
     scenario: Scenario,
     *,
@@ -118,9 +166,64 @@ def simulate(
     fmu_path: Path | None = None,
     record: bool = True,
     progress: bool = False,
+    master: str = "native",
 ) -> RunResult:
-    """Run one scenario and return its summary (always) and trace (if `record`)."""
+    """Run one scenario and return its summary (always) and trace (if `record`).
+
+    `master` chooses the implementation of the exchange step (MASTERS); "native" falls back to "python" where
+    the compiled step cannot be built (no C compiler), and the provenance says which one ran."""
+    if master not in MASTERS:
+        raise ValueError(f"simulate(master={master!r}): expected one of {MASTERS}")
     fmu_path = Path(fmu_path) if fmu_path is not None else default_fmu_path()
+    setup = _prepare(scenario, overrides, fmu_path, record)
+    master_used = master
+    if master == "native":
+        from .native.library import available
+
+        why_not = available()
+        if why_not is not None:
+            master_used = f"python (the compiled step is unavailable: {why_not})"
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=round(scenario.duration_s), unit="s", desc=scenario.name, leave=False)
+    outcome = _Outcome()
+    started = wallclock.perf_counter()
+    try:
+        _initialize(setup, outcome)
+        with interrupt.deferred():
+            if master_used == "native":
+                _step_native(setup, outcome, bar)
+            else:
+                _step_python(setup, outcome, bar)
+    except MechanicsError as exc:
+        outcome.stop_reason = f"mechanics solver failed at t = {setup.mech.time:.3f} s: {exc}"
+    except ControllerError as exc:
+        if not outcome.initialized:  # the FMU refused these parameters (e.g. delays not whole neural steps)
+            raise ParamsError(f"{scenario.params_file} (via {setup.source}): the controller FMU refused the "
+                              f"parameters: {exc}") from None
+        outcome.stop_reason = f"controller FMU error at t = {setup.mech.time:.3f} s: {exc}"
+    except KeyboardInterrupt as exc:
+        outcome.stop_reason = f"interrupted by {exc.args[0] if exc.args else 'SIGINT'} at t = {setup.mech.time:.3f} s"
+        outcome.interrupted = True
+    except SystemError as exc:  # a KeyboardInterrupt raised inside the solver's binding (runs/interrupt.py)
+        if not isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
+            raise
+        outcome.stop_reason = f"interrupted at t = {setup.mech.time:.3f} s"
+        outcome.interrupted = True
+    finally:
+        if bar is not None:
+            bar.close()
+        messages = list(setup.fmu.messages)
+        setup.fmu.close()
+    wall = wallclock.perf_counter() - started
+    return _result(setup, outcome, wall, messages, fmu_path, master_used)
+
+
+def _prepare(scenario: Scenario, overrides: Mapping[str, float | int | bool] | None, fmu_path: Path,
+             record: bool) -> _Setup:
+    """Check the parameters, build the body, choose the exchanged and recorded channels, load the FMU."""
     interface = read_interface(fmu_path)
     source = str(scenario.source or scenario.name)
     params = check_params(scenario.params, interface, f"{scenario.params_file} (via {source})")
@@ -141,15 +244,13 @@ def simulate(
     patterns = scenario.record.channels if record else []
     outputs = ch.TORQUES + [n for n in real_outputs if n not in ch.TORQUES and (
         n == ch.METABOLIC_ENERGY or any(fnmatch.fnmatchcase(n, p) for p in patterns))]
-    i_energy = outputs.index(ch.METABOLIC_ENERGY)
-    h = EXCHANGE_STEP_S
     n_steps = scenario.n_steps
     inputs = list(ch.FMU_INPUTS)
     schedule = None
     if scenario.supraspinal:  # 3FBL: omega and mu driven every exchange step (docs/cpg.md)
         inputs += ch.SUPRASPINAL_INPUTS
-        schedule = np.column_stack(supraspinal_series(scenario.resolved_supraspinal(), np.arange(n_steps + 1) * h))
-
+        schedule = np.column_stack(supraspinal_series(scenario.resolved_supraspinal(),
+                                                      np.arange(n_steps + 1) * EXCHANGE_STEP_S))
     recorder = None
     if record:
         every = scenario.record.every_n_steps
@@ -160,50 +261,55 @@ def simulate(
             raise ScenarioError(f"{source} [record]: channels = {scenario.record.channels!r} match none of the "
                                 f"{n_all} channels (docs/outputs.md lists them)")
     fmu = ControllerFmu(fmu_path, inputs, outputs)
-    if recorder is not None:
-        limb_states = fmu.watch_integers(ch.LIMB_STATES)
+    limb_states = fmu.watch_integers(ch.LIMB_STATES) if recorder is not None else None
+    return _Setup(scenario, source, params, interface, mech, fmu, inputs, outputs,
+                  outputs.index(ch.METABOLIC_ENERGY), schedule, recorder, limb_states,
+                  AnalysisSignals.allocate(n_steps + 1))
 
-    signals = AnalysisSignals.allocate(n_steps + 1)
-    stop_reason: str | None = None
-    fall_reason: str | None = None
-    initialized = interrupted = False
-    bar = None
-    if progress:
-        from tqdm import tqdm
 
-        bar = tqdm(total=round(scenario.duration_s), unit="s", desc=scenario.name, leave=False)
+def _initialize(setup: _Setup, outcome: _Outcome) -> None:
+    """Parameters and the first inputs into the FMU, which computes its initial muscle equilibrium from them."""
+    u = setup.fmu.inputs
+    u[:N_BODY_INPUTS] = setup.mech.controller_values()[:N_BODY_INPUTS]
+    if setup.schedule is not None:
+        u[ch.I_SUPRASPINAL] = setup.schedule[0]
+    setup.fmu.initialize(setup.params, u.copy(), stop_time=setup.scenario.n_steps * EXCHANGE_STEP_S)
+    outcome.initialized = True
+
+
+def _step_python(setup: _Setup, outcome: _Outcome, bar: Any) -> None:
+    """The reference exchange step in Python: Mechanics.run calls exchange() before every 1 ms body step."""
+    mech, fmu, recorder, signals = setup.mech, setup.fmu, setup.recorder, setup.signals
+    h, schedule, i_energy, limb_states = EXCHANGE_STEP_S, setup.schedule, setup.i_energy, setup.limb_states
+    u, y = fmu.inputs, fmu.outputs
     clock = wallclock.perf_counter
-    fmu_time = mech_time = 0.0
-    started = clock()
-    u = fmu.inputs
-    y = fmu.outputs
-    mark = started  # clock at the end of the last exchange: the body steps from there to the next one
+    outcome.fmu_s = outcome.mechanics_s = 0.0
+    mark = clock()  # clock at the end of the last exchange: the body steps from there to the next one
 
     def observe(n: int, values: list[float]) -> bool:
         """Signals, trace row and fall check at t_n = n h; False (with the stop reason set) if the run ends."""
-        nonlocal stop_reason, fall_reason
         t = n * h
         _store_signals(signals, n, t, values, float(y[i_energy]))
         if recorder is not None and n % recorder.every == 0:
             fmu.read_integers()
             recorder.add(t, u, y, limb_states, mech.channel_values())
-        fall_reason = mech.fall_reason()
-        if fall_reason is not None:
-            stop_reason = f"fell at t = {t:.3f} s: {fall_reason}"
+        outcome.fall_reason = mech.fall_reason()
+        if outcome.fall_reason is not None:
+            outcome.stop_reason = f"fell at t = {t:.3f} s: {outcome.fall_reason}"
             return False
         return True
 
     def exchange() -> list[float] | None:
         """One exchange step, called by Mechanics.run before every body step: record, FMU step from t_n to
         t_n + h; returns the torques to hold during the body step, or None to end the run."""
-        nonlocal stop_reason, fmu_time, mech_time, mark, interrupted
+        nonlocal mark
         if interrupt.requested is not None:  # Ctrl-C or SIGTERM in the CLI (runs/interrupt.py)
-            stop_reason = f"interrupted by {interrupt.requested} at t = {mech.step_index * h:.3f} s"
-            interrupted = True
+            outcome.stop_reason = f"interrupted by {interrupt.requested} at t = {mech.step_index * h:.3f} s"
+            outcome.interrupted = True
             return None
         values = mech.controller_values()
         c1 = clock()
-        mech_time += c1 - mark  # the body step since the last exchange, and reading its sensors
+        outcome.mechanics_s += c1 - mark  # the body step since the last exchange, and reading its sensors
         n = mech.step_index
         if not observe(n, values):
             return None
@@ -214,69 +320,89 @@ def simulate(
         c2 = clock()
         status = fmu.step(t, h)
         mark = clock()
-        fmu_time += mark - c2
+        outcome.fmu_s += mark - c2
         if status == FMI2_DISCARD:
-            stop_reason = f"controller FMU discarded the step at t = {t:.3f} s"
+            outcome.stop_reason = f"controller FMU discarded the step at t = {t:.3f} s"
             return None
         torques = y[:6].tolist()  # a list of 6 floats: Mechanics takes it as it is
         if not all(map(math.isfinite, torques)):
-            stop_reason = f"controller FMU returned non-finite torques at t = {t:.3f} s"
+            outcome.stop_reason = f"controller FMU returned non-finite torques at t = {t:.3f} s"
             return None
         if bar is not None and n % 1000 == 999:
             bar.update(1)
         return torques
 
-    try:
-        u[:N_BODY_INPUTS] = mech.controller_values()[:N_BODY_INPUTS]
-        if schedule is not None:
-            u[ch.I_SUPRASPINAL] = schedule[0]
-        fmu.initialize(params, u.copy(), stop_time=n_steps * h)
-        initialized = True
-        mark = clock()
-        # the body advances inside one solver call and asks exchange() for the torques before every step
-        with interrupt.deferred():
-            mech.run(exchange, n_steps)
-        if stop_reason is None:  # all n_steps done: the final state
-            values = mech.controller_values()
-            mech_time += clock() - mark
-            observe(mech.step_index, values)
-    except MechanicsError as exc:
-        stop_reason = f"mechanics solver failed at t = {mech.time:.3f} s: {exc}"
-    except ControllerError as exc:
-        if not initialized:  # the FMU refused these parameters (e.g. delays not whole neural steps)
-            raise ParamsError(f"{scenario.params_file} (via {source}): the controller FMU refused the "
-                              f"parameters: {exc}") from None
-        stop_reason = f"controller FMU error at t = {mech.time:.3f} s: {exc}"
-    except KeyboardInterrupt as exc:
-        stop_reason = f"interrupted by {exc.args[0] if exc.args else 'SIGINT'} at t = {mech.time:.3f} s"
-        interrupted = True
-    except SystemError as exc:  # a KeyboardInterrupt raised inside the solver's binding (runs/interrupt.py)
-        if not isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
-            raise
-        stop_reason = f"interrupted at t = {mech.time:.3f} s"
-        interrupted = True
-    finally:
-        if bar is not None:
-            bar.close()
-        messages = list(fmu.messages)
-        fmu.close()
-    wall = wallclock.perf_counter() - started
-    n = mech.step_index
+    mark = clock()
+    # the body advances inside one solver call and asks exchange() for the torques before every step
+    mech.run(exchange, setup.scenario.n_steps)
+    if outcome.stop_reason is None:  # all n_steps done: the final state
+        values = mech.controller_values()
+        outcome.mechanics_s += clock() - mark
+        observe(mech.step_index, values)
 
-    summary = summarise(signals.upto(n), stop_reason=stop_reason, fall_reason=fall_reason)
+
+def _step_native(setup: _Setup, outcome: _Outcome, bar: Any) -> None:
+    """The compiled exchange step (orchestration/native): the same work as _step_python, in one C call per step."""
+    from .native.master import STOP_FMU_ERROR, STOP_MECHANICS, NativeExchange
+
+    recorder = setup.recorder
+
+    def tick() -> bool:  # once per simulated second: progress, and Ctrl-C or SIGTERM (runs/interrupt.py)
+        if bar is not None:
+            bar.update(1)
+        return interrupt.requested is not None
+
+    columns: list[int] = []
+    if recorder is not None:
+        columns = recorder.column_sources()
+    signals = setup.signals
+    exchange = NativeExchange(
+        setup.mech, setup.fmu.native_handles(), i_energy=setup.i_energy, schedule=setup.schedule,
+        signals=[signals.time, signals.com_x, signals.grf_left, signals.grf_right, signals.knee_left,
+                 signals.knee_right, signals.energy],
+        record=recorder is not None, every=recorder.every if recorder is not None else 1, column_source=columns,
+        trace_time=recorder.time if recorder is not None else None,
+        trace_values=recorder.values if recorder is not None else None, tick=tick)
+    try:
+        setup.mech.run_compiled(exchange, setup.scenario.n_steps)
+        if recorder is not None:
+            recorder.rows = exchange.rows
+        stop = exchange.stop
+        if stop == STOP_FMU_ERROR:
+            call, status = exchange.failed_call()
+            setup.fmu.raise_for(status, call)
+        if stop == STOP_MECHANICS:
+            raise MechanicsError(exchange.message)
+        if stop:
+            outcome.stop_reason = exchange.message
+            outcome.fall_reason = exchange.fall_reason or None
+        elif interrupt.requested is not None and setup.mech.step_index < setup.scenario.n_steps:
+            outcome.stop_reason = f"interrupted by {interrupt.requested} at t = {setup.mech.time:.3f} s"
+            outcome.interrupted = True
+    finally:
+        exchange.close()
+
+
+def _result(setup: _Setup, outcome: _Outcome, wall: float, messages: list[str], fmu_path: Path,
+            master: str) -> RunResult:
+    """Summary, timing, provenance and trace of a finished (or stopped) run."""
+    n = setup.mech.step_index
+    h = EXCHANGE_STEP_S
+    summary = summarise(setup.signals.upto(n), stop_reason=outcome.stop_reason, fall_reason=outcome.fall_reason)
     summary["wall_time_s"] = wall
     summary["realtime_factor"] = (n * h) / wall if wall > 0 else math.inf
-    timing = StepTiming(n_steps=n, wall_s=wall, fmu_s=fmu_time, mechanics_s=mech_time)
+    timing = StepTiming(n_steps=n, wall_s=wall, fmu_s=outcome.fmu_s, mechanics_s=outcome.mechanics_s)
     provenance = {
-        "scenario": scenario.to_provenance(),
-        "parameters": params,
-        "fmu": {"path": str(fmu_path), "guid": interface.guid},
+        "scenario": setup.scenario.to_provenance(),
+        "parameters": setup.params,
+        "fmu": {"path": str(fmu_path), "guid": setup.interface.guid},
         "exchange_step_s": h,
+        "master": master,
     }
-    trace = recorder.trace() if recorder is not None else None
-    result = RunResult(summary=summary, trace=trace, stop_reason=stop_reason, fmu_messages=messages,
-                       provenance=provenance, timing=timing, interrupted=interrupted)
-    if interrupted:
+    trace = setup.recorder.trace() if setup.recorder is not None else None
+    result = RunResult(summary=summary, trace=trace, stop_reason=outcome.stop_reason, fmu_messages=messages,
+                       provenance=provenance, timing=timing, interrupted=outcome.interrupted)
+    if outcome.interrupted:
         raise RunInterrupted(result)
     return result
 

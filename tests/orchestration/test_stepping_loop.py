@@ -4,6 +4,7 @@ Mechanics.controller_values(): the same numbers as through Sensors, in the layou
 import dataclasses
 import fnmatch
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -57,7 +58,9 @@ def test_recorded_and_unrecorded_runs_agree_to_the_bit() -> None:
         result.summary.pop("realtime_factor")
     assert json.dumps(recorded.summary, sort_keys=True) == json.dumps(plain.summary, sort_keys=True)
     assert recorded.stop_reason is None and plain.timing.n_steps == 1500
-    split = plain.timing.per_step_us()
+    # the Python reference path splits its wall time into FMU, mechanics and master; the native step cannot
+    assert plain.timing.per_step_us()["total"] > 0.0 and math.isnan(plain.timing.per_step_us()["fmu"])
+    split = simulate(scenario, record=False, master="python").timing.per_step_us()
     assert min(split.values()) > 0.0
     assert abs(split["fmu"] + split["mechanics"] + split["master"] - split["total"]) < 1e-6 * split["total"]
 

@@ -1,0 +1,2 @@
+"""The compiled exchange step of the master (exchange.c), loaded with ctypes: docs/performance.md, "The native
+step"."""
