@@ -229,7 +229,8 @@ def _run_and_write(scenario_path: str, out_dir: str, args: argparse.Namespace) -
     overrides = _parse_set(getattr(args, "set", None) or [])
     folder.probe()
     try:
-        result = simulate(scenario, overrides=overrides, progress=sys.stderr.isatty() or scenario.duration_s > 5)
+        result = simulate(scenario, overrides=overrides, progress=sys.stderr.isatty() or scenario.duration_s > 5,
+                          master=getattr(args, "master", "native"))
     except RunInterrupted as stop:
         if not getattr(args, "keep_partial", False):
             print(f"reflexwalk {args.command}: {stop.result.stop_reason}; {out_dir} is left as it was",
@@ -317,6 +318,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="on Ctrl-C, write the partial run to DIR marked complete = false "
                             "(default: DIR is left as it was)")
         p.add_argument("--animate", action="store_true", help="also write DIR/walk.mp4 (reflexwalk animate)")
+        p.add_argument("--master", choices=("native", "python"), default="native",
+                       help="exchange step: native (compiled, the default) or python (the readable reference "
+                            "path; the same trace bit for bit, slower)")
         norm_option(p)
 
     def norm_option(p: argparse.ArgumentParser) -> None:
