@@ -2,7 +2,8 @@
 
 The lead's `reflexwalk.cli` wires this in with `configure_parser` and `run`; `main` runs it standalone
 (`python -m reflexwalk.optimize.cli`). Mistakes in the CONFIG or the run folder print one line and exit 2;
-Ctrl-C or SIGTERM exits 130 after the last complete generation is checkpointed (continue with --resume).
+Ctrl-C or SIGTERM exits 130 and says what was saved: a checkpoint (continue with --resume; from the first
+generation when none was complete) or nothing yet (run the command again).
 """
 
 from __future__ import annotations
@@ -64,6 +65,21 @@ def _dashboard(args: argparse.Namespace) -> str:
     return check_dashboard_address(value)
 
 
+def _interrupted(out: Path) -> str:
+    """What an interrupt left in the run folder, and how to go on from there (issue 28)."""
+    from .run_folder import RunFolder
+
+    try:
+        done = int(RunFolder(out).read_checkpoint()["generations_done"])
+    except (UserError, OSError, KeyError, TypeError, ValueError):
+        return (f"interrupted before anything was saved in {out}; run the same command again to start from the "
+                "beginning")
+    if done == 0:
+        return (f"interrupted in generation 1, before any generation was saved; --resume starts it from the "
+                f"beginning (run folder {out})")
+    return f"interrupted; continue with --resume ({done} complete generations are saved in {out})"
+
+
 def run(args: argparse.Namespace) -> int:
     from .run import optimize
 
@@ -84,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"reflexwalk optimize: {exc}", file=sys.stderr)
         return EXIT_USER_ERROR
     except KeyboardInterrupt:
-        print(f"reflexwalk optimize: interrupted; continue with --resume (run folder {args.out})", file=sys.stderr)
+        print(f"reflexwalk optimize: {_interrupted(args.out)}", file=sys.stderr)
         return EXIT_INTERRUPTED
     finally:
         if in_main_thread:

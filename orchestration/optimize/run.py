@@ -248,12 +248,24 @@ class Optimization:
 
     def run(self, client: Any, resume: bool = False,
             on_generation: Callable[[GenerationReport], None] | None = None) -> OptimizeResult:
-        if resume:
+        if resume and not self.folder.checkpoint_path.exists() and self.folder.path.is_dir():
+            # interrupted before its first checkpoint: nothing to continue, so the run starts cleanly; history
+            # lines without a checkpoint belong to a generation that was never saved (issue 28)
+            log.info("%s: no generation was saved yet; starting from the beginning", self.folder.path)
+            self.folder.read_history(0)
+            resume = False
+        elif resume:
             self.folder.read_checkpoint()  # a missing or unreadable checkpoint is reported before anything else
         else:
             self.folder.create()
         self._freeze_fmu()
-        elapsed_before = self._resume() if resume else 0.0
+        if resume:
+            elapsed_before = self._resume()
+            log.info("resuming %s after %d of %d generations", self.folder.path, self.generations_done,
+                     self.config.generations)
+        else:
+            elapsed_before = 0.0
+            self._checkpoint(0.0)  # from here on, an interrupt at any moment leaves a run that --resume continues
         pool = EvaluationPool(client, self.config.timeout_s)
         started = time.perf_counter()
         try:

@@ -232,3 +232,87 @@ def test_a_bad_dashboard_address_exits_2(tmp_path: Path, capsys: pytest.CaptureF
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and fragment in err, err
     assert not (tmp_path / "run").exists()
+
+
+# -- issue 28 item 7: an optimization interrupted at any moment resumes, or starts cleanly --------------------
+
+def _raise_once(function: Any, after: bool = False) -> Any:
+    """`function`, raising KeyboardInterrupt (a Ctrl-C) at its first call, before or after doing its work."""
+    calls = [0]
+
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        calls[0] += 1
+        if calls[0] == 1 and not after:
+            raise KeyboardInterrupt
+        value = function(*args, **kwargs)
+        if calls[0] == 1:
+            raise KeyboardInterrupt
+        return value
+
+    return wrapper
+
+
+INTERRUPTIONS = {
+    # before anything of the run is saved (the folder exists, no checkpoint yet)
+    "before-the-first-generation": ("reflexwalk.optimize.run.Optimization._freeze_fmu", False),
+    "during-the-first-generation": ("reflexwalk.optimize.dask_pool.EvaluationPool.map", False),
+    # its records are on disk, the checkpoint not yet: resume was refused, and a new start too
+    "between-history-and-checkpoint": ("reflexwalk.optimize.run_folder.RunFolder.append_generation", True),
+}
+
+
+@pytest.mark.parametrize("moment", list(INTERRUPTIONS))
+def test_an_interrupt_in_the_first_generation_resumes(tmp_path: Path, local_client: Any,
+                                                      monkeypatch: pytest.MonkeyPatch, moment: str) -> None:
+    config = load_config(write_config(tmp_path, population=4, generations=2, terrains=1))
+    optimize(config, tmp_path / "straight", client=local_client)
+    target, after = INTERRUPTIONS[moment]
+    owner_path, name = target.rsplit(".", 1)
+    module_path, owner_name = owner_path.rsplit(".", 1)
+    owner = getattr(__import__(module_path, fromlist=[owner_name]), owner_name)
+    monkeypatch.setattr(owner, name, _raise_once(getattr(owner, name), after))
+    with pytest.raises(KeyboardInterrupt):
+        optimize(config, tmp_path / "run", client=local_client)
+    monkeypatch.undo()
+    resumed = optimize(config, tmp_path / "run", client=local_client, resume=True)
+    assert resumed.generations_done == 2
+    assert determined(history(tmp_path / "run")) == determined(history(tmp_path / "straight"))
+
+
+def test_the_interrupt_message_says_what_was_saved_and_resume_works(
+        tmp_path: Path, local_client: Any, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    import logging
+
+    from reflexwalk.optimize import cli, dask_pool
+
+    # the CLI logs to the sys.stderr of its first call; here that is this test's captured one
+    monkeypatch.setattr(logging.getLogger("reflexwalk.optimize"), "handlers", [])
+    path = write_config(tmp_path, population=4, generations=2, terrains=1)
+    argv = [str(path), "--out", str(tmp_path / "run"), "--scheduler", local_client.scheduler.address]
+    original = dask_pool.EvaluationPool.map
+    monkeypatch.setattr(dask_pool.EvaluationPool, "map", _raise_once(original))
+    assert cli.main(argv) == 130
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert "interrupted in generation 1, before any generation was saved" in err
+    assert "--resume starts it from the beginning" in err
+    monkeypatch.setattr(dask_pool.EvaluationPool, "map", original)
+
+    assert cli.main([*argv, "--resume"]) == 0
+    captured = capsys.readouterr()
+    assert "resuming" in captured.err and "after 0 of 2 generations" in captured.err, captured.err
+    assert "generation 2/2" in captured.out
+
+
+def test_an_interrupt_before_the_run_folder_exists_says_to_start_again(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    from reflexwalk.optimize import cli
+    from reflexwalk.optimize import run as run_module
+
+    def interrupted(*args: Any, **kwargs: Any) -> Any:
+        raise KeyboardInterrupt  # e.g. while the embedded cluster starts
+
+    monkeypatch.setattr(run_module, "dask_client", interrupted)
+    assert cli.main([str(write_config(tmp_path)), "--out", str(tmp_path / "run")]) == 130
+    err = capsys.readouterr().err
+    assert "interrupted before anything was saved" in err and "--resume" not in err, err
