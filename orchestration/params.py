@@ -57,11 +57,32 @@ def load_params(path: Path) -> dict[str, ParamValue]:
     return flatten({k: v for k, v in table.items() if k not in NON_FMU_TABLES})
 
 
+class SourcedValues(dict):
+    """Parameter values gathered from several files, with the file (and table) that set each one.
+
+    A scenario's values are its parameter file's with its [overrides] on top; `check_params` blames a bad value
+    on the file that holds it, not on the parameter file it was read with (issue 28).
+    """
+
+    def __init__(self, values: Mapping[str, Any] = (), sources: Mapping[str, str] | None = None) -> None:
+        super().__init__(values)
+        self.sources: dict[str, str] = dict(sources or {})
+
+    def set_from(self, values: Mapping[str, Any], source: str) -> None:
+        """Put `values` on top, as set by `source` (e.g. "s.toml [overrides]")."""
+        self.update(values)
+        self.sources.update({name: source for name in values})
+
+
 def check_params(values: Mapping[str, Any], interface: FmuInterface, source: str) -> dict[str, ParamValue]:
-    """Refuse unknown names, wrong types, non-finite or out-of-range values; `source` names the origin."""
+    """Refuse unknown names, wrong types, non-finite or out-of-range values; `source` names the origin (a
+    value of SourcedValues with a source of its own is blamed on that one)."""
     parameters = interface.parameters
     checked: dict[str, ParamValue] = {}
+    sources = getattr(values, "sources", {})
+    default_source = source
     for name, value in values.items():
+        source = sources.get(name, default_source)
         var = parameters.get(name)
         if var is None:
             close = [p for p in parameters if p.split(".")[-1] == name.split(".")[-1]]

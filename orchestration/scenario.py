@@ -30,7 +30,7 @@ from reflexwalk.mechanics.terrain import KIND_FIELDS, unused_terrain_fields
 
 from .config_tables import dataclass_from_table, read_toml
 from .errors import ScenarioError
-from .params import ParamValue, flatten, load_params
+from .params import ParamValue, SourcedValues, flatten, load_params
 from .resources import params_dir, shipped_file
 
 EXCHANGE_STEP_S = 1e-3  # the co-simulation exchange step (docs/architecture.md); fixed by design
@@ -265,9 +265,8 @@ def load_scenario(path: Path) -> Scenario:
     if "\0" in table["params"]:
         raise ScenarioError(f"{path}: params = {table['params']!r}; a path cannot contain a NUL character")
     params_file = _params_path(path, table["params"])
-    params = load_params(params_file)
-    overrides = flatten(table.get("overrides", {}))
-    params.update(overrides)
+    params = SourcedValues(load_params(params_file))
+    params.set_from(flatten(table.get("overrides", {})), f"{path} [overrides]")  # an error names this file
 
     if "seed" in table.get("terrain", {}):
         raise ScenarioError(f"{path} [terrain]: 'seed' is set by the top-level key 'seed' (and --seed)")

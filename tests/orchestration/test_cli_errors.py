@@ -81,3 +81,28 @@ def test_bad_output_paths_exit_2_with_one_line(tmp_path: Path, args: list[str], 
     assert len(lines) == 1 and fragment in lines[0], proc.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == before, "nothing is created for a refused command"
     assert (tmp_path / "afile").read_text() == "the user's"
+
+
+@pytest.mark.parametrize(
+    ("scenario", "params", "fragment"),
+    [
+        # issue 28 item 11: a bad value in the scenario's [overrides] was blamed on the parameter file
+        ('[overrides]\n"reflex.G_SOL" = 99.0\n', "[reflex]\nG_SOL = 1.2\n",
+         "s.toml [overrides]: reflex.G_SOL = 99.0; allowed range"),
+        ('[overrides]\n"reflex.G_SOLL" = 1.0\n', "[reflex]\nG_SOL = 1.2\n",
+         "s.toml [overrides]: 'reflex.G_SOLL' is not a parameter"),
+        # a bad value in the parameter file names that file (and the scenario it was read for)
+        ("", "[reflex]\nG_SOL = 99.0\n", "p.toml (via "),
+    ],
+    ids=["override-range", "override-name", "params-file-range"],
+)
+def test_a_bad_parameter_names_the_file_that_holds_it(tmp_path: Path, scenario: str, params: str,
+                                                      fragment: str) -> None:
+    (tmp_path / "p.toml").write_text(params)
+    (tmp_path / "s.toml").write_text(f'duration_s = 0.01\nparams = "p.toml"\n{scenario}')
+    proc = _cli("run", "s.toml", "--out", "o", cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and fragment in lines[0], proc.stderr
+    if scenario:
+        assert "p.toml" not in lines[0], "the parameter file does not hold the bad value"
