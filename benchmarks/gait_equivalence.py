@@ -12,6 +12,12 @@ and prints the Newton iterations and Jacobians per step of both runs (machine-in
 
     .venv/bin/python benchmarks/gait_equivalence.py --mechanics-option newton_relative_tolerance=1e-5 \\
         [--scenario scenarios/walk_flat.toml] [--duration 20]
+    .venv/bin/python benchmarks/gait_equivalence.py --base-exudyn checked --base-option \\
+        newton_relative_tolerance=1e-6 --exudyn fast --mechanics-option newton_relative_tolerance=1e-5
+
+`--exudyn` / `--base-exudyn` choose exudyn's compiled module of each side (`checked`: exudynCPP, `fast`:
+exudynCPPfast, the build without range checks; `default`: what reflexwalk.mechanics chooses). The module is
+chosen when exudyn is first imported, so each side runs in a process of its own.
 
 Exit 0 if every check passes, 1 otherwise.
 """
@@ -21,18 +27,17 @@ from __future__ import annotations
 import argparse
 import ast
 import dataclasses
+import json
 import math
+import subprocess
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from reflexwalk import simulation
-from reflexwalk.compare.gait import analyse_walk
-from reflexwalk.gait.cycles import CycleView
-from reflexwalk.runs.trace_io import Trace
-from reflexwalk.scenario import load_scenario
+EXUDYN_MODULES = ("default", "checked", "fast")
 
 REPO = Path(__file__).resolve().parents[1]
 JOINT_CHANNELS = [f"{s}.{j}.angle" for s in ("left", "right") for j in ("hip", "knee", "ankle")] + ["trunk.pitch"]
@@ -40,8 +45,11 @@ LIMITS = {"speed": 0.01, "stride_length": 0.01, "cot": 0.02}  # relative
 ANGLE_RMSE_DEG = 0.5
 
 
-def run(scenario: Any, options: dict[str, Any]) -> tuple[Trace, tuple[float, float]]:
-    """Simulate with MechanicsConfig options; the trace and (Newton iterations, Jacobians) per step."""
+def run(scenario: Any, options: dict[str, Any]) -> tuple[Any, tuple[float, float]]:
+    """Simulate with MechanicsConfig options in this process; the trace and (Newton iterations, Jacobians) per
+    step."""
+    from reflexwalk import simulation
+
     made: list[Any] = []
     original = simulation.Mechanics
 
@@ -62,7 +70,49 @@ def run(scenario: Any, options: dict[str, Any]) -> tuple[Trace, tuple[float, flo
     return result.trace, (iterations / steps, jacobians / steps)
 
 
-def cycle_mean(trace: Trace, channel: str) -> np.ndarray:
+def run_in_child(scenario_path: Path, duration: float, options: dict[str, Any],
+                 module: str) -> tuple[Any, tuple[float, float], str]:
+    """`run` in a fresh process with exudyn's `module`; the trace, the costs and the module that loaded."""
+    from reflexwalk.runs.trace_io import Trace
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "trace.npz"
+        done = subprocess.run([sys.executable, __file__, "--worker", str(out), "--scenario", str(scenario_path),
+                               "--duration", str(duration), "--options", json.dumps(options), "--exudyn", module],
+                              capture_output=True, text=True, check=False)
+        if done.returncode != 0:
+            raise SystemExit(done.stderr.strip() or done.stdout.strip())
+        info = json.loads(done.stdout.strip().splitlines()[-1])
+        data = np.load(out)
+        trace = Trace(time=data["time"], names=[str(n) for n in data["names"]], values=data["values"])
+    return trace, tuple(info["cost"]), info["module"]
+
+
+def _worker(args: argparse.Namespace) -> None:
+    if args.exudyn != "default":
+        sys.exudynFast = args.exudyn == "fast"
+    import exudyn
+
+    from reflexwalk.scenario import RecordConfig, load_scenario
+
+    # every channel at 1 kHz whatever the scenario records (the cost of transport needs the metabolic energy)
+    scenario = dataclasses.replace(load_scenario(args.scenario), duration_s=args.duration, record=RecordConfig())
+    trace, cost = run(scenario, json.loads(args.options))
+    np.savez(args.worker, time=trace.time, values=trace.values, names=np.array(trace.names))
+    print(json.dumps({"cost": cost, "module": exudyn._compiledModuleName}))
+
+
+def _options(items: list[str]) -> dict[str, Any]:
+    options = {}
+    for item in items:
+        name, _, text = item.partition("=")
+        options[name] = ast.literal_eval(text)
+    return options
+
+
+def cycle_mean(trace: Any, channel: str) -> np.ndarray:
+    from reflexwalk.gait.cycles import CycleView
+
     side = "right" if channel.startswith("right.") else "left"
     view = CycleView.of(trace, side)
     return view.normalised(trace, channel).mean(axis=0)
@@ -72,17 +122,26 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--scenario", type=Path, default=REPO / "scenarios" / "walk_flat.toml")
     parser.add_argument("--duration", type=float, default=20.0)
-    parser.add_argument("--mechanics-option", action="append", default=[], metavar="NAME=VALUE", required=True)
+    parser.add_argument("--mechanics-option", action="append", default=[], metavar="NAME=VALUE",
+                        help="MechanicsConfig field of the candidate side (repeatable)")
+    parser.add_argument("--base-option", action="append", default=[], metavar="NAME=VALUE",
+                        help="MechanicsConfig field of the base side (repeatable; default: the defaults)")
+    parser.add_argument("--exudyn", choices=EXUDYN_MODULES, default="default", help="the candidate's module")
+    parser.add_argument("--base-exudyn", choices=EXUDYN_MODULES, default="default", help="the base's module")
+    parser.add_argument("--worker", help=argparse.SUPPRESS)
+    parser.add_argument("--options", default="{}", help=argparse.SUPPRESS)
     args = parser.parse_args()
-    options = {}
-    for item in args.mechanics_option:
-        name, _, text = item.partition("=")
-        options[name] = ast.literal_eval(text)
-    scenario = dataclasses.replace(load_scenario(args.scenario), duration_s=args.duration)
-    base, base_cost = run(scenario, {})
-    new, new_cost = run(scenario, options)
+    if args.worker:
+        _worker(args)
+        return
+    from reflexwalk.compare.gait import analyse_walk
+
+    options, base_options = _options(args.mechanics_option), _options(args.base_option)
+    base, base_cost, base_module = run_in_child(args.scenario, args.duration, base_options, args.base_exudyn)
+    new, new_cost, new_module = run_in_child(args.scenario, args.duration, options, args.exudyn)
     ok = True
-    print(f"{args.scenario.name}, {args.duration:g} s: defaults vs {options}")
+    print(f"{args.scenario.name}, {args.duration:g} s: {base_module} {base_options or 'defaults'} vs "
+          f"{new_module} {options or 'defaults'}")
     print(f"  Newton iterations / step {base_cost[0]:.3f} -> {new_cost[0]:.3f}, Jacobians / step "
           f"{base_cost[1]:.3f} -> {new_cost[1]:.3f}")
     mb, mn = analyse_walk(base).metrics, analyse_walk(new).metrics

@@ -7,7 +7,9 @@ the status codes itself, because fmpy's checked wrappers raise on `fmi2Discard` 
 
 from __future__ import annotations
 
+import atexit
 import ctypes
+import os
 import shutil
 import tempfile
 from collections.abc import Mapping, Sequence
@@ -46,6 +48,36 @@ def _bare(function: ctypes._CFuncPtr) -> ctypes._CFuncPtr:
     return bare
 
 
+_UNPACKED: dict[tuple, Path] = {}
+"""Per process, each FMU file (path, size, modification time) unpacked once: an optimization worker runs
+thousands of walks on one FMU, and unpacking it and loading its binary cost about 0.1 s each time."""
+_IDLE_SLAVES: dict[tuple, list[FMU2Slave]] = {}
+"""Loaded binaries whose instance was freed, by FMU file: fmi2Instantiate again on one of them gives a fresh
+instance (the controller keeps all of its state in the instance, docs/controller.md)."""
+_OWNER_PID = os.getpid()
+
+
+def _unpacked(fmu_path: Path) -> tuple[tuple, Path]:
+    """The key and the folder of this process's unpacked copy of an FMU (binaries and model description)."""
+    status = fmu_path.stat()
+    key = (str(fmu_path.resolve()), status.st_size, status.st_mtime_ns)
+    folder = _UNPACKED.get(key)
+    if folder is None:
+        folder = Path(tempfile.mkdtemp(prefix="reflexwalk-fmu-"))
+        extract(str(fmu_path), str(folder), include=lambda name: not name.startswith(("sources/", "documentation/")))
+        if not _UNPACKED:
+            atexit.register(_remove_unpacked)
+        _UNPACKED[key] = folder
+    return key, folder
+
+
+def _remove_unpacked() -> None:
+    if os.getpid() != _OWNER_PID:  # a forked child must not remove its parent's folders
+        return
+    for folder in _UNPACKED.values():
+        shutil.rmtree(folder, ignore_errors=True)
+
+
 class ControllerError(RuntimeError):
     """The FMU refused a call; the message holds the FMU's own log lines."""
 
@@ -62,15 +94,19 @@ class ControllerFmu:
     ) -> None:
         self.interface: FmuInterface = read_interface(Path(fmu_path))
         self.messages: list[str] = []
-        self._unzip_dir = Path(tempfile.mkdtemp(prefix="reflexwalk-fmu-"))
-        extract(str(fmu_path), str(self._unzip_dir))
+        self._key, self._unzip_dir = _unpacked(Path(fmu_path))
         iface = self.interface
-        self._fmu = FMU2Slave(
-            guid=iface.guid,
-            unzipDirectory=str(self._unzip_dir),
-            modelIdentifier=iface.model_identifier,
-            instanceName=instance_name,
-        )
+        idle = _IDLE_SLAVES.get(self._key)
+        if idle:  # the binary of an earlier instance in this process, still loaded
+            self._fmu = idle.pop()
+            self._fmu.instanceName = instance_name
+        else:
+            self._fmu = FMU2Slave(
+                guid=iface.guid,
+                unzipDirectory=str(self._unzip_dir),
+                modelIdentifier=iface.model_identifier,
+                instanceName=instance_name,
+            )
         self._callbacks = fmi2CallbackFunctions()
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_calloc)
@@ -222,7 +258,8 @@ class ControllerFmu:
     # -- teardown ------------------------------------------------------------------------------------
 
     def close(self) -> None:
-        """Terminate, free the instance and unload the binary (safe to call twice)."""
+        """Terminate and free the instance (safe to call twice). The loaded binary is kept for the next instance
+        of the same FMU file in this process (_unpacked)."""
         if self._free_needed:
             self._free_needed = False
             f = self._fmu._functions
@@ -230,8 +267,7 @@ class ControllerFmu:
                 f["fmi2Terminate"](self._component)
             finally:
                 f["fmi2FreeInstance"](self._component)
-                self._fmu.freeLibrary()
-                shutil.rmtree(self._unzip_dir, ignore_errors=True)
+                _IDLE_SLAVES.setdefault(self._key, []).append(self._fmu)
 
     def __enter__(self) -> ControllerFmu:
         return self
