@@ -33,8 +33,9 @@ examples:
   reflexwalk build --platforms all                  the same FMU with Windows, macOS and Linux binaries
   reflexwalk build --fmi3                           also build/NeuromuscularController_fmi3.fmu (FMI 3.0)
   reflexwalk optimize studies/optimize/quick_fbl.toml --out runs/opt
-  reflexwalk cpg models                             regenerate params/3fbl_*.toml from the FBL walk
-  reflexwalk cpg grid hipA                          the omega x mu grid of 3FBL_hipA (Figure 8)
+  reflexwalk cpg models                             the 3FBL parameter files from the FBL walk -> runs/cpg_models/
+  reflexwalk cpg grid hipA                          the omega x mu grid of 3FBL_hipA (Figure 8) -> runs/cpg_grid_hipA/
+  reflexwalk robustness                             push and initial-speed sweeps -> runs/robustness/
 """
 
 
