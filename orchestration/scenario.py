@@ -241,7 +241,8 @@ def _check_terrain_fields(path: Path, terrain: dict[str, Any]) -> None:
     kind = terrain.get("kind", "flat")
     if not isinstance(kind, str) or kind not in KIND_FIELDS:
         return  # an unknown kind is refused by TerrainConfig's own check, with the list of kinds
-    unused = unused_terrain_fields(kind, terrain)
+    known = {f.name for f in dataclasses.fields(TerrainConfig)}  # an unknown key is refused as such, below
+    unused = unused_terrain_fields(kind, [name for name in terrain if name in known])
     if unused:
         uses = ", ".join(f for f in KIND_FIELDS[kind] if f != "seed") or "no other field"  # seed: top level
         raise ScenarioError(f"{path} [terrain]: {unused[0]} is not used by kind = {kind!r}; kind {kind!r} uses only "

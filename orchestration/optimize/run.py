@@ -293,6 +293,23 @@ class Optimization:
         self.fmu_path, self.fmu_sha256 = freeze_fmu(self.folder.path)
         if self.config.evaluator.function == SIMULATION_EVALUATOR:  # the others take design variables too
             check_open_parameters(self.fmu_path, self.config.parameters, self.config.source)
+            self._check_start_and_scenario()
+
+    def _check_start_and_scenario(self) -> None:
+        """The CONFIG's scenario and start values, checked once here: on the workers a mistake in them failed
+        every evaluation, and the start's values were blamed on the scenario as overrides (issue 28)."""
+        from reflexwalk.fmu_interface import read_interface
+        from reflexwalk.params import check_params
+        from reflexwalk.scenario import load_scenario
+
+        assert self.fmu_path is not None
+        interface = read_interface(self.fmu_path)
+        if self.config.scenario is not None:
+            scenario = load_scenario(self.config.scenario)  # its errors name the scenario file or its parameter file
+            check_params(scenario.params, interface, f"{scenario.params_file} (via {scenario.source})")
+        open_names = {p.name for p in self.config.parameters}  # each candidate sets these within their ranges
+        fixed = {name: value for name, value in self.base.items() if name not in open_names}
+        check_params(fixed, interface, f"{self.config.start} (the start of {self.config.source})")
 
     def write_plot(self) -> None:
         if not self.scores:

@@ -316,3 +316,37 @@ def test_an_interrupt_before_the_run_folder_exists_says_to_start_again(
     assert cli.main([str(write_config(tmp_path)), "--out", str(tmp_path / "run")]) == 130
     err = capsys.readouterr().err
     assert "interrupted before anything was saved" in err and "--resume" not in err, err
+
+
+# -- issue 28 item 11: an error in the CONFIG's start or scenario file names that file -----------------------
+
+def _simulation_config(folder: Path, start: str, scenario: str) -> Path:
+    (folder / "start.toml").write_text(start, encoding="utf-8")
+    (folder / "p.toml").write_text("[reflex]\nG_SOL = 1.2\n", encoding="utf-8")
+    (folder / "s.toml").write_text(f'duration_s = 1.0\nparams = "p.toml"\n{scenario}[terrain]\nkind = "random"\n',
+                                   encoding="utf-8")
+    path = folder / "config.toml"
+    path.write_text('algorithm = "pso"\npopulation = 2\ngenerations = 1\nstart = "start.toml"\nscenario = "s.toml"\n'
+                    'duration_s = 1.0\nterrains = 1\n[evaluator]\n'
+                    'function = "reflexwalk.optimize.simulation_evaluator:evaluate"\n'
+                    '[parameters]\n"reflex.G_VAS" = [0.5, 2.0]\n', encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize(("start", "scenario", "fragment"), [
+    # before: every evaluation failed on the workers, blamed on "parameter override (--set) of s.toml"
+    ("[reflex]\nG_VAS = 1.0\nG_SOL = 99.0\n", "", "start.toml (the start of "),
+    # before: every evaluation failed on the workers with the scenario's error; the run went on
+    ("[reflex]\nG_VAS = 1.0\n", 'colour = "red"\n', "s.toml: unknown key 'colour'"),
+    ("[reflex]\nG_VAS = 1.0\n", '[overrides]\n"reflex.G_SOL" = 99.0\n', "s.toml [overrides]: reflex.G_SOL = 99.0"),
+], ids=["start-value", "scenario-key", "scenario-override"])
+def test_a_bad_start_or_scenario_of_the_config_names_its_file(tmp_path: Path, local_client: Any, start: str,
+                                                              scenario: str, fragment: str) -> None:
+    from reflexwalk.errors import UserError
+
+    config = load_config(_simulation_config(tmp_path, start, scenario))
+    with pytest.raises(UserError) as info:
+        optimize(config, tmp_path / "run", client=local_client)
+    assert fragment in str(info.value), info.value
+    assert "p.toml" not in str(info.value), "the scenario's parameter file holds no bad value"
+    assert not (tmp_path / "run" / "history.jsonl").exists(), "refused before any evaluation"

@@ -144,6 +144,11 @@ def test_terrain_fields_of_the_kind_are_accepted(tmp_path: Path, terrain: str) -
     assert load_scenario(_write(tmp_path, GOOD.replace('kind = "flat"', terrain, 1))).terrain.kind in terrain
 
 
+def test_an_unknown_terrain_key_is_called_unknown(tmp_path: Path) -> None:
+    with pytest.raises(ScenarioError, match=r"\[terrain\].*unknown key 'colour'"):
+        load_scenario(_write(tmp_path, GOOD.replace('kind = "flat"', 'kind = "random"\ncolour = 1', 1)))
+
+
 def test_no_shipped_or_study_scenario_sets_an_unused_terrain_field() -> None:
     import tomllib
 
