@@ -47,10 +47,11 @@ def envelope(t: np.ndarray, y: np.ndarray, n_bins: int = ENVELOPE_BINS) -> tuple
     n = y.size
     if n <= 4 * n_bins:
         return t, y
-    starts = _bin_edges(n, n_bins)[:-1]
-    width = int(np.max(np.diff(_bin_edges(n, n_bins))))
-    # every bin as a row of `width` samples (the last sample repeated to fill short rows)
-    rows = np.minimum(starts[:, None] + np.arange(width)[None, :], n - 1)
+    edges = _bin_edges(n, n_bins)
+    starts, ends = edges[:-1], edges[1:]
+    width = int(np.max(ends - starts))
+    # every bin as a row of `width` samples (its own last sample repeated to fill a shorter row)
+    rows = np.minimum(starts[:, None] + np.arange(width)[None, :], ends[:, None] - 1)
     groups = y[rows]
     picks = np.concatenate([[0, n - 1], rows[np.arange(n_bins), np.argmin(groups, axis=1)],
                             rows[np.arange(n_bins), np.argmax(groups, axis=1)]])

@@ -177,3 +177,36 @@ def test_walks_are_scored_against_the_adult_norm_by_default(tmp_path: Path, caps
     assert "human norm (adults" in capsys.readouterr().out
     main([str(base), str(new), "--json", str(out), "--norm", "schwartz2008"])
     assert "children" in json.loads(out.read_text())["human_norm"]["base"]["label"]
+
+
+def test_report_plots_keep_every_extreme_of_the_full_signal() -> None:
+    """The time plots draw lines through the extreme samples of each pixel column: the same picture."""
+    from reflexwalk.compare.report import band_envelope, envelope
+
+    rng = np.random.default_rng(1)
+    t = np.arange(20001) * 0.001
+    y = np.cumsum(rng.normal(size=t.size))
+    y[12345] += 100.0  # a one-sample spike must survive
+    tt, yy = envelope(t, y, n_bins=500)
+    assert tt.size <= 1002 and np.all(np.diff(tt) > 0)
+    assert set(tt).issubset(set(t)) and yy.max() == y.max() and yy.min() == y.min()
+    edges = np.linspace(0, t.size, 501).astype(int)
+    for a, b in zip(edges[:-1], edges[1:], strict=True):  # every bin's extremes are drawn
+        inside = (tt >= t[a]) & (tt <= t[b - 1])
+        assert yy[inside].max() == y[a:b].max() and yy[inside].min() == y[a:b].min()
+    tb, lo, hi = band_envelope(t, y - 1.0, y + 1.0, n_bins=500)
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        inside = (tb >= t[a]) & (tb <= t[b - 1])
+        # the drawn band covers the full band
+        assert lo[inside].min() <= (y[a:b] - 1.0).min() and hi[inside].max() >= (y[a:b] + 1.0).max()
+
+
+def test_report_shows_a_glitch_in_base_as_reverse_errors(tmp_path: Path) -> None:
+    glitched = walk(duration=3.0)
+    glitched.values[1500, glitched.names.index("left.knee.angle")] += 0.2
+    base = _save(tmp_path / "base.csv", glitched)
+    new = _save(tmp_path / "new.csv", walk(duration=3.0))
+    assert main([str(base), str(new), "--signals", "left.knee.angle", "--report", str(tmp_path / "rep")]) == 1
+    page = (tmp_path / "rep" / "index.html").read_text()
+    assert "BASE outside NEW&#x27;s tube" in page or "BASE outside NEW's tube" in page
+    assert "<td>left.knee.angle</td><td>invalid</td><td>0</td><td>0</td><td>1</td>" in page
