@@ -28,5 +28,6 @@ def scenario_with(path: Path = WALK_SCENARIO, *, params_file: Path | None = None
 
 
 def run(scenario: Scenario, overrides: Mapping[str, ParamValue] | None = None, *, record: bool = True,
-        fmu_path: Path | None = None) -> RunResult:
-    return simulate(scenario, overrides=dict(overrides or {}), record=record, fmu_path=fmu_path)
+        fmu_path: Path | None = None, progress: bool = False) -> RunResult:
+    """`simulate`; `progress`: its bar of simulated seconds (for one long walk on a terminal)."""
+    return simulate(scenario, overrides=dict(overrides or {}), record=record, fmu_path=fmu_path, progress=progress)

@@ -42,8 +42,8 @@ def refuse_committed(path: Path | str, update_committed: bool, what: str = "--ou
     files = tracked_files(path)
     if files:
         raise UserError(f"{what} {path}: holds committed results ({len(files)} tracked file"
-                        f"{'s' if len(files) > 1 else ''}, e.g. {files[0]}); write elsewhere (the default is under "
-                        f"runs/), or add {OPTION} to update them on purpose")
+                        f"{'s' if len(files) > 1 else ''}, e.g. {files[0]}); write elsewhere (e.g. under runs/, the "
+                        f"default), or add {OPTION} to update them on purpose")
 
 
 def add_option(parser: argparse.ArgumentParser, committed: str) -> None:

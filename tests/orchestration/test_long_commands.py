@@ -68,6 +68,19 @@ def test_writing_over_committed_results_needs_update_committed(argv: list[str], 
     assert _tracked_state() == before
 
 
+def test_the_sweep_writer_refuses_a_tracked_scenario(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from reflexwalk.cpg.speed import sweep
+
+    before = _tracked_state() + subprocess.run(["git", "status", "--porcelain", "scenarios"], cwd=ROOT,
+                                               capture_output=True, text=True).stdout
+    params = str(ROOT / "params" / "3fbl_speed.toml")
+    assert sweep.main([params, "--out", str(ROOT / "scenarios" / "speed_sweep.toml")]) == 2
+    assert "--update-committed" in capsys.readouterr().err
+    assert sweep.main([params, "--out", str(tmp_path / "sweep.toml")]) == 0
+    assert before == _tracked_state() + subprocess.run(["git", "status", "--porcelain", "scenarios"], cwd=ROOT,
+                                                       capture_output=True, text=True).stdout
+
+
 def test_robustness_writes_runs_robustness_by_default(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(robustness, "run_cases", lambda cases, *a: ((c, _fake_row(c)) for c in cases))

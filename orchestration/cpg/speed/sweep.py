@@ -1,6 +1,7 @@
 """A 3FBL model's speed sweep scenario, written from its measured speed map (issue 17).
 
-    python -m reflexwalk.cpg.speed.sweep PARAMS --out scenarios/speed_sweep.toml [--jump-s 2]
+    python -m reflexwalk.cpg.speed.sweep PARAMS --out runs/speed_sweep.toml [--jump-s 2]
+    python -m reflexwalk.cpg.speed.sweep PARAMS --out scenarios/speed_sweep.toml --update-committed   (maintainers)
 
 The sweep asks speeds only (`[[supraspinal]] speed_m_s`; the master turns them into omega and mu through the
 map, the reflex gains never change): the model's nominal command (its `supraspinal.frequency_start` and
@@ -19,9 +20,10 @@ import os
 import sys
 from pathlib import Path
 
-from ...errors import ParamsError
+from ...errors import ParamsError, UserError
 from ...params import load_params
 from ...resources import scenarios_dir
+from ...runs import committed
 from ...scenario import load_scenario
 from .speed_map import SpeedMap, load_speed_map
 
@@ -104,12 +106,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, required=True, help="the scenario file to write")
     p.add_argument("--name", default=None, help="scenario name (default: the file's stem)")
     p.add_argument("--jump-s", type=float, default=2.0, help="duration of the final jump's ramp [s] (default 2)")
+    committed.add_option(p, "a tracked scenario such as scenarios/speed_sweep.toml")
     args = p.parse_args(argv)
     if not args.jump_s > 0.0:
         p.error(f"--jump-s {args.jump_s}: expected a duration > 0 s")
     try:
+        committed.refuse_committed(args.out, args.update_committed)
         text = sweep_scenario_text(args.params, args.out, args.name or args.out.stem, args.jump_s)
-    except ParamsError as exc:
+    except UserError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     write_text_atomic(args.out, text)

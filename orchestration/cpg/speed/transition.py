@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -57,7 +58,7 @@ def run_transition(scenario_path: Path, out_dir: Path | str, duration_s: float |
         scenario = dataclasses.replace(scenario, duration_s=float(duration_s))
         check_runnable(scenario)
     folder.probe()
-    result = run(scenario)
+    result = run(scenario, progress=sys.stderr.isatty())
     trace = result.trace
     t, v = speed_over_time(trace.time, trace["body.com.x"])
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, constrained_layout=True)
