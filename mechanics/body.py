@@ -472,6 +472,9 @@ class Mechanics:
         if max_steps <= 0:
             return 0
         it = self._it
+        if exchange.tick():
+            self._adopt_compiled(exchange)
+            return 0
         bits = exchange.step(0, it.newtonJacobiCount, it.newtonSteps, 0)
         if bits & compiled.STOP:
             self._adopt_compiled(exchange)
@@ -525,7 +528,7 @@ class Mechanics:
                 bits = exchange.step(1, it.newtonJacobiCount, it.newtonSteps, 0)
                 if bits & compiled.DISCRETE_CHANGED:
                     self._apply_compiled(exchange)
-                if bits & compiled.STOP or (bits & compiled.PROGRESS and exchange.tick()):
+                if bits & compiled.STOP or (bits & compiled.TICK and exchange.tick()):
                     raise _StopRun
                 self._write_compiled_forces(exchange)
                 self._refresh_jacobian = refresh = bool(bits & compiled.REFRESH_JACOBIAN)

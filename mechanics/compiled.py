@@ -17,7 +17,7 @@ import numpy as np
 # result bits of CompiledExchange.step (the same values as in exchange.h)
 REFRESH_JACOBIAN = 1
 DISCRETE_CHANGED = 2
-PROGRESS = 4
+TICK = 4  # every 100 steps (0.1 s simulated)
 STOP = 8
 
 
@@ -56,5 +56,5 @@ class CompiledExchange(Protocol):
         ...
 
     def tick(self) -> bool:
-        """Called once per simulated second (PROGRESS); True stops the run."""
+        """Called before the first step and then every 100 steps (TICK); True stops the run (Ctrl-C)."""
         ...

@@ -347,8 +347,8 @@ def _step_native(setup: _Setup, outcome: _Outcome, bar: Any) -> None:
 
     recorder = setup.recorder
 
-    def tick() -> bool:  # once per simulated second: progress, and Ctrl-C or SIGTERM (runs/interrupt.py)
-        if bar is not None:
+    def tick() -> bool:  # every 0.1 s simulated: Ctrl-C or SIGTERM (runs/interrupt.py), and the progress bar
+        if bar is not None and exchange.step_index % 1000 == 999:
             bar.update(1)
         return interrupt.requested is not None
 

@@ -405,7 +405,7 @@ int rw_exchange_step(rw_exchange *x, int finish, long jacobians, long newton_ste
             return bits | RW_STOP;
         }
     }
-    if (n % 1000 == 999) bits |= RW_PROGRESS;
+    if (n % 100 == 99) bits |= RW_TICK;
     begin_step(x, x->y, jacobians, newton_steps);
     if (x->refresh_jacobian) bits |= RW_REFRESH_JACOBIAN;
     return bits;

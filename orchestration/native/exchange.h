@@ -35,7 +35,7 @@ typedef int (*rw_fmi2DoStep)(void *c, double t, double h, int no_set_prior_state
 enum {
     RW_REFRESH_JACOBIAN = 1, /* the next body step starts with a new Newton Jacobian */
     RW_DISCRETE_CHANGED = 2, /* contact lines, anchors, modes or connector switches changed: apply them */
-    RW_PROGRESS = 4,         /* one more simulated second (progress display) */
+    RW_TICK = 4,             /* every 100 steps: Python looks at Ctrl-C and the progress display */
     RW_STOP = 8              /* the run ends here: see rw_exchange.stop */
 };
 
