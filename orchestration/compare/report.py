@@ -17,6 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
 import numpy as np  # noqa: E402
+from matplotlib.collections import PolyCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 from PIL import Image  # noqa: E402  (matplotlib's own PNG writer)
@@ -29,6 +30,7 @@ PLOT_SIZE_IN = (9.0, 3.2)
 PLOT_DPI = 80
 # fixed margins (fractions of the figure) that leave room for the tick labels, axis label and title
 MARGINS = dict(left=0.085, right=0.985, bottom=0.25, top=0.9)  # the legend is in the bottom row
+FILLS = (("tab:blue", 0.25), ("tab:blue", 0.08), ("tab:orange", 0.25))  # cycle plot: BASE SD, band, NEW SD
 PNG_COMPRESSION = 1  # zlib level: 1 is several times faster than PIL's default 6 for files about 1.3x larger
 ENVELOPE_BINS = 1500  # time plots: about two bins per pixel column of the 720-pixel-wide figure
 
@@ -90,7 +92,6 @@ class _Plot:
         ax.set_xlabel(xlabel)
         self.fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize="small", frameon=False)
         self.title = ax.set_title("")
-        self.temporary: list = []
         ax.yaxis.set_visible(False)
         self.fig.canvas.draw()
         self.background = self.fig.canvas.copy_from_bbox(self.fig.bbox)
@@ -109,14 +110,22 @@ class _Plot:
         self.fig.canvas.restore_region(self.background)
         for artist in [*artists, ax.yaxis, *ax.spines.values(), self.title, *(extra_text or [])]:
             ax.draw_artist(artist)
-        for artist in self.temporary:
-            artist.remove()
-        self.temporary = []
         rgb = np.asarray(self.fig.canvas.buffer_rgba())[..., :3]
         Image.fromarray(rgb).save(path, compress_level=PNG_COMPRESSION)
 
+    def band(self, colour: str, alpha: float) -> PolyCollection:
+        """A filled band whose outline each signal replaces (`_set_band`)."""
+        band = PolyCollection([], facecolor=colour, alpha=alpha, linewidth=0, zorder=1)
+        self.ax.add_collection(band, autolim=False)
+        return band
+
     def close(self) -> None:
         plt.close(self.fig)
+
+
+def _set_band(band: PolyCollection, x: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
+    """The band between lower and upper over x as one polygon (what fill_between draws)."""
+    band.set_verts([np.concatenate([np.column_stack([x, lower]), np.column_stack([x[::-1], upper[::-1]])])])
 
 
 class _TubeFigure:
@@ -136,15 +145,15 @@ class _TubeFigure:
         self.plot = _Plot(handles, (float(x_range[0]), float(x_range[1])), "time (s)")
         for line in (self.base_line, self.new_line, self.errors, self.reverse):
             self.plot.ax.add_line(line)
+        self.band = self.plot.band("tab:blue", 0.25)
 
     def draw(self, result: Comparison, name: str, path: Path) -> None:
-        base, new, ax = result.base, result.new, self.plot.ax
+        base, new = result.base, result.new
         r = result.signals[name]
         t_new = new.time[new.time <= base.time[-1]]
         lower, upper = tube_bounds(base.time, base[name], r.size, t_new)
         tb, lo, hi = band_envelope(t_new, lower, upper)
-        band = ax.fill_between(tb, lo, hi, color="tab:blue", alpha=0.25, linewidth=0, zorder=1)
-        self.plot.temporary.append(band)
+        _set_band(self.band, tb, lo, hi)
         self.base_line.set_data(*envelope(base.time, base[name]))
         self.new_line.set_data(*envelope(new.time, new[name]))
         self.errors.set_data(*self._pixels(r.error_times, np.interp(r.error_times, new.time, new[name])))
@@ -152,7 +161,7 @@ class _TubeFigure:
         self.reverse.set_data(*self._pixels(rev_times, np.interp(rev_times, base.time, base[name])))
         y_lo = min(float(np.min(base[name])), float(np.min(new[name])), float(np.min(lo)))
         y_hi = max(float(np.max(base[name])), float(np.max(new[name])), float(np.max(hi)))
-        self.plot.render([band, self.base_line, self.new_line, self.errors, self.reverse], (y_lo, y_hi),
+        self.plot.render([self.band, self.base_line, self.new_line, self.errors, self.reverse], (y_lo, y_hi),
                          f"{name}: {_tube_verdict(result, name)}", path)
 
     def _pixels(self, t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -164,7 +173,7 @@ class _TubeFigure:
         column = np.floor((t - lo) / (hi - lo) * ENVELOPE_BINS)
         span = float(np.ptp(y)) or 1.0
         row = np.floor((y - float(np.min(y))) / span * 300)
-        _, keep = np.unique(np.column_stack([column, row]), axis=0, return_index=True)
+        _, keep = np.unique(column * 1000 + row, return_index=True)
         keep.sort()
         return t[keep], y[keep]
 
@@ -184,25 +193,24 @@ class _CycleFigure:
         self.plot = _Plot(handles, (0.0, 100.0), "")
         for line in (self.base_line, self.new_line):
             self.plot.ax.add_line(line)
+        self.fills = [self.plot.band(colour, alpha) for colour, alpha in FILLS]
 
     def draw(self, result: Comparison, name: str, path: Path) -> None:
         c = result.gait.channels[name]  # type: ignore[union-attr]
         ax = self.plot.ax
         pct = np.linspace(0, 100, c.base_mean.size)
-        bands = [(c.base_mean - c.base_sd, c.base_mean + c.base_sd, "tab:blue", 0.25),
-                 (c.base_mean - c.band, c.base_mean + c.band, "tab:blue", 0.08),
-                 (c.new_mean - c.new_sd, c.new_mean + c.new_sd, "tab:orange", 0.25)]
-        fills = [ax.fill_between(pct, lo, hi, color=colour, alpha=alpha, linewidth=0, zorder=1)
-                 for lo, hi, colour, alpha in bands]
-        self.plot.temporary += fills
+        bands = [(c.base_mean - c.base_sd, c.base_mean + c.base_sd), (c.base_mean - c.band, c.base_mean + c.band),
+                 (c.new_mean - c.new_sd, c.new_mean + c.new_sd)]
+        for fill, (lo, hi) in zip(self.fills, bands, strict=True):
+            _set_band(fill, pct, lo, hi)
         self.base_line.set_data(pct, c.base_mean)
         self.new_line.set_data(pct, c.new_mean)
-        y_lo = min(float(np.min(lo)) for lo, _, _, _ in bands)
-        y_hi = max(float(np.max(hi)) for _, hi, _, _ in bands)
+        y_lo = min(float(np.min(lo)) for lo, _ in bands)
+        y_hi = max(float(np.max(hi)) for _, hi in bands)
         ax.xaxis.label.set_text(f"% of {c.side} gait cycle")
         title = (f"{name}: RMSE {c.rmse:.3g}, max difference {c.max_difference:.3g}, "
                  f"{'inside the band' if c.passed else f'{c.n_outside_band} points outside the band'}")
-        self.plot.render([*fills, self.base_line, self.new_line], (y_lo, y_hi), title, path,
+        self.plot.render([*self.fills, self.base_line, self.new_line], (y_lo, y_hi), title, path,
                          extra_text=[ax.xaxis.label])
 
     def close(self) -> None:
