@@ -148,6 +148,8 @@ CORRUPTIONS: list[tuple[str, Callable[[Path], None], int]] = [
     ("extra-cell", _bytes("trace.csv", _extra_cell), 2),
     ("duplicated-row", _bytes("trace.csv", _duplicate_row), 2),
     ("empty-csv", _bytes("trace.csv", lambda b: b""), 2),
+    ("header-only-csv", _bytes("trace.csv", lambda b: b.split(b"\n")[0] + b"\n"), 2),
+    ("duplicated-column-name", _bytes("trace.csv", lambda b: b.replace(b'"trunk.pitch"', f'"{KNEE}"'.encode(), 1)), 2),
     ("truncated-trace-json", _bytes("trace.json", lambda b: b[: len(b) // 2]), 2),
     ("empty-trace-json", _bytes("trace.json", lambda b: b""), 2),
     ("trace-json-not-an-object", _bytes("trace.json", lambda b: b"[1, 2]"), 2),
