@@ -20,10 +20,14 @@ enum {
     RW_INSTANTIATED = 1 << 0,
     RW_INITIALIZATION = 1 << 1,
     RW_STEP = 1 << 2,
-    RW_TERMINATED = 1 << 3
+    RW_TERMINATED = 1 << 3,
+    /* FMI 2.0 "error": fmi2DoStep returned fmi2Error because an output became non-finite. Allowed then:
+     * fmi2Reset, fmi2SetFMUstate (back to a good state), the getters (values for debugging only, returned
+     * with fmi2Warning), the FMU-state and status functions, fmi2SetDebugLogging, fmi2FreeInstance. */
+    RW_FAILED = 1 << 4
 };
-#define RW_ANY_STATE (RW_INSTANTIATED | RW_INITIALIZATION | RW_STEP | RW_TERMINATED)
-#define RW_MASK_GET (RW_INITIALIZATION | RW_STEP | RW_TERMINATED)
+#define RW_ANY_STATE (RW_INSTANTIATED | RW_INITIALIZATION | RW_STEP | RW_TERMINATED | RW_FAILED)
+#define RW_MASK_GET (RW_INITIALIZATION | RW_STEP | RW_TERMINATED | RW_FAILED)
 #define RW_MASK_SET (RW_INSTANTIATED | RW_INITIALIZATION | RW_STEP)
 
 #define RW_STATE_MAGIC 0x52574354u /* "RWCT" */
@@ -72,6 +76,8 @@ static const char *rw_state_name(int state)
         return "step mode";
     case RW_TERMINATED:
         return "terminated";
+    case RW_FAILED:
+        return "failed (fmi2DoStep returned fmi2Error; fmi2Reset or fmi2SetFMUstate restore it)";
     default:
         return "unknown";
     }
@@ -106,7 +112,7 @@ static void rw_emit(fmi2CallbackLogger logger, fmi2ComponentEnvironment environm
 static void rw_log(const RwInstance *c, fmi2Status status, const char *category, const char *fmt, ...)
 {
     va_list args;
-    if (status == fmi2Error ? !c->log_errors : !c->log_events) {
+    if (status == fmi2Error || status == fmi2Warning ? !c->log_errors : !c->log_events) {
         return;
     }
     va_start(args, fmt);
@@ -161,11 +167,25 @@ static fmi2Status rw_refresh_outputs(RwInstance *c, const char *function)
     if (c->state != RW_INITIALIZATION || !c->outputs_stale) {
         return fmi2OK;
     }
-    if (rw_model_initialize(&c->model, c->start_time, message, sizeof message) != 0) {
+    if (rw_model_initialize(&c->model, c->start_time, message, sizeof message) != 0
+        || rw_check_outputs(&c->model, message, sizeof message) != 0) {
         return RW_ERROR(c, "%s: %s", function, message);
     }
     c->outputs_stale = 0;
     return fmi2OK;
+}
+
+/* In the failed state the getters still answer (FMI 2.0: values for debugging only), with fmi2Warning. */
+static fmi2Status rw_get_status(const RwInstance *c, const char *function)
+{
+    if (c->state != RW_FAILED) {
+        return fmi2OK;
+    }
+    if (c->log_errors) {
+        rw_log(c, fmi2Warning, "logStatusError", "%s: the instance failed in fmi2DoStep; values are for debugging only",
+               function);
+    }
+    return fmi2Warning;
 }
 
 /* May variable v be set in the current state? */
@@ -337,8 +357,16 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component component)
     char message[RW_MESSAGE_SIZE];
     int leg;
     RW_BEGIN("fmi2ExitInitializationMode", RW_INITIALIZATION)
+    if (rw_model_check(&c->model, message, sizeof message) == 0
+        && rw_check_integration(&c->model, message, sizeof message) != 0) {
+        return RW_ERROR(c, "fmi2ExitInitializationMode: %s", message);
+    }
     if (rw_model_initialize(&c->model, c->start_time, message, sizeof message) != 0) {
         return RW_ERROR(c, "fmi2ExitInitializationMode: %s", message);
+    }
+    if (rw_check_outputs(&c->model, message, sizeof message) != 0) {
+        c->outputs_stale = 1;
+        return RW_ERROR(c, "fmi2ExitInitializationMode: %s at initialisation", message);
     }
     c->outputs_stale = 0;
     c->state = RW_STEP;
@@ -377,7 +405,7 @@ fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], s
     for (i = 0; i < nvr; i++) {
         value[i] = *rw_real_slot(c, &rw_real_variables[vr[i]]);
     }
-    return fmi2OK;
+    return rw_get_status(c, "fmi2GetReal");
 }
 
 fmi2Status fmi2GetInteger(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
@@ -391,7 +419,7 @@ fmi2Status fmi2GetInteger(fmi2Component component, const fmi2ValueReference vr[]
     for (i = 0; i < nvr; i++) {
         value[i] = *rw_int_slot(c, &rw_integer_variables[vr[i]]);
     }
-    return fmi2OK;
+    return rw_get_status(c, "fmi2GetInteger");
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
@@ -404,7 +432,7 @@ fmi2Status fmi2GetBoolean(fmi2Component component, const fmi2ValueReference vr[]
     for (i = 0; i < nvr; i++) {
         value[i] = *rw_int_slot(c, &rw_boolean_variables[vr[i]]) ? fmi2True : fmi2False;
     }
-    return fmi2OK;
+    return rw_get_status(c, "fmi2GetBoolean");
 }
 
 fmi2Status fmi2GetString(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
@@ -501,7 +529,7 @@ static unsigned long long rw_snapshot_checksum(const RwSnapshot *s)
 fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *FMUstate)
 {
     RwSnapshot *s;
-    RW_BEGIN("fmi2GetFMUstate", RW_ANY_STATE)
+    RW_BEGIN("fmi2GetFMUstate", RW_ANY_STATE & ~RW_FAILED)
     if (FMUstate == NULL) {
         return RW_ERROR(c, "fmi2GetFMUstate: FMUstate is NULL");
     }
@@ -564,6 +592,9 @@ static int rw_snapshot_check(const RwSnapshot *s, char *msg, size_t msg_size)
     if ((s->state == RW_STEP || s->state == RW_TERMINATED) && s->model.start_time != s->start_time) {
         snprintf(msg, msg_size, "state start times %g and %g differ", s->model.start_time, s->start_time);
         return -1;
+    }
+    if (s->state == RW_INITIALIZATION && !s->outputs_stale && rw_check_outputs(&s->model, msg, msg_size) != 0) {
+        return -1; /* the getters return these outputs as they are */
     }
     return rw_model_validate(&s->model, s->state == RW_STEP || s->state == RW_TERMINATED, msg, msg_size);
 }
@@ -701,14 +732,25 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoin
     char message[RW_MESSAGE_SIZE];
     int before[RW_N_LEGS];
     int leg;
+    double previous;
     RW_BEGIN("fmi2DoStep", RW_STEP)
     (void)noSetFMUStatePriorToCurrentPoint;
+    previous = c->model.st.comm_time;
     for (leg = 0; leg < RW_N_LEGS; leg++) {
         before[leg] = c->model.st.limbs.state[leg];
     }
     if (rw_model_do_step(&c->model, currentCommunicationPoint, communicationStepSize, c->stop_time_defined,
                          c->stop_time, message, sizeof message) != 0) {
         return RW_ERROR(c, "fmi2DoStep: %s", message);
+    }
+    /* never fmi2OK with a non-finite output: the step is not successful (the last successful time stays
+     * the step's start) and the instance cannot go on until fmi2Reset or fmi2SetFMUstate */
+    if (rw_check_outputs(&c->model, message, sizeof message) != 0) {
+        c->model.st.comm_time = previous;
+        c->state = RW_FAILED;
+        return RW_ERROR(c, "fmi2DoStep: %s after the step from t = %.17g s by %g s; the instance has failed "
+                        "(fmi2Reset or fmi2SetFMUstate restore it)", message, currentCommunicationPoint,
+                        communicationStepSize);
     }
     if (c->log_events) {
         for (leg = 0; leg < RW_N_LEGS; leg++) {
@@ -733,7 +775,7 @@ fmi2Status fmi2CancelStep(fmi2Component component)
  * report (fmi2Discard); fmi2LastSuccessfulTime is the end of the last completed step; fmi2Terminated is
  * false (the FMU never asks to end). A kind that the standard defines for another type is not available
  * (fmi2Discard); a value that is no fmi2StatusKind, or a NULL value pointer, is fmi2Error. */
-#define RW_MASK_STATUS (RW_STEP | RW_TERMINATED)
+#define RW_MASK_STATUS (RW_STEP | RW_TERMINATED | RW_FAILED)
 
 static fmi2Status rw_check_status_kind(RwInstance *c, const char *function, fmi2StatusKind s, const void *value)
 {

@@ -21,10 +21,13 @@ enum {
     RW_INSTANTIATED = 1 << 0,
     RW_INITIALIZATION = 1 << 1,
     RW_STEP = 1 << 2,
-    RW_TERMINATED = 1 << 3
+    RW_TERMINATED = 1 << 3,
+    /* fmi3DoStep returned fmi3Error because an output became non-finite (as fmi2_glue.c): fmi3Reset or
+     * fmi3SetFMUState restore the instance; the getters answer with fmi3Warning (values for debugging) */
+    RW_FAILED = 1 << 4
 };
-#define RW_ANY_STATE (RW_INSTANTIATED | RW_INITIALIZATION | RW_STEP | RW_TERMINATED)
-#define RW_MASK_GET (RW_INITIALIZATION | RW_STEP | RW_TERMINATED)
+#define RW_ANY_STATE (RW_INSTANTIATED | RW_INITIALIZATION | RW_STEP | RW_TERMINATED | RW_FAILED)
+#define RW_MASK_GET (RW_INITIALIZATION | RW_STEP | RW_TERMINATED | RW_FAILED)
 #define RW_MASK_SET (RW_INSTANTIATED | RW_INITIALIZATION | RW_STEP)
 
 #define RW_STATE_MAGIC 0x33574352u /* "RCW3": an FMI 3 state, never confused with an FMI 2 one */
@@ -73,6 +76,8 @@ static const char *rw_state_name(int state)
         return "step mode";
     case RW_TERMINATED:
         return "terminated";
+    case RW_FAILED:
+        return "failed (fmi3DoStep returned fmi3Error; fmi3Reset or fmi3SetFMUState restore it)";
     default:
         return "unknown";
     }
@@ -92,7 +97,7 @@ static void rw_emit(fmi3LogMessageCallback logger, fmi3InstanceEnvironment envir
 static void rw_log(const RwInstance *c, fmi3Status status, const char *category, const char *fmt, ...)
 {
     va_list args;
-    if (status == fmi3Error ? !c->log_errors : !c->log_events) {
+    if (status == fmi3Error || status == fmi3Warning ? !c->log_errors : !c->log_events) {
         return;
     }
     va_start(args, fmt);
@@ -154,11 +159,23 @@ static fmi3Status rw_refresh_outputs(RwInstance *c, const char *function)
     if (c->state != RW_INITIALIZATION || !c->outputs_stale) {
         return fmi3OK;
     }
-    if (rw_model_initialize(&c->model, c->start_time, message, sizeof message) != 0) {
+    if (rw_model_initialize(&c->model, c->start_time, message, sizeof message) != 0
+        || rw_check_outputs(&c->model, message, sizeof message) != 0) {
         return RW_ERROR(c, "%s: %s", function, message);
     }
     c->outputs_stale = 0;
     return fmi3OK;
+}
+
+/* In the failed state the getters still answer (values for debugging only), with fmi3Warning. */
+static fmi3Status rw_get_status(const RwInstance *c, const char *function)
+{
+    if (c->state != RW_FAILED) {
+        return fmi3OK;
+    }
+    rw_log(c, fmi3Warning, "logStatusError", "%s: the instance failed in fmi3DoStep; values are for debugging only",
+           function);
+    return fmi3Warning;
 }
 
 static int rw_settable(const RwInstance *c, const RwVariable *v)
@@ -398,8 +415,16 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance instance)
     char message[RW_MESSAGE_SIZE];
     int leg;
     RW_BEGIN("fmi3ExitInitializationMode", RW_INITIALIZATION)
+    if (rw_model_check(&c->model, message, sizeof message) == 0
+        && rw_check_integration(&c->model, message, sizeof message) != 0) {
+        return RW_ERROR(c, "fmi3ExitInitializationMode: %s", message);
+    }
     if (rw_model_initialize(&c->model, c->start_time, message, sizeof message) != 0) {
         return RW_ERROR(c, "fmi3ExitInitializationMode: %s", message);
+    }
+    if (rw_check_outputs(&c->model, message, sizeof message) != 0) {
+        c->outputs_stale = 1;
+        return RW_ERROR(c, "fmi3ExitInitializationMode: %s at initialisation", message);
     }
     c->outputs_stale = 0;
     c->state = RW_STEP;
@@ -472,7 +497,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
             values[n++] = *(const double *)rw_slot(&c->model, &rw_real_variables[w->first + k]);
         }
     }
-    return fmi3OK;
+    return rw_get_status(c, "fmi3GetFloat64");
 }
 
 fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
@@ -492,7 +517,7 @@ fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
             values[n++] = *(const int *)rw_slot(&c->model, &rw_integer_variables[w->first + k]);
         }
     }
-    return fmi3OK;
+    return rw_get_status(c, "fmi3GetInt32");
 }
 
 /* Enumerations (limb states, CPG types, moment-arm models) travel as Int64 in FMI 3. */
@@ -514,7 +539,7 @@ fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference valueRef
             values[n++] = *(const int *)rw_slot(&c->model, &rw_integer_variables[w->first + k]);
         }
     }
-    return fmi3OK;
+    return rw_get_status(c, "fmi3GetInt64");
 }
 
 fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
@@ -534,7 +559,7 @@ fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference valueR
             values[n++] = *(const int *)rw_slot(&c->model, &rw_boolean_variables[w->first + k]) != 0;
         }
     }
-    return fmi3OK;
+    return rw_get_status(c, "fmi3GetBoolean");
 }
 
 /* The setters convert to double only to check ranges (Int32 and Boolean values are exact in a double). */
@@ -721,7 +746,7 @@ static unsigned long long rw_snapshot_checksum(const RwSnapshot *s)
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
 {
     RwSnapshot *s;
-    RW_BEGIN("fmi3GetFMUState", RW_ANY_STATE)
+    RW_BEGIN("fmi3GetFMUState", RW_ANY_STATE & ~RW_FAILED)
     if (FMUState == NULL) {
         return RW_ERROR(c, "fmi3GetFMUState: FMUState is NULL");
     }
@@ -784,6 +809,9 @@ static int rw_snapshot_check(const RwSnapshot *s, char *msg, size_t msg_size)
     if ((s->state == RW_STEP || s->state == RW_TERMINATED) && s->model.start_time != s->start_time) {
         snprintf(msg, msg_size, "state start times %g and %g differ", s->model.start_time, s->start_time);
         return -1;
+    }
+    if (s->state == RW_INITIALIZATION && !s->outputs_stale && rw_check_outputs(&s->model, msg, msg_size) != 0) {
+        return -1; /* the getters return these outputs as they are */
     }
     return rw_model_validate(&s->model, s->state == RW_STEP || s->state == RW_TERMINATED, msg, msg_size);
 }
@@ -883,6 +911,7 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     char message[RW_MESSAGE_SIZE];
     int before[RW_N_LEGS];
     int leg;
+    double previous;
     RW_BEGIN("fmi3DoStep", RW_STEP)
     (void)noSetFMUStatePriorToCurrentPoint;
     if (eventHandlingNeeded == NULL || terminateSimulation == NULL || earlyReturn == NULL
@@ -896,10 +925,20 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     *eventHandlingNeeded = fmi3False;
     *terminateSimulation = fmi3False;
     *earlyReturn = fmi3False;
+    previous = c->model.st.comm_time;
     if (rw_model_do_step(&c->model, currentCommunicationPoint, communicationStepSize, c->stop_time_defined,
                          c->stop_time, message, sizeof message) != 0) {
         *lastSuccessfulTime = c->model.st.comm_time;
         return RW_ERROR(c, "fmi3DoStep: %s", message);
+    }
+    /* never fmi3OK with a non-finite output (as fmi2DoStep) */
+    if (rw_check_outputs(&c->model, message, sizeof message) != 0) {
+        c->model.st.comm_time = previous;
+        *lastSuccessfulTime = previous;
+        c->state = RW_FAILED;
+        return RW_ERROR(c, "fmi3DoStep: %s after the step from t = %.17g s by %g s; the instance has failed "
+                        "(fmi3Reset or fmi3SetFMUState restore it)", message, currentCommunicationPoint,
+                        communicationStepSize);
     }
     *lastSuccessfulTime = c->model.st.comm_time;
     if (c->log_events) {

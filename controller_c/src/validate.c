@@ -80,6 +80,22 @@ static int rw_check_table(const RwModel *m, const RwVariable *table, int n, int 
     return 0;
 }
 
+int rw_check_integration(const RwModel *m, char *msg, size_t msg_size)
+{
+    /* the sub-steps per neural step and the sub-step as rw_model_derive computes them (the parameters
+     * passed rw_model_check, so the count is a whole number) */
+    const double per_step = floor(m->par.neural_step * (double)m->par.substeps / 1e-3 + 0.5);
+    const double dt = m->par.neural_step / per_step;
+    if (!(dt / m->par.tau_activation <= 1.0)) {
+        snprintf(msg, msg_size, "muscle.tau_activation = %g s is shorter than the muscle sub-step %g s "
+                 "(delay.neural_step / whole sub-steps for muscle.substeps = %d): the explicit Euler activation "
+                 "would overshoot and diverge; raise muscle.substeps or muscle.tau_activation",
+                 m->par.tau_activation, dt, m->par.substeps);
+        return -1;
+    }
+    return 0;
+}
+
 int rw_check_parameters_and_inputs(const RwModel *m, char *msg, size_t msg_size)
 {
     if (rw_check_table(m, rw_real_variables, RW_N_REAL, 0, msg, msg_size) != 0
@@ -88,6 +104,63 @@ int rw_check_parameters_and_inputs(const RwModel *m, char *msg, size_t msg_size)
         return -1;
     }
     return rw_model_check(m, msg, msg_size);
+}
+
+/* The doubles of RwOutputs: everything before limb_state and everything after it (arrays of doubles and
+ * doubles have no padding between them). */
+static int rw_outputs_finite(const RwOutputs *out)
+{
+    const double *a = &out->torque[0][0];
+    const size_t n_before = offsetof(RwOutputs, limb_state) / sizeof(double);
+    const double *b = &out->metabolic_power_total;
+    const size_t n_after = (sizeof *out - offsetof(RwOutputs, metabolic_power_total)) / sizeof(double);
+    double sum = 0.0;
+    size_t i;
+    for (i = 0; i < n_before; i++) {
+        sum += a[i] * 0.0; /* 0 for every finite value, NaN for inf and NaN */
+    }
+    for (i = 0; i < n_after; i++) {
+        sum += b[i] * 0.0;
+    }
+    return sum == 0.0;
+}
+
+int rw_check_outputs(const RwModel *m, char *msg, size_t msg_size)
+{
+    int i;
+    int leg;
+    int limbs_valid = 1;
+    for (leg = 0; leg < RW_N_LEGS; leg++) {
+        limbs_valid = limbs_valid && m->out.limb_state[leg] >= RW_SW && m->out.limb_state[leg] <= RW_STEND;
+    }
+    if (limbs_valid && rw_outputs_finite(&m->out)) {
+        return 0; /* the fast path of every fmi2DoStep; the table below names the culprit */
+    }
+    for (i = 0; i < RW_N_REAL; i++) {
+        const RwVariable *v = &rw_real_variables[i];
+        double value;
+        if (v->causality != RW_CAUSALITY_OUTPUT) {
+            continue;
+        }
+        memcpy(&value, rw_field(m, v), sizeof value);
+        if (!isfinite(value)) {
+            snprintf(msg, msg_size, "output %s = %g is not a finite number", v->name, value);
+            return -1;
+        }
+    }
+    for (i = 0; i < RW_N_INTEGER; i++) {
+        const RwVariable *v = &rw_integer_variables[i];
+        int x;
+        if (v->causality != RW_CAUSALITY_OUTPUT) {
+            continue;
+        }
+        memcpy(&x, rw_field(m, v), sizeof x);
+        if ((double)x < v->min || (double)x > v->max) {
+            snprintf(msg, msg_size, "output %s = %d is outside its range [%g, %g]", v->name, x, v->min, v->max);
+            return -1;
+        }
+    }
+    return 0;
 }
 
 /* Range checks with the field named in the message; each returns nonzero on a violation. */
@@ -156,6 +229,25 @@ static int rw_check_derived(const RwModel *m, char *msg, size_t msg_size)
     return 0;
 }
 
+/* Upper bound of l_CE [m] for muscle i that no state reached by the model exceeds: a CE longer than both
+ * l_MTU - l_slack (slack tendon) and (1 - w) l_opt (no buffer force) has f_v = 0 and shortens at v_max, so
+ * l_CE stays below the largest l_MTU - l_slack over the declared angle range plus one sub-step at v_max.
+ * |length change| of a pair is at most 2 r0 (cosine model) or r0 |phi - phi_ref| <= 3 pi r0 (constant model,
+ * phi in [-pi, 3 pi], phi_ref in [0, 2 pi]); 16 r0 covers both, and the initial equilibrium (in
+ * [0, l_MTU]) too. The factor 2 is a margin for rounding. */
+static double rw_l_ce_bound(const RwModel *m, int i)
+{
+    const RwMuscleParams *p = &m->par.muscle[i];
+    double bound = p->l_slack + p->l_opt;
+    int k;
+    for (k = 0; k < RW_N_PAIRS; k++) {
+        if ((int)rw_pair_anatomy[k].muscle == i) {
+            bound += 16.0 * m->par.pair[k].rho * m->par.pair[k].r0;
+        }
+    }
+    return 2.0 * (bound + p->v_max * p->l_opt * m->muscle_dt);
+}
+
 static int rw_check_leg(const RwModel *m, int leg, char *msg, size_t msg_size)
 {
     const RwState *st = &m->st;
@@ -163,10 +255,17 @@ static int rw_check_leg(const RwModel *m, int leg, char *msg, size_t msg_size)
     const RwLegDelays *dl = &st->delays[leg];
     int i;
     for (i = 0; i < RW_N_MUSCLES; i++) {
-        /* l_CE and the activation are only finite: extreme (legal) parameters may integrate them past
-         * their physiological range, and no array is indexed by them */
-        if (rw_bad_finite(st->muscle[leg][i].l_ce, "muscle.l_ce", leg, i, msg, msg_size)
-            || rw_bad_finite(st->muscle[leg][i].activation, "muscle.activation", leg, i, msg, msg_size)
+        /* l_CE positive (the integrator keeps it >= 1e-3 l_opt, the equilibrium > 0) and below the bound
+         * no reachable state exceeds; the activation stays in [0, 1] because rw_check_integration keeps the
+         * Euler factor dt / tau <= 1 and u, A(0) are in [0.01, 1] */
+        const RwMuscleState *ms = &st->muscle[leg][i];
+        if (!(ms->l_ce > 0.0)) {
+            snprintf(msg, msg_size, "state field muscle.l_ce[%s][%d] = %g is not a positive length",
+                     rw_leg_label[leg], i, ms->l_ce);
+            return -1;
+        }
+        if (rw_bad_real(ms->l_ce, 0.0, rw_l_ce_bound(m, i), "muscle.l_ce", leg, i, msg, msg_size)
+            || rw_bad_real(ms->activation, 0.0, 1.0, "muscle.activation", leg, i, msg, msg_size)
             || rw_bad_real(st->stimulation[leg][i], 0.0, 1.0, "stimulation", leg, i, msg, msg_size)
             || rw_bad_finite(st->energy[leg][i], "energy", leg, i, msg, msg_size)
             || rw_bad_finite(st->drive[leg][i].activation_rate, "drive.activation_rate", leg, i, msg, msg_size)
@@ -226,7 +325,7 @@ int rw_model_validate(const RwModel *m, int initialized, char *msg, size_t msg_s
     if (!initialized) {
         return 0;
     }
-    if (rw_check_derived(m, msg, msg_size) != 0
+    if (rw_check_integration(m, msg, msg_size) != 0 || rw_check_derived(m, msg, msg_size) != 0
         || rw_model_check_time(m, m->start_time, "state field start_time", msg, msg_size) != 0
         || rw_model_check_time(m, m->st.comm_time, "state field comm_time", msg, msg_size) != 0) {
         return -1;
@@ -244,6 +343,10 @@ int rw_model_validate(const RwModel *m, int initialized, char *msg, size_t msg_s
         if (rw_check_leg(m, leg, msg, msg_size) != 0) {
             return -1;
         }
+    }
+    if (rw_check_outputs(m, msg, msg_size) != 0) {
+        snprintf(msg + strlen(msg), msg_size - strlen(msg), " (state field)");
+        return -1;
     }
     return 0;
 }

@@ -134,14 +134,39 @@ static fmi2Status run(fmi2Component c, int n0, int count)
     return fmi2OK;
 }
 
-static void outputs(fmi2Component c, double y[RW_N_REAL])
+static fmi2Status outputs(fmi2Component c, double y[RW_N_REAL])
 {
     fmi2ValueReference vr[RW_N_REAL];
     int i;
     for (i = 0; i < RW_N_REAL; i++) {
         vr[i] = (fmi2ValueReference)i;
     }
-    CALL(fmi2GetReal(c, vr, RW_N_REAL, y));
+    return CALL(fmi2GetReal(c, vr, RW_N_REAL, y));
+}
+
+/* Index of the first non-finite output in y, or -1 (issue 28: no fmi2OK with a non-finite output). */
+static int non_finite_output(const double y[RW_N_REAL])
+{
+    int i;
+    for (i = 0; i < RW_N_REAL; i++) {
+        if (rw_real_variables[i].causality == RW_CAUSALITY_OUTPUT && !isfinite(y[i])) {
+            return i;
+        }
+    }
+    return -1;
+}
+
+static unsigned long long g_non_finite_refused; /* steps refused for a non-finite output */
+
+static void check_finite(unsigned long long sequence, fmi2Status status, const double y[RW_N_REAL], const char *after)
+{
+    const int i = non_finite_output(y);
+    if (status == fmi2OK && i >= 0) {
+        char what[200];
+        snprintf(what, sizeof what, "fmi2OK with the non-finite output %s = %g after %s", rw_real_variables[i].name,
+                 y[i], after);
+        fail(sequence, what);
+    }
 }
 
 static unsigned char *serialize(fmi2Component c, fmi2FMUstate s, size_t size)
@@ -235,6 +260,15 @@ static void collect_fields(size_t size)
         MODEL_FIELD(st.theta_to[leg], 0);
         MODEL_FIELD(st.stimulation[leg][RW_SOL], 0);
         MODEL_FIELD(st.muscle[leg][RW_VAS].l_ce, 0);
+        /* issue 28: the physical ranges (l_CE > 0 and bounded, activation in [0, 1]) and the outputs */
+        for (i = 0; i < RW_N_MUSCLES; i++) {
+            MODEL_FIELD(st.muscle[leg][i].l_ce, 0);
+            MODEL_FIELD(st.muscle[leg][i].activation, 0);
+            MODEL_FIELD(out.force[leg][i], 0);
+            MODEL_FIELD(st.energy[leg][i], 0);
+        }
+        MODEL_FIELD(out.torque[leg][RW_KNEE], 0);
+        MODEL_FIELD(st.delays[leg].sensor[0].buffer[0], 0);
         for (i = 0; i < RW_N_OSC; i++) {
             MODEL_FIELD(st.cpg[leg].phase[i], 0);
             MODEL_FIELD(st.cpg[leg].theta_g[i], 0);
@@ -426,12 +460,24 @@ int main(int argc, char **argv)
             if (must_refuse) {
                 fail(q, g_mutation_names[mutation]);
             }
+            {
+                double y[RW_N_REAL];
+                const fmi2Status got = outputs(target, y);
+                if (got != fmi2Error) { /* instantiated: no outputs yet */
+                    check_finite(q, got, y, "an accepted state");
+                }
+            }
             if (CALL(fmi2GetRealStatus(target, fmi2LastSuccessfulTime, &t)) == fmi2OK) {
                 for (i = 0; i < 3; i++) { /* step the accepted state: it must return */
                     double y[RW_N_REAL];
-                    CALL(fmi2DoStep(target, t, 1e-3, fmi2True));
+                    const fmi2Status stepped = CALL(fmi2DoStep(target, t, 1e-3, fmi2True));
+                    const fmi2Status got = outputs(target, y);
                     CALL(fmi2GetRealStatus(target, fmi2LastSuccessfulTime, &t));
-                    outputs(target, y);
+                    check_finite(q, stepped, y, "fmi2DoStep");
+                    check_finite(q, got, y, "fmi2DoStep (fmi2GetReal)");
+                    if (stepped == fmi2Error && non_finite_output(y) >= 0) {
+                        g_non_finite_refused++;
+                    }
                 }
             }
             if (below(4) == 0 && CALL(fmi2Reset(target)) != fmi2OK) {
@@ -467,7 +513,8 @@ int main(int argc, char **argv)
         (void)pool_step;
     }
     alarm(0);
-    printf("sequences %llu calls %llu failures %llu accepted", sequences, g_calls, g_failures);
+    printf("sequences %llu calls %llu failures %llu non-finite steps refused %llu accepted", sequences, g_calls,
+           g_failures, g_non_finite_refused);
     for (i = 0; i < M_N; i++) {
         printf(" %s=%llu/%llu", g_mutation_names[i], accepted[i], tried[i]);
     }

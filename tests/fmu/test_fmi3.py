@@ -18,6 +18,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave, fmi3LogMessageCallback
 from fmpy.validation import validate_fmu
 from fmu_driver import INPUTS, Controller, scripted_inputs
+from test_state_ranges import _craft
 
 from reflexwalk.fmu_build.build import fmi2_headers_dir
 from reflexwalk.fmu_build.fmi3 import build_fmu3
@@ -269,3 +270,47 @@ def test_any_positive_step_as_in_fmi2(fmu_path: Path, fmu3_path: Path) -> None:
         np.testing.assert_array_equal(c3.outputs(), c2.outputs())
     c2.close()
     c3.close()
+
+
+def _fmi3_walking(fmu3_path: Path, parameters: dict[str, object] | None = None) -> tuple[Controller3, bytes]:
+    c3 = Controller3(fmu3_path)
+    u = scripted_inputs(300)
+    c3.start(u[0], parameters)
+    c3.run(u)
+    state = c3.fmu.getFMUState()
+    data = bytes(c3.fmu.serializeFMUState(state))
+    c3.fmu.freeFMUState(state)
+    return c3, data
+
+
+@pytest.mark.parametrize(("field", "value"), [("st.muscle.l_ce", -1e300), ("st.muscle.activation", 2.0),
+                                              ("out.torque", float("nan"))])
+def test_fmi3_crafted_state_out_of_its_physical_range_is_refused(fmu3_path: Path, layout: dict[str, int],
+                                                                  field: str, value: float) -> None:
+    """Issue 28 item 1 in the FMI 3 glue: a valid checksum does not make a state acceptable."""
+    c3, good = _fmi3_walking(fmu3_path)
+    c3.messages.clear()
+    with pytest.raises(FMICallException):
+        c3.fmu.deserializeFMUState(_craft(good, layout, field, value))
+    assert any("fmi3DeserializeFMUState" in m for m in c3.messages), c3.messages
+    c3.fmu.terminate()
+    c3.fmu.freeInstance()
+
+
+def test_fmi3_step_never_returns_ok_with_a_non_finite_output(fmu3_path: Path, layout: dict[str, int]) -> None:
+    c3, good = _fmi3_walking(fmu3_path, {"reflex.k_lean": 10.0})
+    c3.fmu.setFMUState(c3.fmu.deserializeFMUState(_craft(good, layout, "st.theta_to", 1e308)))
+    c3.messages.clear()
+    with pytest.raises(FMICallException):
+        c3.step(scripted_inputs(400)[300])
+    assert any("fmi3DoStep" in m and "left.interneuron.HF_from_trunk_lean" in m for m in c3.messages), c3.messages
+    c3.fmu.reset()
+    c3.fmu.freeInstance()
+
+
+def test_fmi3_divergent_activation_integration_is_refused(fmu3_path: Path) -> None:
+    c3 = Controller3(fmu3_path)
+    with pytest.raises(FMICallException):
+        c3.start(scripted_inputs(1)[0], {"muscle.tau_activation": 1e-4, "muscle.substeps": 2})
+    assert any("fmi3ExitInitializationMode" in m and "muscle.tau_activation" in m for m in c3.messages)
+    c3.fmu.freeInstance()

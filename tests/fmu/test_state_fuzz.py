@@ -22,7 +22,7 @@ from reflexwalk.fmu_build import build_fmu, cmake_build_dir
 from reflexwalk.fmu_build.build import FMU_C_SOURCES, SOURCE_DIR, fmi2_headers_dir
 
 ROOT = Path(__file__).resolve().parents[2]
-COUNTS = re.compile(r"sequences (\d+) calls (\d+) failures (\d+) accepted (.*)")
+COUNTS = re.compile(r"sequences (\d+) calls (\d+) failures (\d+) non-finite steps refused (\d+) accepted (.*)")
 
 
 def _run(exe: Path, seed: int, sequences: int, timeout: float) -> re.Match:
@@ -32,7 +32,7 @@ def _run(exe: Path, seed: int, sequences: int, timeout: float) -> re.Match:
     assert match, result.stdout
     assert int(match.group(1)) == sequences and int(match.group(3)) == 0
     # every kind was tried and the crafted states do get through to the range checks (some accepted)
-    kinds = dict(re.findall(r"([a-z ()A-Z]+)=(\d+/\d+)", match.group(4)))
+    kinds = dict(re.findall(r"([a-z ()A-Z]+)=(\d+/\d+)", match.group(5)))
     assert all(int(v.split("/")[1]) > 0 for v in kinds.values()), kinds
     assert int(kinds[" crafted"].split("/")[0]) > 0, kinds
     return match
