@@ -9,28 +9,30 @@ from __future__ import annotations
 
 import html
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import plotly.graph_objects as go
-import plotly.io as pio
 from plotly.subplots import make_subplots
 
 from ..compare.command import Comparison, summary_lines
 from ..runs.atomic import write_text_atomic
 from .geometry import missing_channels, walker_frames
-from .plotly_walker import WalkerStyle, add_animation
+from .palette import COMPARE_COLOUR
+from .plotly_walker import WalkerStyle, add_animation, figure_html
 
 MAX_SIGNALS = 40  # time plots in the page; failing ones first, so a long list loses only passing ones
 PLOT_RATE_HZ = 100.0
 WALKER_FPS = 20.0
-COLOURS = {"BASE": "#1f77b4", "NEW": "#ff7f0e"}
+COLOURS = COMPARE_COLOUR
 
 
 def _ordered_signals(result: Comparison) -> list[str]:
     return sorted(result.signals, key=lambda n: (result.signals[n].valid, n))[:MAX_SIGNALS]
 
 
-def build_compare_figure(result: Comparison) -> go.Figure:
+def build_compare_figure(result: Comparison) -> tuple[go.Figure, dict[str, Any] | None]:
+    """The page's figure and its walker animation (None without the pose channels)."""
     base, new = result.base, result.new
     signals = _ordered_signals(result)
     channels = [] if result.gait is None else sorted(result.gait.channels,
@@ -50,7 +52,8 @@ def build_compare_figure(result: Comparison) -> go.Figure:
     row = first_time_row
     for name in signals:
         for label, trace in (("BASE", base), ("NEW", new)):
-            fig.add_trace(go.Scatter(x=t, y=np.interp(t, trace.time, trace[name]), mode="lines", name=label,
+            fig.add_trace(go.Scatter(x0=float(t[0]), dx=1.0 / PLOT_RATE_HZ, mode="lines", name=label,
+                                     y=np.interp(t, trace.time, trace[name]).astype(np.float32),
                                      legendgroup=label, showlegend=row == first_time_row,
                                      line=dict(color=COLOURS[label], width=1.2)), row=row, col=1)
         if row > first_time_row:
@@ -68,26 +71,27 @@ def build_compare_figure(result: Comparison) -> go.Figure:
         fig.update_xaxes(title_text="% gait cycle", row=row, col=1)
         row += 1
     height = int(230 * sum(heights)) + 150
+    animation = None
     if has_walker:
         times = np.arange(t[0], t_end + 1e-9, 1.0 / WALKER_FPS)
         walkers = [(walker_frames(new, times), WalkerStyle("NEW")),
-                   (walker_frames(base, times), WalkerStyle("BASE", near="#7f9fbf", far="#c7d5e3", opacity=0.55,
-                                                             muscles=False))]
+                   (walker_frames(base, times), WalkerStyle("BASE", hat="#8c8c8c", left="#8c8c8c", right="#b3b3b3",
+                                                             opacity=0.55, muscles=False))]
         cursor_axes = [f"x{r}" for r in range(first_time_row, first_time_row + len(signals))]
-        add_animation(fig, walkers, None, cursor_axes, frame_ms=1000.0 / WALKER_FPS, plot_height_px=height - 190)
+        animation = add_animation(fig, walkers, None, cursor_axes, frame_ms=1000.0 / WALKER_FPS,
+                                  plot_height_px=height - 190)
     fig.update_layout(height=height, template="plotly_white", margin=dict(t=110, b=80),
                       legend=dict(orientation="h", x=0.0, y=1.0, yanchor="bottom", xanchor="left"),
                       title=dict(text="BASE vs NEW", x=0.5))
-    return fig
+    return fig, animation
 
 
 def write_compare_view(result: Comparison, directory: Path) -> Path:
     """Write directory/interactive.html and return its path."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    fig = build_compare_figure(result)
-    plot = pio.to_html(fig, include_plotlyjs=True, full_html=False, div_id="compare-view", auto_play=False,
-                       config={"displaylogo": False})
+    fig, animation = build_compare_figure(result)
+    plot = figure_html(fig, "compare-view", animation)
     verdict = "PASSED" if result.passed else "DIFFERENCES FOUND"
     omitted = len(result.signals) - len(_ordered_signals(result))
     page = (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>reflexwalk compare</title></head>"

@@ -1,35 +1,57 @@
-"""The walker as Plotly traces and animation frames (shared by `reflexwalk view` and `compare --report`).
+"""The walker as Plotly traces, animated in the page (shared by `reflexwalk view` and `compare --report`).
 
-One frame per sample time: the segment lines, the muscle lines coloured by activation, the ground-force arrows,
-the time stamp, the walker axis range (the camera follows the hip) and a vertical time cursor on every time plot.
+The page holds the body's local points once and, per frame, only the 7 segment poses, the 14 activations and
+the 2 ground forces; a small script (WALKER_JS) turns a frame into the walker's lines, the camera range, the
+time stamp and a vertical time cursor on every time plot, and applies them with one `Plotly.update`. Plotly's
+own frames would repeat every line, colour and layout of every frame (10 MB for a 20 s run) and take Python
+tens of seconds to validate.
+
+plotly.js is inlined gzip-compressed (1.5 MB instead of 4.8 MB) and unpacked by the browser's
+DecompressionStream (Chromium 80, Firefox 113, Safari 16.4 and later), so the page still works offline.
 """
 
 from __future__ import annotations
 
+import base64
+import functools
+import gzip
+import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import plotly.graph_objects as go
-from plotly.colors import sample_colorscale
+import plotly.io as pio
+from plotly.offline import get_plotlyjs
 
 from reflexwalk.mechanics import Terrain
 
 from ..runs.channels import SEGMENTS
-from .geometry import FORCE_SCALE_M_PER_N, WalkerFrames
+from .geometry import FORCE_SCALE_M_PER_N, WalkerFrames, body_points
+from .palette import (
+    ACTIVATION_SCALE,
+    CURSOR_COLOUR,
+    FORCE_COLOUR,
+    HAT_COLOUR,
+    SIDE_COLOUR,
+    TERRAIN_LINE,
+    activation_lut,
+)
 
 HALF_WIDTH_M = 1.6
 BELOW_HIP_M, ABOVE_HIP_M = 1.2, 0.95
-COLORSCALE = "Plasma"
-CURSOR_COLOUR = "rgba(200,0,0,0.7)"
+LUT_SIZE = 101  # activation colours in steps of 0.01
+GROUPS = {"HAT": [0], "left": [i for i, s in enumerate(SEGMENTS) if s.startswith("left")],
+          "right": [i for i, s in enumerate(SEGMENTS) if s.startswith("right")]}
 
 
 @dataclass(frozen=True)
 class WalkerStyle:
     name: str
-    near: str = "#2b2b2b"  # left leg and HAT
-    far: str = "#a8a8a8"  # right leg
+    hat: str = HAT_COLOUR
+    left: str = SIDE_COLOUR["left"]
+    right: str = SIDE_COLOUR["right"]
     opacity: float = 1.0
     muscles: bool = True
 
@@ -44,45 +66,39 @@ def _lines(ends: np.ndarray) -> tuple[list[float | None], list[float | None]]:
     return xs, ys
 
 
-def _groups() -> dict[str, list[int]]:
-    return {"HAT": [0], "left": [i for i, s in enumerate(SEGMENTS) if s.startswith("left")],
-            "right": [i for i, s in enumerate(SEGMENTS) if s.startswith("right")]}
-
-
 def walker_data(f: WalkerFrames, k: int, style: WalkerStyle, axes: tuple[str, str]) -> list[go.Scatter]:
-    """The traces of frame k (always the same number and order, so frames can replace them)."""
+    """The traces of frame k, in the order the page script updates them: HAT, left, right, muscles, forces."""
     xa, ya = axes
     traces: list[go.Scatter] = []
-    widths = {"HAT": 9, "left": 6, "right": 6}
-    colours = {"HAT": style.near, "left": style.near, "right": style.far}
-    for group, idx in _groups().items():
+    lut = activation_lut(LUT_SIZE)
+    for group, idx in GROUPS.items():
         xs, ys = _lines(f.segments[k, idx])
-        traces.append(go.Scatter(x=xs, y=ys, mode="lines", line=dict(color=colours[group], width=widths[group]),
+        traces.append(go.Scatter(x=xs, y=ys, mode="lines", line=dict(color=getattr(style, group.lower()),
+                                                                     width=9 if group == "HAT" else 6),
                                  opacity=style.opacity, name=f"{style.name} {group}", showlegend=False,
                                  hoverinfo="skip", xaxis=xa, yaxis=ya))
     if style.muscles:
         for name, ends in f.muscles.items():
             a = float(f.activation[name][k])
             traces.append(go.Scatter(x=ends[k, :, 0], y=ends[k, :, 1], mode="lines",
-                                     line=dict(color=sample_colorscale(COLORSCALE, [a])[0], width=4),
-                                     name=f"{name} a={a:.2f}", showlegend=False, hoverinfo="name",
-                                     xaxis=xa, yaxis=ya))
+                                     line=dict(color=lut[round(a * (LUT_SIZE - 1))], width=4),
+                                     name=name, showlegend=False, hoverinfo="name", xaxis=xa, yaxis=ya))
     for side in f.force:
         o = f.force_origin[side][k]
         tip = o + FORCE_SCALE_M_PER_N * f.force[side][k]
         traces.append(go.Scatter(x=[o[0], tip[0]], y=[o[1], tip[1]], mode="lines+markers",
-                                 line=dict(color="green", width=3), opacity=style.opacity,
-                                 marker=dict(symbol=["circle", "arrow"], size=[4, 12], angleref="previous"),
+                                 line=dict(color=FORCE_COLOUR, width=2.5), opacity=style.opacity,
+                                 marker=dict(symbol=["circle", "arrow"], size=[4, 11], angleref="previous"),
                                  name=f"{style.name} {side} ground force", showlegend=False, hoverinfo="skip",
                                  xaxis=xa, yaxis=ya))
     return traces
 
 
-def camera(f: WalkerFrames, k: int, terrain: Terrain | None) -> tuple[list[float], list[float]]:
-    cx, cy = (float(v) for v in f.hip[k])
-    ground = float(terrain.height(cx)) if terrain is not None else 0.0
-    y0 = min(cy - BELOW_HIP_M, ground - 0.15)
-    return [cx - HALF_WIDTH_M, cx + HALF_WIDTH_M], [y0, y0 + BELOW_HIP_M + ABOVE_HIP_M]
+def camera(f: WalkerFrames, terrain: Terrain | None) -> tuple[np.ndarray, np.ndarray]:
+    """(n,) left and bottom edges of the walker's view: it follows the hip, the ground under it in sight."""
+    cx, cy = f.hip[:, 0], f.hip[:, 1]
+    ground = terrain.height(cx) if terrain is not None else np.zeros_like(cx)
+    return cx - HALF_WIDTH_M, np.minimum(cy - BELOW_HIP_M, ground - 0.15)
 
 
 def ground_trace(f: WalkerFrames, terrain: Terrain | None, axes: tuple[str, str]) -> go.Scatter:
@@ -90,75 +106,91 @@ def ground_trace(f: WalkerFrames, terrain: Terrain | None, axes: tuple[str, str]
     x1 = float(np.max(f.segments[..., 0])) + 3.0
     gx = np.linspace(x0, x1, max(200, int((x1 - x0) * 20)))
     gy = terrain.height(gx) if terrain is not None else np.zeros_like(gx)
-    return go.Scatter(x=gx, y=gy, mode="lines", line=dict(color="#555", width=2), fill="tozeroy",
-                      fillcolor="rgba(0,0,0,0.08)", name="terrain", showlegend=False, hoverinfo="skip",
-                      xaxis=axes[0], yaxis=axes[1])
+    return go.Scatter(x=gx.astype(np.float32), y=gy.astype(np.float32), mode="lines",
+                      line=dict(color=TERRAIN_LINE, width=2), fill="tozeroy", fillcolor="rgba(0,0,0,0.08)",
+                      name="terrain", showlegend=False, hoverinfo="skip", xaxis=axes[0], yaxis=axes[1])
 
 
 def colourbar_trace(axes: tuple[str, str]) -> go.Scatter:
     """An invisible marker trace that only carries the activation colour bar."""
     return go.Scatter(x=[None], y=[None], mode="markers", xaxis=axes[0], yaxis=axes[1], showlegend=False,
-                      marker=dict(colorscale=COLORSCALE, cmin=0, cmax=1, color=[0],
+                      marker=dict(colorscale=[[a, c] for a, c in ACTIVATION_SCALE], cmin=0, cmax=1, color=[0],
                                   colorbar=dict(title="activation", len=0.3, y=1.0, yanchor="top", thickness=12)),
                       hoverinfo="skip")
 
 
+def _round(values: np.ndarray, decimals: int) -> list[Any]:
+    """A flat list of numbers with no more digits than the screen can show (compact JSON)."""
+    return [int(v) if decimals == 0 else float(v) for v in np.round(np.asarray(values, float).ravel(), decimals)]
+
+
+def frame_payload(f: WalkerFrames, style: WalkerStyle, traces: list[int]) -> dict[str, Any]:
+    """One walker's frames for the page script: poses (0.1 mm, 0.1 mrad), activations (LUT index), forces (N)."""
+    out: dict[str, Any] = {"traces": traces, "muscles": style.muscles, "pose": _round(f.poses, 4),
+                           "force": _round(np.stack([f.force[s] for s in f.force], axis=1), 0)}
+    if style.muscles:
+        act = np.stack([f.activation[n] for n in f.muscles], axis=1)
+        out["activation"] = _round(act * (LUT_SIZE - 1), 0)
+    return out
+
+
 def add_animation(fig: go.Figure, walkers: Sequence[tuple[WalkerFrames, WalkerStyle]], terrain: Terrain | None,
                   cursor_axes: Sequence[str], axes: tuple[str, str] = ("x", "y"), frame_ms: float = 50.0,
-                  plot_height_px: float = 1000.0) -> None:
-    """Add the walker traces, frames, play/pause buttons and the time slider to `fig`.
+                  plot_height_px: float = 1000.0) -> dict[str, Any]:
+    """Add the walker traces (at the first frame), play/pause buttons and the time slider to `fig`; return the
+    animation for `figure_html`.
 
-    The first walker's frames set the times; `cursor_axes` are the x axes ("x2", ...) of the time plots, each
-    getting a vertical cursor (a layout shape over that axis' domain) that follows the slider. The controls sit
-    30 px above the plot area (`plot_height_px`: the figure height less its top and bottom margins).
+    The first walker's frames set the times (the others must share them); `cursor_axes` are the x axes ("x2",
+    ...) of the time plots, each getting a vertical cursor (a layout shape over that axis' domain) that follows
+    the slider. The controls sit 30 px above the plot area (`plot_height_px`: the figure height less its top
+    and bottom margins).
     """
     y_controls = 1.0 + 30.0 / plot_height_px
     main = walkers[0][0]
     fig.add_trace(ground_trace(main, terrain, axes))
     fig.add_trace(colourbar_trace(axes))
-    first = len(fig.data)
+    payload_walkers = []
     for f, style in walkers:
-        for tr in walker_data(f, 0, style, axes):
-            fig.add_trace(tr)
-    n_walker = len(fig.data) - first
+        if len(f.time) != len(main.time):
+            raise ValueError("the walkers of one animation need the same frame times")
+        first = len(fig.data)
+        fig.add_traces(walker_data(f, 0, style, axes))
+        payload_walkers.append(frame_payload(f, style, list(range(first, len(fig.data)))))
     stamp_index = len(fig.data)
-    xr, yr = camera(main, 0, terrain)
-    fig.add_trace(_stamp(main.time[0], xr, yr, axes))
-    indices = [*range(first, first + n_walker), stamp_index]
-
-    def shapes(t: float) -> list[dict[str, Any]]:
-        return [dict(type="line", xref=xa, yref=f"y{xa[1:]} domain", x0=t, x1=t, y0=0, y1=1,
-                     line=dict(color=CURSOR_COLOUR, width=1.5)) for xa in cursor_axes]
-
+    x0, y0 = camera(main, terrain)
+    width, height = 2 * HALF_WIDTH_M, BELOW_HIP_M + ABOVE_HIP_M
+    fig.add_trace(go.Scatter(x=[x0[0] + 0.05], y=[y0[0] + height - 0.1], mode="text",
+                             text=[f"t = {main.time[0]:6.2f} s"], textposition="bottom right",
+                             textfont=dict(size=14, family="monospace"), showlegend=False, hoverinfo="skip",
+                             xaxis=axes[0], yaxis=axes[1]))
+    t0 = float(main.time[0])
     xname, yname = _layout_name(axes[0]), _layout_name(axes[1])
-    frames = []
-    for k, t in enumerate(main.time):
-        data: list[go.Scatter] = []
-        for f, style in walkers:
-            kk = min(int(np.searchsorted(f.time, t)), len(f.time) - 1)
-            data += walker_data(f, kk, style, axes)
-        xr, yr = camera(main, k, terrain)
-        data.append(_stamp(t, xr, yr, axes))
-        frames.append(go.Frame(name=f"{t:.3f}", data=data, traces=indices,
-                               layout={xname: {"range": xr}, yname: {"range": yr}, "shapes": shapes(float(t))}))
-    fig.frames = frames
-    fig.update_layout({xname: {"range": camera(main, 0, terrain)[0]}, yname: {"range": camera(main, 0, terrain)[1]},
-                       "shapes": shapes(float(main.time[0]))})
-    fig.update_layout({yname: {"scaleanchor": axes[0][0] + axes[0][1:], "scaleratio": 1}})
-    animate = {"mode": "immediate", "frame": {"duration": 0, "redraw": True}, "transition": {"duration": 0}}
-    play = {"frame": {"duration": frame_ms, "redraw": True}, "transition": {"duration": 0}, "fromcurrent": True,
-            "mode": "immediate"}
+    fig.update_layout({xname: {"range": [x0[0], x0[0] + width]}, yname: {"range": [y0[0], y0[0] + height]},
+                       "shapes": [dict(type="line", xref=xa, yref=f"y{xa[1:]} domain", x0=t0, x1=t0, y0=0, y1=1,
+                                       line=dict(color=CURSOR_COLOUR, width=1.5)) for xa in cursor_axes]})
+    fig.update_layout({yname: {"scaleanchor": axes[0], "scaleratio": 1}})
+    # method "skip": the controls only send events; the page script draws the frames
     fig.update_layout(
         updatemenus=[dict(type="buttons", direction="left", x=0.0, y=y_controls, xanchor="left", yanchor="bottom",
-                          showactive=False, buttons=[
-                              dict(label="play", method="animate", args=[None, play]),
-                              dict(label="pause", method="animate", args=[[None], animate]),
-                          ])],
+                          showactive=False, buttons=[dict(label="play", method="skip", args=["play"]),
+                                                     dict(label="pause", method="skip", args=["pause"])])],
         sliders=[dict(active=0, x=0.12, y=y_controls, len=0.86, xanchor="left", yanchor="bottom", pad=dict(t=0, b=0),
-                      currentvalue=dict(prefix="t = ", suffix=" s", font=dict(size=13)),
+                      currentvalue=dict(prefix="t = ", suffix=" s", font=dict(size=13, color="#333")),
                       font=dict(color="rgba(0,0,0,0)", size=1), ticklen=0, tickwidth=0,
-                      steps=[dict(method="animate", label=fr.name, args=[[fr.name], animate]) for fr in frames])],
+                      steps=[dict(method="skip", label=f"{t:.3f}") for t in main.time])],
     )
+    points = body_points()
+    return {
+        "time": _round(main.time, 3), "frame_ms": frame_ms, "axes": [xname, yname], "stamp": stamp_index,
+        "camera": {"x0": _round(x0, 3), "y0": _round(y0, 3), "width": width, "height": height},
+        "cursor_axes": list(cursor_axes), "cursor_colour": CURSOR_COLOUR,
+        "points": {
+            "groups": [[[b, *p[1]] for b in idx for p in points.segments[b]] for idx in GROUPS.values()],
+            "muscles": [[[*e[0:1], *e[1]] for e in ends] for ends in points.muscles.values()],
+            "force_origin": [[p[0], *p[1]] for p in points.force_origin.values()],
+        },
+        "force_scale": FORCE_SCALE_M_PER_N, "lut": activation_lut(LUT_SIZE), "walkers": payload_walkers,
+    }
 
 
 def _layout_name(axis: str) -> str:
@@ -166,7 +198,177 @@ def _layout_name(axis: str) -> str:
     return f"{axis[0]}axis{axis[1:]}"
 
 
-def _stamp(t: float, xr: list[float], yr: list[float], axes: tuple[str, str]) -> go.Scatter:
-    return go.Scatter(x=[xr[0] + 0.05], y=[yr[1] - 0.1], mode="text", text=[f"t = {t:6.2f} s"],
-                      textposition="bottom right", textfont=dict(size=14, family="monospace"), showlegend=False,
-                      hoverinfo="skip", xaxis=axes[0], yaxis=axes[1])
+@functools.lru_cache(maxsize=1)
+def plotly_js_gzip_base64() -> str:
+    """The plotly.js that plotly.py ships, gzip-compressed (fixed mtime: the same page for the same run)."""
+    return base64.b64encode(gzip.compress(get_plotlyjs().encode(), 6, mtime=0)).decode("ascii")
+
+
+def data_script(element_id: str, text: str, kind: str = "application/json") -> str:
+    """Text in a non-executed <script> element ('</' escaped, so it cannot end the element early)."""
+    text = text.replace("</", "<\\/")
+    return f'<script type="{kind}" id="{element_id}">{text}</script>'
+
+
+def json_script(element_id: str, value: Any) -> str:
+    return data_script(element_id, json.dumps(value, separators=(",", ":"), allow_nan=False))
+
+
+def figure_html(fig: go.Figure, div_id: str, animation: dict[str, Any] | None = None,
+                extra: dict[str, Any] | None = None, config: dict[str, Any] | None = None) -> str:
+    """The figure as an HTML fragment: plotly.js (compressed), the figure, the animation, the script."""
+    spec = pio.to_json(fig, validate=False, pretty=False)
+    config = {"displaylogo": False, **(config or {})}
+    return "\n".join([
+        f'<div id="{div_id}"><p class="loading">loading the plots (plotly.js, unpacked by the browser) ...</p></div>',
+        data_script("plotly-js-gz", plotly_js_gzip_base64(), kind="text/plain"),
+        data_script(f"{div_id}-figure", spec),
+        json_script(f"{div_id}-config", config),
+        json_script(f"{div_id}-animation", animation),
+        json_script(f"{div_id}-extra", extra or {}),
+        f"<script>{WALKER_JS}\nreflexwalkShow({json.dumps(div_id)});</script>",
+    ])
+
+
+# the page script: unpack plotly.js, draw the figure, animate the walker(s), serve the channel menu
+WALKER_JS = r"""
+async function reflexwalkLoadPlotly() {
+  if (window.Plotly) return;
+  if (typeof DecompressionStream === "undefined")
+    throw new Error("this browser cannot unpack the page (no DecompressionStream): use one from 2023 or later");
+  const packed = document.getElementById("plotly-js-gz").textContent;
+  const bytes = Uint8Array.from(atob(packed), c => c.charCodeAt(0));
+  const source = await new Response(new Blob([bytes]).stream().pipeThrough(new DecompressionStream("gzip"))).text();
+  const script = document.createElement("script");
+  script.textContent = source;
+  document.head.appendChild(script);
+}
+
+function reflexwalkJSON(id) { return JSON.parse(document.getElementById(id).textContent); }
+
+async function reflexwalkShow(divId) {
+  const gd = document.getElementById(divId);
+  try {
+    await reflexwalkLoadPlotly();
+  } catch (err) {
+    gd.textContent = String(err);
+    throw err;
+  }
+  const fig = reflexwalkJSON(divId + "-figure");
+  const anim = reflexwalkJSON(divId + "-animation");
+  const extra = reflexwalkJSON(divId + "-extra");
+  gd.textContent = "";
+  await Plotly.newPlot(gd, fig.data, fig.layout, reflexwalkJSON(divId + "-config"));
+  if (extra.chooser) reflexwalkChooser(gd, extra.chooser);
+  if (anim) reflexwalkAnimate(gd, anim);
+}
+
+function reflexwalkAnimate(gd, anim) {
+  const n = anim.time.length, P = anim.points, cam = anim.camera;
+  let current = 0, playing = false, busy = false, wanted = null;
+
+  function frame(k) {
+    const xs = [], ys = [], colours = [], texts = [], traces = [];
+    for (const w of anim.walkers) {
+      const pose = w.pose, base = 21 * k;
+      const at = (b, lx, ly) => {
+        const x = pose[base + 3 * b], y = pose[base + 3 * b + 1], a = pose[base + 3 * b + 2];
+        const c = Math.cos(a), s = Math.sin(a);
+        return [x + c * lx - s * ly, y + s * lx + c * ly];
+      };
+      let t = 0;
+      for (const group of P.groups) {  // HAT, left, right: end pairs with breaks
+        const gx = [], gy = [];
+        for (let i = 0; i < group.length; i += 2) {
+          const p = at(...group[i]), q = at(...group[i + 1]);
+          gx.push(p[0], q[0], null); gy.push(p[1], q[1], null);
+        }
+        xs.push(gx); ys.push(gy); colours.push(gd.data[w.traces[t]].line.color); texts.push(null);
+        traces.push(w.traces[t++]);
+      }
+      if (w.muscles) {
+        P.muscles.forEach((ends, m) => {
+          const p = at(...ends[0]), q = at(...ends[1]);
+          xs.push([p[0], q[0]]); ys.push([p[1], q[1]]);
+          colours.push(anim.lut[w.activation[14 * k + m]]); texts.push(null);
+          traces.push(w.traces[t++]);
+        });
+      }
+      P.force_origin.forEach((origin, side) => {
+        const o = at(...origin), fx = w.force[4 * k + 2 * side], fy = w.force[4 * k + 2 * side + 1];
+        xs.push([o[0], o[0] + anim.force_scale * fx]); ys.push([o[1], o[1] + anim.force_scale * fy]);
+        colours.push(gd.data[w.traces[t]].line.color); texts.push(null);
+        traces.push(w.traces[t++]);
+      });
+    }
+    const x0 = cam.x0[k], y0 = cam.y0[k], time = anim.time[k];
+    xs.push([x0 + 0.05]); ys.push([y0 + cam.height - 0.1]); colours.push(null);
+    texts.push(["t = " + time.toFixed(2).padStart(6) + " s"]); traces.push(anim.stamp);
+    const layout = {};
+    layout[anim.axes[0] + ".range"] = [x0, x0 + cam.width];
+    layout[anim.axes[1] + ".range"] = [y0, y0 + cam.height];
+    layout.shapes = anim.cursor_axes.map(xa => ({type: "line", xref: xa, yref: "y" + xa.slice(1) + " domain",
+      x0: time, x1: time, y0: 0, y1: 1, line: {color: anim.cursor_colour, width: 1.5}}));
+    return [{x: xs, y: ys, "line.color": colours, text: texts}, layout, traces];
+  }
+
+  async function show(k, moveSlider) {
+    const [data, layout, traces] = frame(k);
+    if (moveSlider) layout["sliders[0].active"] = k;
+    current = k;
+    await Plotly.update(gd, data, layout, traces);
+  }
+
+  // slider drags come faster than frames draw: draw the newest wanted frame, drop the ones in between
+  async function request(k) {
+    wanted = k;
+    if (busy) return;
+    busy = true;
+    try {
+      while (wanted !== null) {
+        const next = wanted;
+        wanted = null;
+        await show(next, false);
+      }
+    } finally {
+      busy = false;
+    }
+  }
+
+  async function play() {
+    if (playing) return;
+    playing = true;
+    if (current >= n - 1) current = -1;
+    while (playing && current < n - 1) {
+      const start = performance.now();
+      await show(current + 1, true);
+      // always through the event loop, so clicks (pause) and painting get their turn between frames
+      const rest = anim.frame_ms - (performance.now() - start);
+      await new Promise(r => setTimeout(r, Math.max(rest, 0)));
+    }
+    playing = false;
+  }
+
+  gd.on("plotly_sliderchange", e => {
+    const k = e.step._index;
+    if (k !== current || busy) { playing = false; request(k); }
+  });
+  gd.on("plotly_buttonclicked", e => {
+    const what = (e.button.args || [])[0];
+    if (what === "play") play();
+    else if (what === "pause") playing = false;
+  });
+}
+
+function reflexwalkChooser(gd, chooser) {
+  gd.on("plotly_buttonclicked", e => {
+    const args = e.button.args || [];
+    if (args[0] !== "channel") return;
+    const [lo, step, packed] = chooser.channels[args[1]];
+    const bytes = Uint8Array.from(atob(packed), c => c.charCodeAt(0));
+    const q = new Uint16Array(bytes.buffer);
+    const y = Array.from(q, v => lo + step * v);
+    Plotly.restyle(gd, {y: [y], name: [args[1]]}, [chooser.trace]);
+  });
+}
+"""
