@@ -57,7 +57,7 @@ def write_generated_fmi3(directory: Path) -> dict[str, Path]:
     files["table3"].write_text(generate_fmi3.c_table())
     files["xml"].write_text(generate_fmi3.model_description(list(FMU3_C_SOURCES)))
     files["build"].write_text(generate_fmi3.build_description(list(FMU3_C_SOURCES)))
-    files["html"].write_text(generate.documentation_html())
+    files["html"].write_text(generate_fmi3.documentation_html())
     return files
 
 

@@ -307,6 +307,33 @@ def _md_cell(text: str) -> str:
     return text.replace("|", "\\|").replace("\n", " ")
 
 
+def variable_counts(vs: list[Variable] | None = None) -> dict[str, int]:
+    """How many variables each FMU declares, from the table: ``fmi2`` (ScalarVariables) with its ``Real``,
+    ``Integer`` (Enumerations included), ``Enumeration``, ``Boolean``, ``input``, ``output`` and ``parameter``
+    shares; ``fmi3`` (``time`` included) and ``fmi3_arrays``."""
+    from .generate_fmi3 import fmi3_variables  # noqa: PLC0415 - generate_fmi3 imports this module
+
+    vs = variables() if vs is None else vs
+    fvs = fmi3_variables(vs)
+    counts = {"fmi2": len(vs), "fmi3": len(fvs) + 1, "fmi3_arrays": sum(fv.is_array for fv in fvs),
+              "Enumeration": sum(v.enumeration is not None for v in vs)}
+    for key in ("Real", "Integer", "Boolean"):
+        counts[key] = sum(v.type == key for v in vs)
+    for key in ("input", "output", "parameter"):
+        counts[key] = sum(v.causality == key for v in vs)
+    return counts
+
+
+def counts_text(vs: list[Variable] | None = None) -> str:
+    """The sentence of docs/fmu_variables.md with the variable counts (tested against the built FMUs)."""
+    n = variable_counts(vs)
+    return (f"The FMI 2 FMU has {n['fmi2']} variables ({n['Real']} Real, {n['Integer']} Integer of which "
+            f"{n['Enumeration']} Enumerations, {n['Boolean']} Boolean; {n['input']} inputs, {n['output']} outputs, "
+            f"{n['parameter']} parameters). The FMI 3.0 twin (`reflexwalk build --fmi3`) has {n['fmi3']} variables: "
+            f"`time` and {n['fmi3_arrays']} arrays of CPG shape knots included, its own value references "
+            "(its documentation/index.html).")
+
+
 def documentation_markdown(vs: list[Variable] | None = None) -> str:
     """docs/fmu_variables.md: the variable table for readers of the repository (same content as index.html).
 
@@ -320,6 +347,8 @@ def documentation_markdown(vs: list[Variable] | None = None) -> str:
         "Generated from `fmu_build/variables.py` by `python -m reflexwalk.fmu_build --docs`; do not edit by hand.",
         f"GUID `{guid(vs)}`, version {package_version()}. Conventions: docs/conventions.md; the model: "
         "docs/controller.md and docs/cpg.md.",
+        "",
+        counts_text(vs),
         "",
         f"Communication steps: {STEP_SEMANTICS}",
         "",

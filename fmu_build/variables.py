@@ -432,9 +432,18 @@ def _parameters() -> list[Variable]:
     return out
 
 
+def _importer_twins() -> list[Variable]:
+    """Plain Integer twins of the Enumeration outputs for importers that drop Enumeration variables
+    (libcosim; docs/controller.md "Importers"). Same C field, so the same value at no cost; at the end of the
+    table, so no value reference of the standard variables moves."""
+    return [Variable(f"{leg}.limb_state_integer", "Integer", "output", "discrete", f"out.limb_state[{C_LEG[leg]}]",
+                     f"{leg}.limb_state as a plain Integer (0 SW, 1 ST, 2 STend) for importers without "
+                     "Enumerations", min=0, max=2) for leg in LEGS]
+
+
 def variables() -> list[Variable]:
     """All FMU variables in modelDescription order."""
-    return _inputs() + _outputs() + _parameters()
+    return _inputs() + _outputs() + _parameters() + _importer_twins()
 
 
 def value_references(vs: list[Variable]) -> dict[str, int]:
