@@ -85,6 +85,23 @@ COMMON_FLAGS: tuple[str, ...] = ("-mcpu=baseline", "-std=c99", "-O3", "-DNDEBUG"
                                  "-Wall", "-Wextra", "-Wpedantic", "-Werror")
 
 
+#: Reproducible binaries (issue 28): no debug information (zig cc emits DWARF by default), symbols
+#: stripped at link time, and the build folders mapped to fixed names in anything that still records a path,
+#: so two builds from the same sources in different folders give the same bytes.
+RELEASE_FLAGS: tuple[str, ...] = ("-g0",)
+RELEASE_LINK_FLAGS: tuple[str, ...] = ("-s",)
+
+
+def _prefix_maps(source_dir: Path, generated_dir: Path) -> list[str]:
+    return [f"-ffile-prefix-map={source_dir}=src", f"-ffile-prefix-map={generated_dir}=generated",
+            f"-ffile-prefix-map={fmi2_headers_dir()}=fmi"]
+
+
+def _install_name(p: Platform) -> list[str]:
+    """A Mach-O dylib records its install name, by default the output path: a fixed one instead."""
+    return [f"-Wl,-install_name,@rpath/{p.library_name}"] if "macos" in p.zig_target else []
+
+
 def platform(name: str) -> Platform:
     for p in PLATFORMS:
         if p.name == name:
@@ -122,25 +139,28 @@ def _zig_cc(args: list[str], what: str) -> None:
                             f"{result.stdout}\n{result.stderr}")
 
 
-def _includes(generated_dir: Path) -> list[str]:
+def _includes(generated_dir: Path, source_dir: Path = SOURCE_DIR) -> list[str]:
     # the FMI standard headers as system headers: clang flags their `()` callback prototypes (fmi3)
-    return [f"-I{SOURCE_DIR}", f"-I{generated_dir}", "-isystem", str(fmi2_headers_dir())]
+    return [f"-I{source_dir}", f"-I{generated_dir}", "-isystem", str(fmi2_headers_dir())]
 
 
 #: Generated C files (in the generated directory, not in controller_c/src).
 GENERATED_C = frozenset({"rw_variables.c", "rw_fmi3_variables.c"})
 
 
-def compile_library(p: Platform, generated_dir: Path, out: Path, c_sources: Sequence[str] = FMU_C_SOURCES) -> Path:
-    """The FMU binary for platform p from c_sources (FMI 2 by default; generated files from generated_dir)."""
-    sources = [str(generated_dir / s if s in GENERATED_C else SOURCE_DIR / s) for s in c_sources]
+def compile_library(p: Platform, generated_dir: Path, out: Path, c_sources: Sequence[str] = FMU_C_SOURCES,
+                    source_dir: Path = SOURCE_DIR) -> Path:
+    """The FMU binary for platform p from c_sources (FMI 2 by default; generated files from generated_dir, the
+    others from source_dir), reproducible: the same bytes from the same sources in any folders."""
+    sources = [str(generated_dir / s if s in GENERATED_C else source_dir / s) for s in c_sources]
     out.parent.mkdir(parents=True, exist_ok=True)
     linux = "linux" in p.zig_target
     # LTO as in CMakeLists.txt where zig's linker supports it (ELF); it changes no result, only speed:
     # zig 0.17 cannot link LTO objects for Mach-O and fails on its mingw libc with LTO for Windows
     lto = ["-flto"] if linux else []
-    _zig_cc(["-target", p.zig_target, *COMMON_FLAGS, "-fvisibility=hidden", *lto, "-shared", "-fPIC",
-             *_includes(generated_dir), *sources, "-o", str(out), *(["-lm"] if linux else [])],
+    _zig_cc(["-target", p.zig_target, *COMMON_FLAGS, *RELEASE_FLAGS, *_prefix_maps(source_dir, generated_dir),
+             "-fvisibility=hidden", *lto, "-shared", "-fPIC", *_includes(generated_dir, source_dir), *sources,
+             *RELEASE_LINK_FLAGS, *_install_name(p), "-o", str(out), *(["-lm"] if linux else [])],
             f"zig cc for {p.name}")
     return out
 

@@ -21,13 +21,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reflexwalk.fmu_build.build import cmake_build_dir, fmi2_headers_dir
+from reflexwalk.fmu_build.build import SOURCE_DIR, cmake_build_dir, fmi2_headers_dir, write_generated
 from reflexwalk.fmu_build.fmi3 import build_fmu3, build_fmu3_platforms
 from reflexwalk.fmu_build.platforms import (
     PLATFORMS,
     Platform,
     build_fmu_platforms,
     compile_driver,
+    compile_library,
     platform,
     zig_available,
 )
@@ -290,3 +291,22 @@ def test_fmi3_linux64_cross_build_gives_the_native_outputs_bitwise(platform_fmu3
     np.testing.assert_array_equal(cross.run(u), native.run(u))
     cross.close()
     native.close()
+
+
+def test_linux64_binary_is_reproducible_and_carries_no_paths(tmp_path: Path) -> None:
+    """Issue 28 item 4: the same sources built in two different folders (sources and generated files copied
+    to each) give byte-identical linux64 binaries without debug sections or build paths (about 15 s)."""
+    p = platform("linux64")
+    binaries = []
+    for folder in ("first", "second_build_folder"):
+        root = tmp_path / folder
+        shutil.copytree(SOURCE_DIR, root / "src")
+        generated = write_generated(root / "generated")["table"].parent
+        binaries.append(compile_library(p, generated, root / "out" / p.library_name, source_dir=root / "src"))
+    first, second = (b.read_bytes() for b in binaries)
+    assert first == second
+    for needle in (str(tmp_path), str(ROOT), str(fmi2_headers_dir()), str(Path.home())):
+        assert needle.encode() not in first, needle
+    sections = subprocess.run([_tool("llvm-readelf", "readelf"), "-S", "-W", str(binaries[0])], capture_output=True,
+                              text=True, check=True).stdout
+    assert ".debug" not in sections and ".symtab" not in sections, sections
