@@ -133,8 +133,13 @@ def run_cells(cells: Sequence[Cell], params_file: Path, duration_s: float, *, sc
 def _sigint_blocked() -> Iterator[None]:
     """SIGINT blocked in this thread while inside: threads and processes started here inherit the mask, so a
     Ctrl-C (sent to the whole process group) reaches only this process, once the block ends; without that each
-    Dask worker printed its own KeyboardInterrupt traceback."""
+    Dask worker printed its own KeyboardInterrupt traceback. multiprocessing's resource tracker is started first:
+    starting it unblocks SIGINT in the calling thread (resource_tracker.ensure_running), which would undo the
+    block for the first cluster of a process."""
+    from multiprocessing import resource_tracker
+
     try:
+        resource_tracker.ensure_running()
         old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     except (AttributeError, OSError, ValueError):
         yield

@@ -200,6 +200,22 @@ def test_ctrl_c_stops_robustness_with_one_line(tmp_path: Path) -> None:
     assert "; continue with: reflexwalk robustness" in err or "; start again with: reflexwalk robustness" in err
 
 
+@pytest.mark.slow  # a Dask cluster and 16 walks: about 25 s
+def test_ctrl_c_stops_a_cpg_grid_without_worker_tracebacks(tmp_path: Path) -> None:
+    """The Dask workers start with SIGINT blocked, so the terminal's Ctrl-C reaches only the main process (before,
+    every worker printed its KeyboardInterrupt traceback)."""
+    proc = subprocess.Popen([sys.executable, "-m", "reflexwalk.cli", "cpg", "grid", "hipB", "--n", "4", "--duration",
+                             "10", "--workers", "2", "--out", str(tmp_path / "g")], cwd=tmp_path,
+                            start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(14)
+    os.killpg(proc.pid, signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert err.startswith("reflexwalk cpg grid: stopped by SIGINT after ")
+
+
 # -- c. progress off a terminal -----------------------------------------------------------------------------
 
 class Clock:
