@@ -76,8 +76,7 @@ def _models(args: argparse.Namespace) -> int:
     out = Path(args.out or (project_dir() / "params" if args.update_committed else MODELS_OUT))
     committed.refuse_committed(out, args.update_committed)
     ref = reference_patterns(duration_s=args.duration)
-    command = f"reflexwalk cpg models{' --update-committed' if args.update_committed else ''} " \
-              f"--duration {args.duration:g}"
+    command = f"reflexwalk cpg models --duration {args.duration:g}"  # the same header wherever it writes
     for path in write_model_files(out, ref, command):
         print(f"wrote {path}")
     print(f"omega = {ref.patterns.frequency_hz:.4f} Hz from {ref.patterns.n_cycles} gait cycles")
