@@ -27,7 +27,7 @@ from typing import Any
 from reflexwalk.mechanics import Push
 
 from .errors import UserError
-from .resources import resolve_scenario, scenarios_dir
+from .resources import project_dir, resolve_scenario, scenarios_dir
 from .runs import committed, interrupt
 from .runs.atomic import write_bytes_atomic
 from .runs.folder import OutputFolder
@@ -152,7 +152,7 @@ PARTIAL = "robustness"
 def run(args: argparse.Namespace) -> int:
     args.scenario = resolve_scenario(args.scenario)
     update = getattr(args, "update_committed", False)
-    out = args.out or (COMMITTED_OUT if update else DEFAULT_OUT)
+    out = args.out or str(project_dir() / COMMITTED_OUT if update else DEFAULT_OUT)
     committed.refuse_committed(out, update)
     folder = OutputFolder(out, owned=lambda name: name in OUTPUT_FILES or name == f"{PARTIAL}.partial.json")
     load_scenario(args.scenario)  # a mistake in it: one line now, not one per worker later

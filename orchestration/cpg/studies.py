@@ -316,10 +316,10 @@ def configure_study_parsers(sub: Any) -> None:
 
 
 def study_out(args: argparse.Namespace, study: str) -> str:
-    """--out, else runs/<study folder> (studies/<study folder> with --update-committed); refused if it would
-    overwrite committed files without --update-committed."""
+    """--out, else runs/<study folder> (the project's studies/<study folder> with --update-committed); refused if
+    it would overwrite committed files without --update-committed."""
     update = getattr(args, "update_committed", False)
-    out = args.out or str(Path("studies" if update else "runs") / STUDY_OUT[study])
+    out = args.out or str((project_dir() / "studies" if update else Path("runs")) / STUDY_OUT[study])
     out = out.format(model=getattr(args, "model", ""))
     committed.refuse_committed(out, update)
     return out

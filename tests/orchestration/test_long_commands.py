@@ -111,7 +111,7 @@ def test_models_and_studies_default_to_runs(tmp_path: Path, monkeypatch: pytest.
     assert seen["out"] == Path("runs/cpg_models")
     assert studies.study_out(build_parser().parse_args(["cpg", "grid", "hipB"]), "grid") == "runs/cpg_grid_hipB"
     maintainer = build_parser().parse_args(["cpg", "grid", "hipB", "--update-committed"])
-    assert studies.study_out(maintainer, "grid") == "studies/cpg_grid_hipB"
+    assert studies.study_out(maintainer, "grid") == str(ROOT / "studies" / "cpg_grid_hipB")
 
 
 # -- b. Ctrl-C / SIGTERM: one line, finished work kept, --resume -------------------------------------------
