@@ -367,6 +367,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_module_command(sub, "reproduce", "reflexwalk.reproduce.cli", "the seed paper's results beside this project's")
     for name, p in sub.choices.items():
         _describe(p, name)
+    for listed in sub._choices_actions:  # `reflexwalk --help` lists each command with its own line's words
+        line = COMMAND_HELP[listed.dest][0].rstrip(".")
+        listed.help = line[0].lower() + line[1:] if line[1:2].islower() else line
     return parser
 
 

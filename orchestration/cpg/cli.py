@@ -36,7 +36,7 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
     p.description = (__doc__ or "").split("\n\n", 1)[-1]  # the table; reflexwalk.cli adds the line above it
     sub = p.add_subparsers(dest="cpg_command", metavar="COMMAND", required=True)
 
-    q = sub.add_parser("models", help="write the 3FBL parameter files 3fbl_<model>.toml from the FBL reference walk",
+    q = sub.add_parser("models", help="write the 3FBL parameter files from the FBL reference walk",
                        description="Walk the FBL gait, learn the CPG shapes from it and write one parameter "
                        "file per 3FBL model (3fbl_<model>.toml).")
     q.add_argument("--out", metavar="DIR", help=f"output folder (default {MODELS_OUT}; with --update-committed "
@@ -45,14 +45,14 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
     committed.add_option(q, "params/")
     _example(q, f"reflexwalk cpg models --duration 30                 -> {MODELS_OUT}/3fbl_*.toml")
 
-    q = sub.add_parser("passive", help="run the CPGs without acting and correlate them with the feedbacks",
+    q = sub.add_parser("passive", help="check that each CPG predictor follows its feedback (the CPGs do not act)",
                        description="The passive check (paper 3.2.1): the CPGs run without acting; each "
                        "predictor must follow its feedback (r >= 0.98).")
     q.add_argument("--params", default=str(PARAMS_DIR / "3fbl_passive.toml"), metavar="FILE")
     q.add_argument("--duration", type=float, default=20.0, metavar="S")
     _example(q, "reflexwalk cpg passive --duration 20")
 
-    q = sub.add_parser("speedmap", help="write a model's measured speed map (from its grid.csv) into its params",
+    q = sub.add_parser("speedmap", help="write a model's measured speed map into a copy of its parameter file",
                        description="Measure a model's speed map from its omega x mu grid and write its parameter "
                        "file with the [speed_map] table.")
     q.add_argument("model", metavar="MODEL", help="3FBL model name: params/3fbl_<MODEL>.toml")

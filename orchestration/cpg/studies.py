@@ -286,7 +286,7 @@ def configure_study_parsers(sub: Any) -> None:
         q.epilog = f"example:\n  {text}"
         q.formatter_class = argparse.RawDescriptionHelpFormatter
 
-    q = sub.add_parser("grid", help="omega x mu grid of one 3FBL model on Dask (Figure 8)",
+    q = sub.add_parser("grid", help="walk the omega x mu grid of one 3FBL model on Dask (Figure 8)",
                        description="The omega x mu grid of one 3FBL model on Dask (Figure 8): grid.csv and "
                        "heat_maps.png.")
     q.add_argument("model", choices=MODELS)
@@ -294,19 +294,19 @@ def configure_study_parsers(sub: Any) -> None:
     q.add_argument("--replot", action="store_true", help="only redraw heat_maps.png from an existing grid.csv")
     common(q, "grid")
     example(q, "reflexwalk cpg grid hipB --n 5 --duration 10     -> runs/cpg_grid_hipB/")
-    q = sub.add_parser("replacement", help="feedback replacement beta sweep (osc) -> sensitivity table",
+    q = sub.add_parser("replacement", help="sweep the feedback replacement per pathway (osc; Table 4)",
                        description="Feedback replacement: a beta sweep per pathway with the osc predictor "
                        "(Table 4): replacement.csv and sensitivity.csv.")
     q.add_argument("--params", default=str(params_dir() / "3fbl_passive.toml"), metavar="FILE")
     common(q, "replacement")
     example(q, "reflexwalk cpg replacement --duration 10            -> runs/cpg_replacement/")
-    q = sub.add_parser("alpha", help="alpha sweeps with cst and osc per pathway -> Figure 6 plots",
+    q = sub.add_parser("alpha", help="sweep alpha per pathway with cst and osc (Figure 6)",
                        description="Alpha sweeps with the cst and osc predictors per pathway (Figure 6): "
                        "alpha.csv and figure6.png.")
     q.add_argument("--params", default=str(params_dir() / "3fbl_passive.toml"), metavar="FILE")
     common(q, "alpha")
     example(q, "reflexwalk cpg alpha --duration 10                  -> runs/cpg_alpha/")
-    q = sub.add_parser("transition", help="speed-transition scenario -> speed over time",
+    q = sub.add_parser("transition", help="walk a speed-transition scenario and plot the speed over time",
                        description="Walk a speed-transition scenario: the speed over time in speed.png, each "
                        "hold's speed in summary.json.")
     q.add_argument("--scenario", default=str(scenarios_dir() / "speed_transition.toml"), metavar="FILE")

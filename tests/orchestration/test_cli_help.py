@@ -8,7 +8,7 @@ import io
 
 import pytest
 
-from reflexwalk.cli import build_parser, main
+from reflexwalk.cli import COMMAND_HELP, build_parser, main
 
 
 def _commands(parser: argparse.ArgumentParser, path: tuple[str, ...] = ()) -> list[tuple[str, ...]]:
@@ -42,3 +42,12 @@ def test_help_has_a_description_line_and_an_example(command: tuple[str, ...]) ->
     examples = out.getvalue().rpartition("\nexample")[2]
     assert examples.startswith(("s:\n", ":\n")), "no 'example:' section at the end"
     assert f"  reflexwalk {' '.join(command)}" in examples, examples
+
+
+def test_the_command_list_says_what_each_command_help_says() -> None:
+    """`reflexwalk --help` lists each command in the words of its own description line."""
+    listing = " ".join(build_parser().format_help().split())
+    for name, (line, _) in COMMAND_HELP.items():
+        words = line.rstrip(".")
+        words = words[0].lower() + words[1:] if words[1:2].islower() else words
+        assert f"{name} {words}" in listing, name

@@ -314,8 +314,7 @@ def write_result(path: Path, base_params: Path, result: SearchResult, command: s
 def configure_parser(sub: Any) -> None:
     from ...resources import params_dir
 
-    q = sub.add_parser("fdbmin", help="rerun the paper's fdb_min procedure (--kinds osc_first: "
-                       "3fbl_fdb_min.toml)",
+    q = sub.add_parser("fdbmin", help="rerun the paper's fdb_min procedure on Dask",
                        description="Rerun the paper's fdb_min procedure (section 2.6): the lowest feedback share "
                        "that still walks, pathway by pathway.",
                        epilog="example:\n  reflexwalk cpg fdbmin --kinds osc_first       -> "
