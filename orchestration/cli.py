@@ -202,6 +202,7 @@ def _run_and_write(scenario_path: str, out_dir: str, args: argparse.Namespace) -
     from .resources import resolve_params, resolve_scenario
     from .runs import interrupt
     from .runs.output import run_folder, write_run_folder
+    from .runs.progress import heartbeat
     from .scenario import check_runnable, duration_problem, load_scenario
     from .simulation import RunInterrupted, simulate
 
@@ -230,8 +231,9 @@ def _run_and_write(scenario_path: str, out_dir: str, args: argparse.Namespace) -
     overrides = _parse_set(getattr(args, "set", None) or [])
     folder.probe()
     try:
-        result = simulate(scenario, overrides=overrides, progress=sys.stderr.isatty() or scenario.duration_s > 5,
-                          master=getattr(args, "master", "native"))
+        with heartbeat(f"reflexwalk {args.command}: {scenario.name}"):  # off a terminal: a line every 20 s
+            result = simulate(scenario, overrides=overrides, progress=sys.stderr.isatty(),
+                              master=getattr(args, "master", "native"))
     except RunInterrupted as stop:
         if not getattr(args, "keep_partial", False):
             print(f"reflexwalk {args.command}: {stop.result.stop_reason}; {out_dir} is left as it was",

@@ -11,9 +11,11 @@ and a last line when it closes. The lines go to stderr, so the command's own out
 
 from __future__ import annotations
 
+import contextlib
 import sys
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from types import TracebackType
 from typing import Any, TextIO
 
@@ -100,6 +102,31 @@ class Progress:
     def __exit__(self, kind: type[BaseException] | None, value: BaseException | None,
                  traceback: TracebackType | None) -> None:
         self.close(quiet=kind is not None)
+
+
+@contextlib.contextmanager
+def heartbeat(what: str, *, interval_s: float | None = None, stream: TextIO | None = None) -> Iterator[None]:
+    """For one long step whose progress is not counted here (one walk: on a terminal `simulate` shows its own
+    bar): off a terminal, a line 'what: 40 s elapsed' every `interval_s` while the block runs; nothing on one."""
+    stream = stream if stream is not None else sys.stderr
+    if _is_terminal(stream):
+        yield
+        return
+    interval = INTERVAL_S if interval_s is None else interval_s
+    started = time.monotonic()
+    stop = threading.Event()
+
+    def beat() -> None:
+        while not stop.wait(interval):
+            print(f"{what}: {duration_text(time.monotonic() - started)} elapsed", file=stream, flush=True)
+
+    thread = threading.Thread(target=beat, name="progress heartbeat", daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
 
 
 def _is_terminal(stream: TextIO) -> bool:

@@ -247,3 +247,20 @@ def test_robustness_off_a_terminal_shows_progress(tmp_path: Path, monkeypatch: p
     err = capsys.readouterr().err.splitlines()
     assert err[0].startswith("reflexwalk robustness: 1/21 runs,") and "left" in err[0]
     assert err[-1].startswith("reflexwalk robustness: 21/21 runs,")
+
+
+def test_one_long_walk_off_a_terminal_prints_a_heartbeat() -> None:
+    stream = io.StringIO()
+    with progress.heartbeat("reflexwalk run: walk_flat", interval_s=0.05, stream=stream):
+        time.sleep(0.4)
+    lines = stream.getvalue().splitlines()
+    assert len(lines) >= 2 and all(line.startswith("reflexwalk run: walk_flat: ") for line in lines)
+    assert lines[0].endswith(" s elapsed")
+
+
+def test_run_off_a_terminal_prints_no_carriage_return_bar(tmp_path: Path) -> None:
+    """Before, a walk of more than 5 s wrote tqdm's carriage-return bar into a log (about 4 s of CPU)."""
+    done = subprocess.run([sys.executable, "-m", "reflexwalk.cli", "run", "walk_flat", "--duration", "8", "--out",
+                           str(tmp_path / "w")], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert "\r" not in done.stderr and "s/s" not in done.stderr

@@ -12,6 +12,7 @@ import numpy as np
 
 from ...runs.atomic import write_bytes_atomic, write_text_atomic
 from ...runs.folder import OutputFolder
+from ...runs.progress import heartbeat
 from ...scenario import SupraspinalPoint, load_scenario
 from ..runs import run
 
@@ -58,7 +59,8 @@ def run_transition(scenario_path: Path, out_dir: Path | str, duration_s: float |
         scenario = dataclasses.replace(scenario, duration_s=float(duration_s))
         check_runnable(scenario)
     folder.probe()
-    result = run(scenario, progress=sys.stderr.isatty())
+    with heartbeat(f"reflexwalk cpg transition: {scenario.name}"):  # off a terminal: a line every 20 s
+        result = run(scenario, progress=sys.stderr.isatty())
     trace = result.trace
     t, v = speed_over_time(trace.time, trace["body.com.x"])
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, constrained_layout=True)
