@@ -72,7 +72,10 @@ test_cli_help.py walks them all)."""
 
 def _describe(p: argparse.ArgumentParser, name: str) -> None:
     """The one-line description and the examples of `name` on its parser; the details the command's own module
-    gives (its docstring) follow the line."""
+    gives (its docstring) follow the line. A command missing from COMMAND_HELP keeps its own texts (and fails
+    tests/orchestration/test_cli_help.py) rather than breaking the whole command line."""
+    if name not in COMMAND_HELP:
+        return
     line, examples = COMMAND_HELP[name]
     p.description = f"{line}\n\n{p.description.strip()}" if p.description else line
     own = f"\n\n{p.epilog}" if p.epilog else ""
@@ -370,6 +373,8 @@ def build_parser() -> argparse.ArgumentParser:
     for name, p in sub.choices.items():
         _describe(p, name)
     for listed in sub._choices_actions:  # `reflexwalk --help` lists each command with its own line's words
+        if listed.dest not in COMMAND_HELP:
+            continue
         line = COMMAND_HELP[listed.dest][0].rstrip(".")
         listed.help = line[0].lower() + line[1:] if line[1:2].islower() else line
     return parser

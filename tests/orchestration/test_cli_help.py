@@ -51,3 +51,7 @@ def test_the_command_list_says_what_each_command_help_says() -> None:
         words = line.rstrip(".")
         words = words[0].lower() + words[1:] if words[1:2].islower() else words
         assert f"{name} {words}" in listing, name
+
+
+def test_every_command_has_its_help_line() -> None:
+    assert sorted(c[0] for c in COMMANDS if len(c) == 1) == sorted(COMMAND_HELP)
