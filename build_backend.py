@@ -62,7 +62,8 @@ def source_fmu_build() -> ModuleType:
 
 
 class BuildPy(build_py):
-    """build_py, then the controller FMU into build_lib/reflexwalk/data/fmu/."""
+    """build_py, then the controller FMU into build_lib/reflexwalk/data/fmu/ and the compiled exchange step
+    (reflexwalk.native) into build_lib/reflexwalk/native/."""
 
     def run(self) -> None:
         super().run()
@@ -74,6 +75,11 @@ class BuildPy(build_py):
         with tempfile.TemporaryDirectory(prefix="reflexwalk-wheel-fmu-") as work:
             shutil.copyfile(fmu_build.build_fmu(Path(work), force=True), target)
         print(f"reflexwalk: compiled the controller FMU into {target}")
+        # the compiled exchange step beside its sources (reflexwalk/native/), so that walking needs no compiler
+        from reflexwalk.native import library
+
+        native = library.compile_library(Path(self.build_lib) / "reflexwalk" / "native")
+        print(f"reflexwalk: compiled the exchange step into {native}")
 
 
 class BdistWheel(bdist_wheel):

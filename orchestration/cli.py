@@ -164,6 +164,12 @@ def cmd_build(args: argparse.Namespace) -> int:
         return 0
     path = build_fmu(fmu_build_dir(), force=True) if args.force else default_fmu_path()
     print(path)
+    from .native.library import NativeUnavailable, build_library
+
+    try:  # the master's compiled exchange step (docs/performance.md), beside the FMU; stdout stays the FMU path
+        print(f"(the compiled exchange step: {build_library(force=args.force)})", file=sys.stderr)
+    except NativeUnavailable as exc:
+        print(f"(no compiled exchange step: {exc}; runs use the Python master)", file=sys.stderr)
     if args.fmi3:
         from reflexwalk.fmu_build.fmi3 import build_fmu3
 

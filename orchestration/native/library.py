@@ -102,16 +102,19 @@ def compiler() -> str | None:
     return None
 
 
-def build_library(force: bool = False) -> Path:
-    """Compile exchange.c unless a library of the same sources is there; returns its path."""
-    folder = library_dir()
-    target = folder / f"{_sources_hash()}-{LIB_NAME}"
-    if target.is_file() and not force:
-        return target
+def library_name() -> str:
+    """The file name of the library built from the current sources and flags."""
+    return f"{_sources_hash()}-{LIB_NAME}"
+
+
+def compile_library(folder: Path) -> Path:
+    """Compile exchange.c into folder/library_name() (atomically: a concurrent build finds a whole library or
+    none); returns its path."""
     cc = compiler()
     if cc is None:
         raise NativeUnavailable("no C compiler (cc, gcc, clang or $CC) to build the compiled exchange step")
     folder.mkdir(parents=True, exist_ok=True)
+    target = folder / library_name()
     with tempfile.TemporaryDirectory(dir=folder) as tmp:
         out = Path(tmp) / LIB_NAME
         result = subprocess.run([cc, *CFLAGS, str(SOURCE_DIR / "exchange.c"), "-o", str(out), "-lm"],
@@ -119,7 +122,21 @@ def build_library(force: bool = False) -> Path:
         if result.returncode != 0:
             raise NativeUnavailable(f"{cc} could not build {SOURCE_DIR / 'exchange.c'}: "
                                     f"{result.stderr.strip()[-800:]}")
-        os.replace(out, target)  # atomic: a concurrent build finds a whole library or none
+        os.replace(out, target)
+    return target
+
+
+def build_library(force: bool = False) -> Path:
+    """The library of the current sources: the one a wheel ships beside them, else the one in library_dir(),
+    compiled there first if needed (and older builds removed)."""
+    shipped = SOURCE_DIR / library_name()
+    if shipped.is_file() and not force:
+        return shipped
+    folder = library_dir()
+    target = folder / library_name()
+    if target.is_file() and not force:
+        return target
+    target = compile_library(folder)
     for old in folder.glob(f"*-{LIB_NAME}"):
         if old != target:
             old.unlink(missing_ok=True)
