@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import tomli_w
 
 from .config_tables import read_toml
@@ -46,9 +48,10 @@ def nest(values: Mapping[str, Any]) -> dict[str, Any]:
     return root
 
 
-#: Tables of a parameter file that are not FMU parameters: a 3FBL model's measured speed map
-#: (`reflexwalk.cpg.speed.speed_map`, read by the master for `[[supraspinal]] speed_m_s`).
-NON_FMU_TABLES = ("speed_map",)
+SPEED_MAP_TABLE = "speed_map"
+#: Tables of a parameter file that are not FMU parameters: a 3FBL model's measured speed map (SpeedMap below,
+#: read by the master for `[[supraspinal]] speed_m_s`).
+NON_FMU_TABLES = (SPEED_MAP_TABLE,)
 
 
 def load_params(path: Path) -> dict[str, ParamValue]:
@@ -115,3 +118,68 @@ def write_params(path: Path, values: Mapping[str, ParamValue], header: str = "")
     body = tomli_w.dumps(nest(values))
     comment = "".join(f"# {line}\n" if line else "#\n" for line in header.splitlines())
     write_text_atomic(Path(path), comment + ("\n" if comment else "") + body)
+
+
+@dataclass(frozen=True)
+class SpeedMap:
+    """A 3FBL model's measured speed map, the `[speed_map]` table of its parameter file: commanded speed [m/s] ->
+    (omega [Hz], mu), points in order of rising speed, linear in between (paper section 2.7: users think in
+    speed, the FMU takes omega and mu). A scenario's `[[supraspinal]] speed_m_s = ...` goes through it
+    (`reflexwalk.scenario`); a speed outside the map is refused. How a map is measured from a grid study:
+    `reflexwalk.cpg.speed.speed_map`."""
+
+    speed_m_s: tuple[float, ...]
+    omega_hz: tuple[float, ...]
+    mu: tuple[float, ...]
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        n = len(self.speed_m_s)
+        if n < 2 or len(self.omega_hz) != n or len(self.mu) != n:
+            raise ValueError(f"a speed map needs >= 2 points with speed_m_s, omega_hz and mu of equal length; got "
+                             f"{n}, {len(self.omega_hz)}, {len(self.mu)}")
+        if not all(math.isfinite(v) for v in (*self.speed_m_s, *self.omega_hz, *self.mu)):
+            raise ValueError("a speed map holds finite numbers only")
+        if not all(b > a for a, b in zip(self.speed_m_s, self.speed_m_s[1:], strict=False)):
+            raise ValueError(f"speed_m_s = {list(self.speed_m_s)}; expected strictly rising speeds")
+
+    @property
+    def range_m_s(self) -> tuple[float, float]:
+        return self.speed_m_s[0], self.speed_m_s[-1]
+
+    def command(self, speed_m_s: float) -> tuple[float, float]:
+        """(omega, mu) for a speed inside the map; ValueError outside it."""
+        low, high = self.range_m_s
+        if not (math.isfinite(speed_m_s) and low <= speed_m_s <= high):
+            raise ValueError(f"speed_m_s = {speed_m_s!r} lies outside the model's speed map "
+                             f"[{low:.3f}, {high:.3f}] m/s")
+        return (float(np.interp(speed_m_s, self.speed_m_s, self.omega_hz)),
+                float(np.interp(speed_m_s, self.speed_m_s, self.mu)))
+
+    def as_table(self) -> dict[str, Any]:
+        return {"source": self.source, "speed_m_s": list(self.speed_m_s), "omega_hz": list(self.omega_hz),
+                "mu": list(self.mu)}
+
+
+def speed_map_from_table(table: Any, where: str) -> SpeedMap:
+    """The `[speed_map]` table of a parameter file; ParamsError naming `where` if malformed."""
+    if not isinstance(table, Mapping):
+        raise ParamsError(f"{where}: [{SPEED_MAP_TABLE}] must be a table with speed_m_s, omega_hz and mu lists")
+    unknown = set(table) - {"source", "speed_m_s", "omega_hz", "mu"}
+    if unknown:
+        raise ParamsError(f"{where}: [{SPEED_MAP_TABLE}] has unknown key(s) {', '.join(sorted(unknown))}; "
+                          "allowed: source, speed_m_s, omega_hz, mu")
+    try:
+        lists = [table[k] for k in ("speed_m_s", "omega_hz", "mu")]
+        if not all(isinstance(v, list) and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+                   for v in lists):
+            raise ValueError("speed_m_s, omega_hz and mu must be lists of numbers")
+        return SpeedMap(*(tuple(float(x) for x in v) for v in lists), source=str(table.get("source", "")))
+    except (KeyError, ValueError) as exc:
+        raise ParamsError(f"{where}: [{SPEED_MAP_TABLE}]: {exc}") from None
+
+
+def load_speed_map(params_file: Path) -> SpeedMap | None:
+    """The speed map of a parameter file, or None if it has none."""
+    table = read_toml(Path(params_file), "parameter file", ParamsError)
+    return None if SPEED_MAP_TABLE not in table else speed_map_from_table(table[SPEED_MAP_TABLE], str(params_file))

@@ -30,7 +30,7 @@ from reflexwalk.mechanics.terrain import KIND_FIELDS, unused_terrain_fields
 
 from .config_tables import dataclass_from_table, read_toml
 from .errors import ScenarioError
-from .params import ParamValue, SourcedValues, flatten, load_params
+from .params import ParamValue, SourcedValues, flatten, load_params, load_speed_map
 from .resources import params_dir, shipped_file
 
 EXCHANGE_STEP_S = 1e-3  # the co-simulation exchange step (docs/architecture.md); fixed by design
@@ -92,8 +92,6 @@ def resolve_speed_commands(points: tuple[SupraspinalPoint, ...], params_file: Pa
     ScenarioError (one line, naming `where`, the point and the file) without a map or outside it."""
     if not any(p.speed_m_s is not None for p in points):
         return points
-    from .cpg.speed.speed_map import load_speed_map
-
     speed_map = load_speed_map(params_file)
     resolved = []
     for i, p in enumerate(points):

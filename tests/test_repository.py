@@ -181,6 +181,22 @@ def test_analysis_works_on_traces_not_on_the_simulation(folder: str) -> None:
     assert not bad, "\n".join(bad)
 
 
+def test_the_core_master_does_not_reach_into_the_studies() -> None:
+    """The run's own layer (simulation, scenario, parameter files, FMU, native step) imports no study package:
+    what a model needs to run (e.g. its speed map) lives with the model."""
+    core = [REPO / "orchestration" / f"{name}.py" for name in ("simulation", "scenario", "params", "controller",
+                                                               "fmu_interface", "config_tables", "resources")]
+    core += sorted((REPO / "orchestration" / "native").glob("*.py"))
+    studies = ("cpg", "optimize", "reproduce", "robustness", "visual", "compare")
+    bad = []
+    for path in core:
+        for name, line in imported_modules(path):
+            bare = name.lstrip(".").removeprefix("reflexwalk.")
+            if any(bare == m or bare.startswith(m + ".") for m in studies):
+                bad.append(f"{path.relative_to(REPO)}:{line}: imports {name}")
+    assert not bad, "\n".join(bad)
+
+
 def test_only_the_fmi_glue_includes_the_fmi_headers() -> None:
     """The model core (controller_c/src) is plain C99 on libc/libm; the FMI API lives in *_glue.c only."""
     fmi_header = re.compile(r'#\s*include\s*[<"](fmi[23]\w*\.h)[>"]')

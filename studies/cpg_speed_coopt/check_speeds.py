@@ -41,8 +41,7 @@ def schedule(speeds: list[float], target: float, stepped: bool) -> tuple[list[tu
 
 
 def walk(job: tuple[str, float, bool]) -> dict[str, Any]:
-    from reflexwalk.cpg.speed.speed_map import load_speed_map
-    from reflexwalk.params import load_params
+    from reflexwalk.params import load_params, load_speed_map
     from reflexwalk.scenario import RecordConfig, SupraspinalPoint, load_scenario
     from reflexwalk.simulation import simulate
 
@@ -69,7 +68,7 @@ def walk(job: tuple[str, float, bool]) -> dict[str, Any]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from reflexwalk.cpg.speed.speed_map import load_speed_map
+    from reflexwalk.params import load_speed_map
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("params", type=Path, nargs="?", default=ROOT / "params" / "3fbl_speed.toml")

@@ -1,4 +1,5 @@
-"""The speed command: a model's measured speed map (reflexwalk.cpg.speed.speed_map) and `[[supraspinal]] speed_m_s`."""
+"""The speed command: a model's measured speed map (reflexwalk.params.SpeedMap; made by
+reflexwalk.cpg.speed.speed_map) and `[[supraspinal]] speed_m_s`."""
 
 from __future__ import annotations
 
@@ -10,17 +11,9 @@ from pathlib import Path
 import pytest
 
 from reflexwalk.cli import main as cli_main
-from reflexwalk.cpg.speed.speed_map import (
-    GridCell,
-    SpeedMap,
-    from_grid,
-    load_speed_map,
-    walking_cells,
-    widest_monotone_path,
-    with_speed_map,
-)
+from reflexwalk.cpg.speed.speed_map import GridCell, from_grid, walking_cells, widest_monotone_path, with_speed_map
 from reflexwalk.errors import ParamsError, ScenarioError
-from reflexwalk.params import load_params
+from reflexwalk.params import SpeedMap, load_params, load_speed_map
 from reflexwalk.scenario import load_scenario
 
 MAP_TOML = """

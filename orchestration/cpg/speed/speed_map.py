@@ -1,8 +1,9 @@
-"""A 3FBL model's measured speed map: commanded speed [m/s] -> (omega [Hz], mu), shipped in its parameter file.
+"""How a 3FBL model's measured speed map is derived from its omega x mu grid study (the study side; the map itself,
+as a model's parameter file carries it, is `reflexwalk.params.SpeedMap`).
 
-Users think in speed; the FMU takes omega and mu (paper section 2.7). The map is measured, not modelled: it is a
-path through the walking cells of the model's omega x mu grid study (`reflexwalk cpg grid MODEL`, grid.csv),
-along which the steady speed rises strictly, chosen to span the widest speed range:
+The map is measured, not modelled: it is a path through the walking cells of the model's omega x mu grid study
+(`reflexwalk cpg grid MODEL`, grid.csv), along which the steady speed rises strictly, chosen to span the widest
+speed range:
 
 - cells are neighbours when they touch on the grid (8-neighbourhood: one step in omega, mu or both);
 - among all paths of walking neighbours whose speed rises by at least `MIN_STEP_M_S` per step, the one with
@@ -10,9 +11,7 @@ along which the steady speed rises strictly, chosen to span the widest speed ran
   the longer path, then grid order);
 - a speed between two points maps to the linear interpolation of their (omega, mu).
 
-`reflexwalk cpg speedmap MODEL` writes it as the `[speed_map]` table at the end of `params/3fbl_<MODEL>.toml`;
-`reflexwalk.params.load_params` leaves that table out of the FMU parameters. A scenario's
-`[[supraspinal]] speed_m_s = ...` goes through it (`reflexwalk.scenario`). A speed outside the map is refused.
+`reflexwalk cpg speedmap MODEL` writes it as the `[speed_map]` table at the end of `params/3fbl_<MODEL>.toml`.
 """
 
 from __future__ import annotations
@@ -24,77 +23,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
+from ...params import SPEED_MAP_TABLE as TABLE
+from ...params import SpeedMap
 
-from ...errors import ParamsError
-
-TABLE = "speed_map"
 #: Consecutive map points differ in speed by at least this: two grid cells closer than that are within the
 #: stride-to-stride fluctuation of a 30 s walk's steady speed, so their order along the path would be noise.
 MIN_STEP_M_S = 0.02
-
-
-@dataclass(frozen=True)
-class SpeedMap:
-    """Points of the map in order of rising speed; omega [Hz] and mu at each."""
-
-    speed_m_s: tuple[float, ...]
-    omega_hz: tuple[float, ...]
-    mu: tuple[float, ...]
-    source: str = ""
-
-    def __post_init__(self) -> None:
-        n = len(self.speed_m_s)
-        if n < 2 or len(self.omega_hz) != n or len(self.mu) != n:
-            raise ValueError(f"a speed map needs >= 2 points with speed_m_s, omega_hz and mu of equal length; got "
-                             f"{n}, {len(self.omega_hz)}, {len(self.mu)}")
-        if not all(math.isfinite(v) for v in (*self.speed_m_s, *self.omega_hz, *self.mu)):
-            raise ValueError("a speed map holds finite numbers only")
-        if not all(b > a for a, b in zip(self.speed_m_s, self.speed_m_s[1:], strict=False)):
-            raise ValueError(f"speed_m_s = {list(self.speed_m_s)}; expected strictly rising speeds")
-
-    @property
-    def range_m_s(self) -> tuple[float, float]:
-        return self.speed_m_s[0], self.speed_m_s[-1]
-
-    def command(self, speed_m_s: float) -> tuple[float, float]:
-        """(omega, mu) for a speed inside the map; ValueError outside it."""
-        low, high = self.range_m_s
-        if not (math.isfinite(speed_m_s) and low <= speed_m_s <= high):
-            raise ValueError(f"speed_m_s = {speed_m_s!r} lies outside the model's speed map "
-                             f"[{low:.3f}, {high:.3f}] m/s")
-        return (float(np.interp(speed_m_s, self.speed_m_s, self.omega_hz)),
-                float(np.interp(speed_m_s, self.speed_m_s, self.mu)))
-
-    def as_table(self) -> dict[str, Any]:
-        return {"source": self.source, "speed_m_s": list(self.speed_m_s), "omega_hz": list(self.omega_hz),
-                "mu": list(self.mu)}
-
-
-def from_table(table: Any, where: str) -> SpeedMap:
-    """The `[speed_map]` table of a parameter file; ParamsError naming `where` if malformed."""
-    if not isinstance(table, Mapping):
-        raise ParamsError(f"{where}: [{TABLE}] must be a table with speed_m_s, omega_hz and mu lists")
-    unknown = set(table) - {"source", "speed_m_s", "omega_hz", "mu"}
-    if unknown:
-        raise ParamsError(f"{where}: [{TABLE}] has unknown key(s) {', '.join(sorted(unknown))}; "
-                          "allowed: source, speed_m_s, omega_hz, mu")
-    try:
-        lists = [table[k] for k in ("speed_m_s", "omega_hz", "mu")]
-        if not all(isinstance(v, list) and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
-                   for v in lists):
-            raise ValueError("speed_m_s, omega_hz and mu must be lists of numbers")
-        return SpeedMap(*(tuple(float(x) for x in v) for v in lists), source=str(table.get("source", "")))
-    except (KeyError, ValueError) as exc:
-        raise ParamsError(f"{where}: [{TABLE}]: {exc}") from None
-
-
-def load_speed_map(params_file: Path) -> SpeedMap | None:
-    """The speed map of a parameter file, or None if it has none."""
-    from ...config_tables import read_toml
-
-    table = read_toml(Path(params_file), "parameter file", ParamsError)
-    return None if TABLE not in table else from_table(table[TABLE], str(params_file))
 
 
 @dataclass(frozen=True)

@@ -21,11 +21,10 @@ import sys
 from pathlib import Path
 
 from ...errors import ParamsError, UserError
-from ...params import load_params
+from ...params import SpeedMap, load_params, load_speed_map
 from ...resources import scenarios_dir
 from ...runs import committed
 from ...scenario import load_scenario
-from .speed_map import SpeedMap, load_speed_map
 
 DEFAULT_MU = 1.0  # the FMU's supraspinal.amplitude_start: the learnt amplitude
 SETTLE_S, RAMP_S, HOLD_S, JUMP_HOLD_S = 8.0, 1.0, 6.0, 10.0
