@@ -197,6 +197,41 @@ def test_the_core_master_does_not_reach_into_the_studies() -> None:
     assert not bad, "\n".join(bad)
 
 
+def import_cycles(folder: Path) -> list[list[str]]:
+    """Cycles among the modules of one package folder through their relative imports (anywhere in a module,
+    also inside functions: a deferred import is still a circle for the reader)."""
+    modules = {p.stem: p for p in folder.glob("*.py")}
+    graph = {name: {n.lstrip(".").split(".")[0] for n, _ in imported_modules(p)
+                    if n.startswith(".") and not n.startswith("..") and n.lstrip(".").split(".")[0] in modules}
+             for name, p in modules.items()}
+    cycles, done = [], set()
+
+    def visit(node: str, path: list[str]) -> None:
+        for nxt in sorted(graph[node]):
+            if nxt in path:
+                cycle = path[path.index(nxt):]
+                if frozenset(cycle) not in done:
+                    done.add(frozenset(cycle))
+                    cycles.append([*cycle, nxt])
+            else:
+                visit(nxt, [*path, nxt])
+
+    for name in sorted(graph):
+        visit(name, [name])
+    return cycles
+
+
+@pytest.mark.parametrize("folder", ["optimize/selection", "native", "runs", "gait"])
+def test_no_import_circle_inside_a_package(folder: str) -> None:
+    assert not import_cycles(REPO / "orchestration" / folder)
+
+
+def test_the_circle_checker_sees_a_circle(tmp_path: Path) -> None:
+    (tmp_path / "a.py").write_text("from .b import X\n")
+    (tmp_path / "b.py").write_text("def f():\n    from .a import Y\n")
+    assert import_cycles(tmp_path) == [["a", "b", "a"]]
+
+
 def test_only_the_fmi_glue_includes_the_fmi_headers() -> None:
     """The model core (controller_c/src) is plain C99 on libc/libm; the FMI API lives in *_glue.c only."""
     fmi_header = re.compile(r'#\s*include\s*[<"](fmi[23]\w*\.h)[>"]')

@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from reflexwalk.optimize.config import load_config
-from reflexwalk.optimize.selection.reselect import SELECTION_SEEDS, selection_walk, top_candidates
-from reflexwalk.optimize.selection.validate import VALIDATION_SEEDS
+from reflexwalk.optimize.selection.reselect import selection_walk, top_candidates
+from reflexwalk.optimize.selection.seeds import SELECTION_SEEDS, VALIDATION_SEEDS
 from reflexwalk.optimize.simulation_evaluator import evaluate
 
 REPO = Path(__file__).resolve().parents[2]

@@ -6,13 +6,13 @@ from pathlib import Path
 
 import pytest
 
-from reflexwalk.optimize.selection import validate
+from reflexwalk.optimize.selection import seeds, validate
 
 
 def test_seed_ranges_and_lists() -> None:
     assert validate.parse_seeds("1001-1003") == (1001, 1002, 1003)
     assert validate.parse_seeds("11, 12,1001-1002") == (11, 12, 1001, 1002)
-    assert validate.FRESH_SEEDS == tuple(range(1001, 1021))
+    assert seeds.FRESH_SEEDS == tuple(range(1001, 1021))
     for bad in ("a", "5-3", "1-"):
         with pytest.raises(Exception, match="--seeds"):
             validate.parse_seeds(bad)

@@ -32,9 +32,8 @@ from ..fitness import Fitness, stage_fitness, worst
 from ..run import candidate_overrides, load_start
 from ..run_folder import RunFolder
 from ..simulation_evaluator import evaluate
-from .validate import VALIDATION_SEEDS
+from .seeds import SELECTION_SEEDS, VALIDATION_SEEDS
 
-SELECTION_SEEDS = (101, 102, 103)
 TOP = 5
 DURATION_S = 60.0
 

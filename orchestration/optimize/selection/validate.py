@@ -5,7 +5,7 @@
 
 Each file walks `scenarios/walk_flat.toml` (unless `--no-flat`) and `scenarios/walk_slopes.toml` with the
 terrain seeds `--seeds` (default VALIDATION_SEEDS), for `--duration` seconds each. The optimizer's own terrain
-seeds are listed in its `history.jsonl` and the final selection's in `reselect.SELECTION_SEEDS`; seeds that any
+seeds are listed in its `history.jsonl` and the final selection's in `seeds.SELECTION_SEEDS`; seeds that any
 of them used are refused here. Jobs run terrain by terrain (every file on the first terrain, then the next), so
 an interrupted run still compares the files on the same terrains; with `--jsonl` every finished walk is
 appended at once and a restarted run skips the walks already in the file. Prints a Markdown table of the
@@ -30,9 +30,7 @@ from reflexwalk.resources import scenarios_dir
 from reflexwalk.scenario import load_scenario
 from reflexwalk.simulation import default_fmu_path, simulate
 
-VALIDATION_SEEDS = (11, 12, 13)
-# Issue 13: 20 fresh terrains no optimization, selection or earlier validation used (params/README.md).
-FRESH_SEEDS = tuple(range(1001, 1021))
+from .seeds import SELECTION_SEEDS, VALIDATION_SEEDS
 
 Job = tuple[str, str, int | None, float, str, bool]
 
@@ -184,12 +182,10 @@ def main(argv: list[str] | None = None) -> int:
     for f in args.files:
         if not f.is_file():
             parser.exit(2, f"validate: parameter file {f} does not exist\n")
-    from .reselect import SELECTION_SEEDS  # local: reselect imports this module
-
     clash = set(args.seeds) & set(SELECTION_SEEDS)
     if clash:
         parser.exit(2, f"validate: --seeds {sorted(clash)} are the final selection's terrains "
-                       f"(reselect.SELECTION_SEEDS); choose unseen seeds\n")
+                       f"(seeds.SELECTION_SEEDS); choose unseen seeds\n")
     rows = validate(args.files, args.duration, args.workers, args.seeds, not args.no_flat, args.jsonl,
                     not args.no_trace)
     print(to_markdown(rows, args.duration), end="")
