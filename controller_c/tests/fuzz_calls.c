@@ -8,7 +8,8 @@
  *   - every call returns (a hang is caught by alarm());
  *   - a status other than fmi2OK (fmi2Warning, fmi2Error) comes with a log message in that call;
  *   - fmi2DoStep returns fmi2OK only if every Real output is then finite, and fmi2GetReal never returns
- *     fmi2OK with a non-finite output (issue 28, item 1); fmi2GetInteger fmi2OK gives limb states in 0..2;
+ *     fmi2OK with a non-finite output (issue 28, item 1); with fmi2OK, activations are in [0, 1] and fibre
+ *     lengths positive; fmi2GetInteger fmi2OK gives limb states in 0..2;
  *   - a state taken with fmi2GetFMUstate is accepted back by fmi2SetFMUstate and by its deserialization.
  * Usage: rw_call_fuzz <seed> <sequences> [max calls per sequence]. Prints one line of counts and exits 0 only
  * without failures. */
@@ -132,6 +133,18 @@ static void check_outputs(fmi2Component c, fmi2Status status, const char *after)
     fmi2Status got = get_all_real(c, y);
     int i;
     for (i = 0; i < RW_N_REAL; i++) {
+        const char *name = rw_real_variables[i].name;
+        const size_t len = strlen(name);
+        /* a muscle's activation output must stay in [0, 1] and its fibre length positive */
+        const int activation = len > 11 && strcmp(name + len - 11, ".activation") == 0;
+        const int fiber = len > 13 && strcmp(name + len - 13, ".fiber_length") == 0;
+        if (status == fmi2OK && got == fmi2OK
+            && ((activation && !(y[i] >= 0.0 && y[i] <= 1.0)) || (fiber && !(y[i] > 0.0)))) {
+            char detail[200];
+            snprintf(detail, sizeof detail, "%s = %g after %s", name, y[i], after);
+            fail("fmi2OK with an output outside its physical range", detail);
+            return;
+        }
         if (rw_real_variables[i].causality == RW_CAUSALITY_OUTPUT && !isfinite(y[i])
             && (status == fmi2OK || got == fmi2OK) && got != fmi2Error) {
             char detail[200];
@@ -266,6 +279,15 @@ static void random_set(fmi2Component c)
 static void stiff_parameters(fmi2Component c)
 {
     size_t n = 1 + below(8);
+    if (below(4) == 0) { /* the corner of issue 28: a time constant at its minimum with few sub-steps */
+        const fmi2ValueReference tau = RW_VR_MUSCLE_TAU_ACTIVATION;
+        const fmi2ValueReference substeps = RW_VR_MUSCLE_SUBSTEPS;
+        const fmi2Real tau_value = below(2) ? 1e-4 : 1e-4 * (1.0 + 20.0 * uniform());
+        const fmi2Integer substep_values[4] = {2, 4, 6, 20};
+        const fmi2Integer k = substep_values[below(4)];
+        CALL(fmi2SetReal, c, &tau, 1, &tau_value);
+        CALL(fmi2SetInteger, c, &substeps, 1, &k);
+    }
     while (n-- > 0) {
         const int integer = below(8) == 0;
         const int count = integer ? RW_N_INTEGER : RW_N_REAL;
