@@ -32,6 +32,9 @@ if TYPE_CHECKING:
     from .platforms import Platform
 
 FMU3_NAME = f"{MODEL_IDENTIFIER}_fmi3.fmu"
+#: The scalar variant (build_fmu3(arrays=False)): the same FMU with every CPG shape knot a scalar, for
+#: importers that read arrays element by element (OMSimulator; docs/controller.md "Importers").
+FMU3_SCALAR_NAME = f"{MODEL_IDENTIFIER}_fmi3_scalar.fmu"
 #: C files of the FMI 3 binary, in the order of sources/buildDescription.xml.
 FMU3_C_SOURCES = ("muscle.c", "geometry.c", "delay.c", "statemachine.c", "energy.c", "reflex.c", "cpg.c", "model.c",
                   "validate.c", "rw_variables.c", "rw_fmi3_variables.c", "fmi3_glue.c")
@@ -39,7 +42,7 @@ FMU3_C_SOURCES = ("muscle.c", "geometry.c", "delay.c", "statemachine.c", "energy
 PLATFORM_TUPLE = "x86_64-linux"
 
 
-def write_generated_fmi3(directory: Path) -> dict[str, Path]:
+def write_generated_fmi3(directory: Path, arrays: bool = True) -> dict[str, Path]:
     """The generated files of the FMI 3 FMU: the shared rw_variables.[ch], the FMI 3 table, the XML files."""
     directory.mkdir(parents=True, exist_ok=True)
     files = {
@@ -53,11 +56,11 @@ def write_generated_fmi3(directory: Path) -> dict[str, Path]:
     }
     files["header"].write_text(generate.c_header())
     files["table"].write_text(generate.c_table())
-    files["header3"].write_text(generate_fmi3.c_header())
-    files["table3"].write_text(generate_fmi3.c_table())
-    files["xml"].write_text(generate_fmi3.model_description(list(FMU3_C_SOURCES)))
+    files["header3"].write_text(generate_fmi3.c_header(arrays=arrays))
+    files["table3"].write_text(generate_fmi3.c_table(arrays=arrays))
+    files["xml"].write_text(generate_fmi3.model_description(list(FMU3_C_SOURCES), arrays=arrays))
     files["build"].write_text(generate_fmi3.build_description(list(FMU3_C_SOURCES)))
-    files["html"].write_text(generate_fmi3.documentation_html())
+    files["html"].write_text(generate_fmi3.documentation_html(arrays=arrays))
     return files
 
 
@@ -76,18 +79,20 @@ def _package(fmu_path: Path, generated: dict[str, Path], binaries: dict[str, Pat
         z.write(generated["html"], "documentation/index.html")
 
 
-def build_fmu3(build_dir: Path = Path("build"), force: bool = False) -> Path:
-    """Build ``build_dir/NeuromuscularController_fmi3.fmu`` (skipped when its inputs are unchanged)."""
+def build_fmu3(build_dir: Path = Path("build"), force: bool = False, arrays: bool = True) -> Path:
+    """Build ``build_dir/NeuromuscularController_fmi3.fmu`` (skipped when its inputs are unchanged); with
+    ``arrays`` False the scalar variant ``NeuromuscularController_fmi3_scalar.fmu``."""
     build_dir = Path(build_dir).resolve()
-    fmu_path = build_dir / FMU3_NAME
-    stamp = build_dir / (FMU3_NAME + ".sha256")
+    name = FMU3_NAME if arrays else FMU3_SCALAR_NAME
+    fmu_path = build_dir / name
+    stamp = build_dir / (name + ".sha256")
     with _locked(build_dir / ".fmu_build.lock"):
         digest = inputs_hash()
         # the first word: an FMU built with more platforms from the same inputs is current too
         if not force and fmu_path.exists() and stamp.exists() and stamp.read_text().split()[:1] == [digest]:
             return fmu_path
-        work = build_dir / "fmu3"
-        generated = write_generated_fmi3(work / "generated")
+        work = build_dir / ("fmu3" if arrays else "fmu3_scalar")
+        generated = write_generated_fmi3(work / "generated", arrays)
         cmake = str(cmake_executable())
         cbuild = work / "cmake"
         _run([cmake, "-S", str(CONTROLLER_DIR), "-B", str(cbuild), "-DCMAKE_BUILD_TYPE=Release", "-DRW_FMI3=ON",
@@ -98,7 +103,7 @@ def build_fmu3(build_dir: Path = Path("build"), force: bool = False) -> Path:
         binary = cbuild / "fmi3" / f"{MODEL_IDENTIFIER}.so"
         if not binary.exists():
             raise FmuBuildError(f"CMake build produced no {binary}")
-        partial = build_dir / (FMU3_NAME + f".partial-{os.getpid()}")
+        partial = build_dir / (name + f".partial-{os.getpid()}")
         _package(partial, generated, {PLATFORM_TUPLE: binary})
         os.replace(partial, fmu_path)
         stamp.write_text(digest + "\n")

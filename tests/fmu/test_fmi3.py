@@ -314,3 +314,21 @@ def test_fmi3_divergent_activation_integration_is_refused(fmu3_path: Path) -> No
         c3.start(scripted_inputs(1)[0], {"muscle.tau_activation": 1e-4, "muscle.substeps": 2})
     assert any("fmi3ExitInitializationMode" in m and "muscle.tau_activation" in m for m in c3.messages)
     c3.fmu.freeInstance()
+
+
+def test_scalar_variant_for_importers_without_arrays(fmu_path: Path) -> None:
+    """Issue 28 item 5: OMSimulator reads FMI 3 arrays element by element; the scalar variant has none and
+    gives bitwise the FMI 2 outputs, CPG shape knots set one by one."""
+    scalar = build_fmu3(ROOT / "build", arrays=False)
+    assert scalar.name == "NeuromuscularController_fmi3_scalar.fmu"
+    assert validate_fmu(str(scalar)) == []
+    md2, md3 = read_model_description(str(fmu_path)), read_model_description(str(scalar))
+    assert [v.name for v in md3.modelVariables] == ["time"] + [v.name for v in md2.modelVariables]
+    assert all(not v.dimensions for v in md3.modelVariables)
+    u = scripted_inputs(N_STEPS)
+    c2, c3 = Controller(fmu_path), Controller3(scalar)
+    c2.start(u[0], _cpg_parameters(False))
+    c3.start(u[0], _cpg_parameters(False))
+    np.testing.assert_array_equal(c3.run(u), c2.run(u))
+    c2.close()
+    c3.close()
