@@ -2,7 +2,7 @@
 
 Each frame: the planar body at its true proportions (equal axis scales), the terrain profile with a distance
 mark every metre, the ground force of each foot as an arrow, each muscle as a line coloured by its activation
-(schematic paths, see geometry.py), the time and the hip's distance; the camera follows the hip.
+(schematic paths, see geometry.py), the time; the camera follows the hip.
 
 Speed: the figure (frame, title, colour bar, scale bar) is drawn once and saved; each frame restores that
 background and draws only the moving artists (blitting), and its RGBA buffer goes to ffmpeg as it is. Redrawing
@@ -19,8 +19,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.backend_bases import GraphicsContextBase, RendererBase  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.colors import LinearSegmentedColormap, Normalize  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.font_manager import FontProperties  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
 from reflexwalk.mechanics import Terrain  # noqa: E402
@@ -51,6 +55,46 @@ def camera(frames: WalkerFrames, terrain: Terrain | None) -> tuple[np.ndarray, n
     return cx - VIEW_HALF_WIDTH_M, np.minimum(cy - VIEW_BELOW_HIP_M, ground - 0.15)
 
 
+class BitmapText:
+    """Monospace text drawn from glyph images rendered once (`renderer.draw_image` per character).
+
+    A Text artist lays out and rasterises every glyph on every draw: the time stamp and the distance labels
+    were over half of a frame's cost; a cached glyph costs microseconds.
+    """
+
+    def __init__(self, fontsize: float, colour: str, dpi: float) -> None:
+        self.fontsize, self.colour, self.dpi = fontsize, colour, dpi
+        probe = Figure(dpi=dpi)
+        renderer = FigureCanvasAgg(probe).get_renderer()
+        prop = FontProperties(family="monospace", size=fontsize)
+        w10, self.height, self.descent = renderer.get_text_width_height_descent("0" * 10, prop, ismath=False)
+        self.advance = w10 / 10
+        self.box = (int(np.ceil(self.height)) + 3, int(np.ceil(self.advance)) + 3)  # (h, w) px of a glyph image
+        self.glyphs: dict[str, np.ndarray] = {}
+
+    def _glyph(self, char: str) -> np.ndarray:
+        if char not in self.glyphs:
+            h, w = self.box
+            fig = Figure(figsize=(w / self.dpi, h / self.dpi), dpi=self.dpi)
+            fig.patch.set_alpha(0.0)
+            canvas = FigureCanvasAgg(fig)
+            fig.text(1 / w, (1 + self.descent) / h, char, fontsize=self.fontsize, color=self.colour,
+                     family="monospace")
+            canvas.draw()
+            # the canvas' rows run top to bottom; draw_image's from the bottom up
+            self.glyphs[char] = np.ascontiguousarray(np.asarray(canvas.buffer_rgba())[::-1])
+        return self.glyphs[char]
+
+    def width(self, text: str) -> float:
+        return self.advance * len(text)
+
+    def draw(self, renderer: RendererBase, gc: GraphicsContextBase, text: str, x: float, y: float) -> None:
+        """Draw `text` with the bottom left of its line box at display point (x, y)."""
+        for i, char in enumerate(text):
+            if char != " ":
+                renderer.draw_image(gc, round(x + i * self.advance) - 1, round(y) - 1, self._glyph(char))
+
+
 class WalkerFigure:
     """A matplotlib figure drawn once; each frame moves the camera and redraws only the walker (blitting)."""
 
@@ -75,12 +119,12 @@ class WalkerFigure:
         self.ground_fill = ax.add_patch(Polygon(np.zeros((3, 2)), closed=True, color=TERRAIN_FILL, lw=0))
         self.ground_line = ax.plot([], [], color=TERRAIN_LINE, lw=1.5)[0]
         # a distance mark every metre along the ground, so the scrolling ground shows the walk's progress
-        self.marks = []
-        for m in range(int(np.ceil(self.gx[0])), int(np.floor(self.gx[-1])) + 1):
-            h = float(np.interp(m, self.gx, self.gy))
-            tick = ax.plot([m, m], [h, h - 0.06], color=TERRAIN_LINE, lw=1)[0]
-            label = ax.text(m, h - 0.08, f"{m} m", fontsize=8, color="0.3", ha="center", va="top")
-            self.marks.append((m, tick, label))
+        self.marks = [(m, float(np.interp(m, self.gx, self.gy)))
+                      for m in range(int(np.ceil(self.gx[0])), int(np.floor(self.gx[-1])) + 1)]
+        self.mark_ticks = ax.add_collection(LineCollection([[(m, h), (m, h - 0.06)] for m, h in self.marks],
+                                                           colors=TERRAIN_LINE, linewidths=1))
+        self.mark_text = BitmapText(8, "0.3", dpi)
+        self.stamp_text = BitmapText(11, "black", dpi)
         # one line collection per depth layer (far leg, its muscles, near leg and HAT, its muscles): four draw
         # calls a frame instead of 21 lines
         self.far = [b for b, seg in enumerate(SEGMENTS) if seg.startswith("right")]
@@ -100,15 +144,14 @@ class WalkerFigure:
         self.arrows = {side: ax.annotate("", xy=(0, 0), xytext=(0, 0), zorder=6,
                                          arrowprops=dict(arrowstyle="-|>", color=FORCE_COLOUR, lw=2))
                        for side in frames.force}
-        self.stamp = ax.text(0.02, 0.96, "", transform=ax.transAxes, fontsize=11, family="monospace", va="top")
         # a 1 m scale bar, fixed on screen at the top right (x and y have the same scale)
         bar = 1.0 / (2 * VIEW_HALF_WIDTH_M)
         ax.plot([0.97 - bar, 0.97], [0.93, 0.93], color="0.2", lw=2, transform=ax.transAxes)
         ax.text(0.97 - bar / 2, 0.94, "1 m", ha="center", va="bottom", fontsize=9, color="0.2", transform=ax.transAxes)
-        self.layers = [self.ground_fill, self.ground_line, self.bones["far"], self.muscle_lines["far"],
-                       self.bones["near"], self.muscle_lines["near"]]
-        self.overlay = [*self.arrows.values(), self.stamp]
-        for artist in [*self.layers, *self.overlay] + [a for _, t, lab in self.marks for a in (t, lab)]:
+        self.layers = [self.ground_fill, self.ground_line, self.mark_ticks, self.bones["far"],
+                       self.muscle_lines["far"], self.bones["near"], self.muscle_lines["near"]]
+        self.overlay = [*self.arrows.values()]
+        for artist in [*self.layers, *self.overlay]:
             artist.set_animated(True)
             artist.set_in_layout(False)  # the ground spans the whole walk, far outside the view
         self.fig.tight_layout()
@@ -137,18 +180,25 @@ class WalkerFigure:
             arrow.xy = (tip[0], tip[1])
             arrow.set_position((origin[0], origin[1]))
             arrow.set_visible(bool(np.hypot(*f.force[side][k]) > FORCE_MIN_N))
-        self.stamp.set_text(f"t = {f.time[k]:6.2f} s   hip x = {f.hip[k, 0]:5.2f} m")
         canvas = self.fig.canvas
         canvas.restore_region(self.background)
         ax = self.ax
         for artist in self.layers:
             ax.draw_artist(artist)
-        for m, tick, label in self.marks:
-            if x0 - 0.3 < m < x1 + 0.3:  # only the marks in view
-                ax.draw_artist(tick)
-                ax.draw_artist(label)
+        renderer = canvas.get_renderer()
+        gc = renderer.new_gc()
+        gc.set_clip_rectangle(ax.bbox)
+        for m, h in self.marks:
+            if x0 - 0.3 < m < x1 + 0.3:  # only the marks in view, centred under their tick
+                label = f"{m} m"
+                px, py = ax.transData.transform((m, h - 0.08))
+                self.mark_text.draw(renderer, gc, label, px - self.mark_text.width(label) / 2,
+                                    py - self.mark_text.height)
         for artist in self.overlay:
             ax.draw_artist(artist)
+        px, py = ax.transAxes.transform((0.02, 0.96))
+        self.stamp_text.draw(renderer, gc, f"t = {f.time[k]:6.2f} s", px, py - self.stamp_text.height)
+        gc.restore()
 
     def rgba(self, k: int) -> np.ndarray:
         """Frame k as an (h, w, 4) uint8 view of the canvas buffer (valid until the next frame is drawn)."""

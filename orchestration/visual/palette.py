@@ -18,8 +18,9 @@ CURSOR_COLOUR = "rgba(0,0,0,0.55)"
 FORCE_COLOUR = "#000000"  # ground-force arrows: black, so an arrow along its own leg still shows
 NORM_FILL = "rgba(0,0,0,0.12)"
 NEUTRAL = "#333333"  # single curves (--channel, chosen channel)
-# 7 muscles: Dark2 without its orange (too close to the right leg's red); none is blue or red
-MUSCLE_COLOUR = dict(zip(MUSCLES, ("#1b9e77", "#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#a6761d", "#666666"),
+# 7 muscles: Dark2 without its orange (too close to the right leg's red), its grey made black (HF's purple
+# is grey-like); none is blue or red
+MUSCLE_COLOUR = dict(zip(MUSCLES, ("#1b9e77", "#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#a6761d", "#1a1a1a"),
                          strict=True))
 # activation 0 -> 1 (ColorBrewer Purples, light end lifted so a resting muscle still shows on white)
 ACTIVATION_SCALE = [(0.0, "#dadaeb"), (0.5, "#9e9ac8"), (1.0, "#3f007d")]

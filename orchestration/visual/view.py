@@ -248,7 +248,8 @@ def summary_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, str]]:
                 add("touchdowns", side, times, unit_of="touchdowns_s")
             continue
         add("", key, value)
-    return rows
+    # the run's own numbers first, then one block per nested table
+    return [r for r in rows if not r[0]] + [r for r in rows if r[0]]
 
 
 def _summary_table(summary: dict[str, Any]) -> str:
