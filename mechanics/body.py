@@ -741,6 +741,12 @@ class Mechanics:
         d = self.layout.distal[HAT]
         return x + d[0] * math.cos(a) - d[1] * math.sin(a), y + d[0] * math.sin(a) + d[1] * math.cos(a)
 
+    def engine(self) -> dict[str, str | float]:
+        """Which exudyn build ran and with which Newton tolerance: what decides the trace's last bits (the build
+        is chosen when exudyn is first imported: exudynCPP, or exudynCPPfast with EXUDYN_MODULE=fast)."""
+        return {"exudyn": exu.__version__, "module": str(getattr(exu, "_compiledModuleName", "exudynCPP")),
+                "newton_relative_tolerance": self.config.newton_relative_tolerance}
+
     def solver_counts(self) -> tuple[int, int]:
         """Newton iterations and Newton Jacobians (each with its LU factorization) since construction:
         machine-independent cost figures (docs/mechanics.md, timing)."""

@@ -398,6 +398,7 @@ def _result(setup: _Setup, outcome: _Outcome, wall: float, messages: list[str], 
         "fmu": {"path": str(fmu_path), "guid": setup.interface.guid},
         "exchange_step_s": h,
         "master": master,
+        "mechanics": setup.mech.engine(),
     }
     trace = setup.recorder.trace() if setup.recorder is not None else None
     result = RunResult(summary=summary, trace=trace, stop_reason=outcome.stop_reason, fmu_messages=messages,
