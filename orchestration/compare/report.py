@@ -9,7 +9,12 @@ the text of every plot), and the time plots draw each line through the extreme s
 from __future__ import annotations
 
 import html
+import os
+import pickle
 import re
+import subprocess
+import sys
+import threading
 from pathlib import Path
 
 import matplotlib
@@ -31,6 +36,7 @@ PLOT_DPI = 80
 # fixed margins (fractions of the figure) that leave room for the tick labels, axis label and title
 MARGINS = dict(left=0.085, right=0.985, bottom=0.25, top=0.9)  # the legend is in the bottom row
 FILLS = (("tab:blue", 0.25), ("tab:blue", 0.08), ("tab:orange", 0.25))  # cycle plot: BASE SD, band, NEW SD
+PARALLEL_MIN_PLOTS = 60  # fewer plots are drawn faster than a helper process starts
 PNG_COMPRESSION = 1  # zlib level: 1 is several times faster than PIL's default 6 for files about 1.3x larger
 ENVELOPE_BINS = 1500  # time plots: about two bins per pixel column of the 720-pixel-wide figure
 
@@ -227,38 +233,83 @@ def _tube_verdict(result: Comparison, name: str) -> str:
     return "; ".join(parts)
 
 
+def _draw_plots(result: Comparison, jobs: list[tuple[str, str]], directory: Path) -> None:
+    """The PNG of every ("tube" | "cycle", name) job, each kind on its own re-used figure."""
+    figures: dict[str, _TubeFigure | _CycleFigure] = {}
+    try:
+        for kind, name in jobs:
+            if kind not in figures:
+                figures[kind] = _TubeFigure(result) if kind == "tube" else _CycleFigure()
+            figures[kind].draw(result, name, directory / _file_name(kind, name))
+    finally:
+        for figure in figures.values():
+            figure.close()
+
+
+def _draw_in_parallel(result: Comparison, jobs: list[tuple[str, str]], directory: Path) -> None:
+    """The PNGs here and, for many plots on a machine with a second core, every other one in a helper process
+    (drawing is CPU-bound Python; the helper costs about a second to start and to receive the traces).
+
+    The helper is a plain `python -c` child fed by pickle on its standard input, not multiprocessing, whose
+    spawn would re-run the caller's main module."""
+    if (os.cpu_count() or 1) < 2 or len(jobs) < PARALLEL_MIN_PLOTS:
+        _draw_plots(result, jobs, directory)
+        return
+    helper = subprocess.Popen([sys.executable, "-c", "from reflexwalk.compare.report import _helper; _helper()"],
+                              stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+    payload = pickle.dumps((result, jobs[1::2], directory), protocol=pickle.HIGHEST_PROTOCOL)
+    feeder = threading.Thread(target=_feed, args=(helper, payload), daemon=True)  # so drawing starts at once
+    feeder.start()
+    try:
+        _draw_plots(result, jobs[0::2], directory)
+    finally:
+        feeder.join()
+        error = helper.stderr.read().decode("utf-8", "replace").strip()  # type: ignore[union-attr]
+        helper.wait()
+    if helper.returncode != 0:
+        last = error.splitlines()[-1] if error else f"exit status {helper.returncode}"
+        raise RuntimeError(f"the helper process that draws half of the PNGs failed: {last}")
+
+
+def _feed(helper: subprocess.Popen, payload: bytes) -> None:
+    try:
+        helper.stdin.write(payload)  # type: ignore[union-attr]
+        helper.stdin.close()  # type: ignore[union-attr]
+    except BrokenPipeError:  # the helper died; its exit status says so
+        pass
+
+
+def _helper() -> None:
+    """Entry point of the helper process: draw the jobs it is sent."""
+    result, jobs, directory = pickle.load(sys.stdin.buffer)
+    _draw_plots(result, jobs, directory)
+
+
 def write_report(result: Comparison, directory: Path) -> Path:
     """Write index.html and one PNG per signal and per cycle channel into directory; returns index.html."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
+    signals = sorted(result.signals, key=lambda n: (result.signals[n].valid, n))
+    channels = list(result.gait.channels) if result.gait is not None else []
+    _draw_in_parallel(result, [("tube", n) for n in signals] + [("cycle", n) for n in channels], directory)
     rows = []
-    tube_figure = _TubeFigure(result)
-    try:
-        for name in sorted(result.signals, key=lambda n: (result.signals[n].valid, n)):
-            png = _file_name("tube", name)
-            tube_figure.draw(result, name, directory / png)
-            r = result.signals[name]
-            rev = r.reverse
-            rows.append(f"<tr class='{'ok' if r.valid else 'bad'}'><td>{html.escape(name)}</td>"
-                        f"<td>{'valid' if r.valid else 'invalid'}</td><td>{r.n_errors}</td>"
-                        f"<td>{r.max_error:.4g}</td><td>{rev.n_errors if rev is not None else 'n/a'}</td>"
-                        f"<td>{f'{rev.max_error:.4g}' if rev is not None else 'n/a'}</td>"
-                        f"<td><img src='{png}'></td></tr>")
-    finally:
-        tube_figure.close()
+    for name in signals:
+        png = _file_name("tube", name)
+        r = result.signals[name]
+        rev = r.reverse
+        rows.append(f"<tr class='{'ok' if r.valid else 'bad'}'><td>{html.escape(name)}</td>"
+                    f"<td>{'valid' if r.valid else 'invalid'}</td><td>{r.n_errors}</td>"
+                    f"<td>{r.max_error:.4g}</td><td>{rev.n_errors if rev is not None else 'n/a'}</td>"
+                    f"<td>{f'{rev.max_error:.4g}' if rev is not None else 'n/a'}</td>"
+                    f"<td><img src='{png}'></td></tr>")
     cycle_rows = []
-    if result.gait is not None:
-        cycle_figure = _CycleFigure()
-        try:
-            for name, c in result.gait.channels.items():
-                png = _file_name("cycle", name)
-                cycle_figure.draw(result, name, directory / png)
-                corr = "n/a" if c.correlation is None else f"{c.correlation:.4f}"
-                cycle_rows.append(f"<tr class='{'ok' if c.passed else 'bad'}'><td>{html.escape(name)}</td>"
-                                  f"<td>{c.rmse:.4g}</td><td>{c.max_difference:.4g}</td><td>{corr}</td>"
-                                  f"<td>{c.n_outside_band}</td><td><img src='{png}'></td></tr>")
-        finally:
-            cycle_figure.close()
+    for name in channels:
+        c = result.gait.channels[name]  # type: ignore[union-attr]
+        png = _file_name("cycle", name)
+        corr = "n/a" if c.correlation is None else f"{c.correlation:.4f}"
+        cycle_rows.append(f"<tr class='{'ok' if c.passed else 'bad'}'><td>{html.escape(name)}</td>"
+                          f"<td>{c.rmse:.4g}</td><td>{c.max_difference:.4g}</td><td>{corr}</td>"
+                          f"<td>{c.n_outside_band}</td><td><img src='{png}'></td></tr>")
     from reflexwalk.compare.command import summary_lines  # the same words as on the terminal
 
     parts = [

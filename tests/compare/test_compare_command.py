@@ -210,3 +210,19 @@ def test_report_shows_a_glitch_in_base_as_reverse_errors(tmp_path: Path) -> None
     page = (tmp_path / "rep" / "index.html").read_text()
     assert "BASE outside NEW&#x27;s tube" in page or "BASE outside NEW's tube" in page
     assert "<td>left.knee.angle</td><td>invalid</td><td>0</td><td>0</td><td>1</td>" in page
+
+
+def test_report_pngs_from_the_helper_process_are_the_same(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Half of the PNGs of a large report come from a helper process: the files are the same bytes."""
+    import reflexwalk.compare.report as report
+
+    base = _save(tmp_path / "base.csv", walk(duration=3.0))
+    new = _save(tmp_path / "new.csv", walk(duration=3.0, knee_offset=0.05))
+    assert main([str(base), str(new), "--report", str(tmp_path / "alone")]) == 1
+    monkeypatch.setattr(report, "PARALLEL_MIN_PLOTS", 0)
+    monkeypatch.setattr(report.os, "cpu_count", lambda: 2)
+    assert main([str(base), str(new), "--report", str(tmp_path / "two")]) == 1
+    alone = sorted(p.name for p in (tmp_path / "alone").glob("*.png"))
+    assert len(alone) == 14 and alone == sorted(p.name for p in (tmp_path / "two").glob("*.png"))
+    for name in alone:
+        assert (tmp_path / "alone" / name).read_bytes() == (tmp_path / "two" / name).read_bytes(), name
