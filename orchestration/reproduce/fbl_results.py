@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..gait.cycles import CycleView, joint_angle_correlation
-from ..gait.norms import correlation, emg_on_periods, joint_moment_band
+from ..gait.norms import DEFAULT_NORM, NORM_LABELS, correlation, emg_on_periods, joint_moment_band
 from ..runs.channels import MUSCLES
 from ..runs.trace_io import Trace
 from .core import Context, Outcome, Row, params_file, save_figure, write_rows_csv
@@ -128,7 +128,7 @@ def fig5(ctx: Context) -> Outcome:
     prox = [np.mean([r[f"emg_share_{m}"] for m in ("GLU", "VAS", "HAM")]) for r in opt]
     muscles_claim = bool(opt) and bool(sum(a > p for a, p in zip(ankle, prox, strict=True)) > len(opt) / 2)
     return Outcome([
-        Row("fig5.hip_angle_r", gh.get("angle_r_hip"), "GH2010 gains, mean left cycle vs Schwartz 2008 free speed"),
+        Row("fig5.hip_angle_r", gh.get("angle_r_hip"), f"GH2010 gains, mean left cycle vs {NORM_LABELS[DEFAULT_NORM]}"),
         Row("fig5.knee_angle_r", gh.get("angle_r_knee"), "as above"),
         Row("fig5.ankle_angle_r", gh.get("angle_r_ankle"), "as above"),
         Row("fig5.gh2010_speed", gh.get("steady_speed_m_s"), "steady speed of the GH2010 walk"),
