@@ -155,9 +155,11 @@ def build_body_fmu(scenario: Scenario, out: Path) -> Path:
             built = FmuBuilder.build_FMU(script, dest=stage / "out", project_files=[package, config],
                                          documentation_folder=stage / "documentation",
                                          canHandleVariableCommunicationStepSize=True)
-        finally:  # the builder puts the staging folder on sys.path to import the model
+        finally:  # the builder imports the model from the staging folder: forget it, and its copy of mechanics
             while str(stage) in sys.path:
                 sys.path.remove(str(stage))
+            for name in [n for n in sys.modules if n == BODY_MODEL_NAME or n.split(".")[0] == "reflexwalk_body"]:
+                del sys.modules[name]
         _finish_model_description(Path(built), scenario)
         shutil.move(str(built), out)
     return out

@@ -79,15 +79,21 @@ def _tuples(value: Any) -> Any:
     return tuple(_tuples(v) for v in value) if isinstance(value, list) else value
 
 
-def config_from_json(table: dict[str, Any]) -> MechanicsConfig:
-    """The MechanicsConfig written by body_fmu.body_config_table."""
+def config_from_json(table: dict[str, Any], mechanics: Any = None) -> MechanicsConfig:
+    """The MechanicsConfig written by body_fmu.body_config_table, of the classes of the module `mechanics` (by
+    default the one this file imported: the FMU's copy)."""
+    m = mechanics
+    if m is None:
+        m = type("Classes", (), dict(MechanicsConfig=MechanicsConfig, TerrainConfig=TerrainConfig, Push=Push,
+                                     InitialState=InitialState, ContactParameters=ContactParameters))
+
     def build(cls: Any, fields: dict[str, Any]) -> Any:
         return cls(**{k: _tuples(v) for k, v in fields.items()})
 
-    return MechanicsConfig(terrain=build(TerrainConfig, table["terrain"]),
-                           pushes=[build(Push, p) for p in table["pushes"]],
-                           initial=build(InitialState, table["initial"]),
-                           contact=build(ContactParameters, table["contact"]))
+    return m.MechanicsConfig(terrain=build(m.TerrainConfig, table["terrain"]),
+                             pushes=[build(m.Push, p) for p in table["pushes"]],
+                             initial=build(m.InitialState, table["initial"]),
+                             contact=build(m.ContactParameters, table["contact"]))
 
 
 class ReflexwalkBody(Fmi2Slave):
