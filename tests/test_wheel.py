@@ -93,11 +93,17 @@ def test_wheel_contents_and_tag(dist: dict[str, Path]) -> None:
         *(f"reflexwalk/data/controller_c/src/{p.name}" for p in (REPO / "controller_c" / "src").iterdir()),
     }
     assert shipped <= names, sorted(shipped - names)
-    # the only binary is the FMU's; everything else is Python source or data
-    assert not [n for n in names if n.endswith((".so", ".pyd", ".dylib"))]
+    # the binaries are the FMU's and the compiled exchange step beside its sources (built from them, so named by
+    # their hash); everything else is Python source or data
+    from reflexwalk.native.library import library_name
+
+    assert [n for n in names if n.endswith((".so", ".pyd", ".dylib"))] == [f"reflexwalk/native/{library_name()}"]
+    assert {"reflexwalk/native/exchange.c", "reflexwalk/native/exchange.h"} <= names
     # the tag names the newest glibc the FMU's binary imports, and this machine's pip accepts it
     with zipfile.ZipFile(dist["wheel"]) as z, zipfile.ZipFile(z.open("reflexwalk/data/fmu/" + FMU)) as fmu:
         needs = read_elf_needs(fmu.read("binaries/linux64/NeuromuscularController.so"))
+        exchange_needs = read_elf_needs(z.read(f"reflexwalk/native/{library_name()}"))
+    assert exchange_needs.glibc <= needs.glibc  # so the FMU's tag covers the exchange step too
     _, _, _, tags = parse_wheel_filename(dist["wheel"].name)
     assert {(t.interpreter, t.abi) for t in tags} == {("py3", "none")}
     glibc = max(needs.glibc, (2, 5))  # PEP 600: no x86_64 tag names an older glibc than manylinux1's
@@ -124,6 +130,8 @@ def test_fresh_environment_runs_the_wheel(fresh: dict, tmp_path: Path) -> None:
 
     walk = _ok(_run(["reflexwalk", "walk", "--duration", "2"], cwd=work, env=env))
     assert "walked 2.0 s without falling" in walk.stdout, walk.stdout
+    # the shipped exchange step ran (nothing was compiled: see the cache check at the end)
+    assert json.loads((work / "runs" / "walk" / "trace.json").read_text())["master"] == "native"
     # the same model as the checkout's: the shipped FMU's walk is bit for bit the checkout's
     reference = tmp_path / "reference"
     _ok(_run([sys.executable, "-m", "reflexwalk.cli", "walk", "--duration", "2", "--out", str(reference)],

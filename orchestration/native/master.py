@@ -62,8 +62,9 @@ class NativeExchange:
     # ------------------------------------------------------------------ set-up
     def _fill_body(self, mech: Mechanics) -> None:
         x, tables, state = self._struct, mech.step_tables(), mech.discrete_state()
-        x.q[:] = mech._q.tolist()
-        x.qt[:] = mech._qt.tolist()
+        q, qt = mech.coordinates()
+        x.q[:] = q.tolist()
+        x.qt[:] = qt.tolist()
         x.gravity[:] = tables.gravity_force
         x.com_w[:] = tables.com_weights
         x.pot_w[:] = tables.potential_weights
