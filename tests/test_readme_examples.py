@@ -118,10 +118,12 @@ def _run(command: str, how: How, cwd: Path) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, *argv[1:]], cwd=cwd, capture_output=True, text=True, timeout=600)
 
 
-def _tracked_changes() -> str:
-    done = subprocess.run(["git", "status", "--porcelain", "--", "studies", "params", "scenarios"], cwd=ROOT,
+def _dirty_tracked() -> set[str]:
+    """The tracked files of the checkout's data folders that differ from the index (new files are not counted:
+    in a shared checkout others add theirs)."""
+    done = subprocess.run(["git", "diff", "--name-only", "--", "studies", "params", "scenarios"], cwd=ROOT,
                           capture_output=True, text=True, check=True)
-    return done.stdout
+    return set(done.stdout.split())
 
 
 def _case(command: str) -> object:
@@ -138,13 +140,13 @@ def test_readme_example(command: str, scratch: Path) -> None:
     for needed in how.needs:
         if not (scratch / needed).exists():
             pytest.skip(f"{needed} comes from an earlier README command (run the whole file)")
-    before = _tracked_changes()
+    before = _dirty_tracked()
     done = _run(command, how, scratch)
     assert done.returncode in how.exits, f"{command}: exit {done.returncode}\n{done.stderr[-3000:]}"
     if how.walks:
         text = done.stdout + done.stderr
         assert "FELL" not in text and "fell:" not in text, f"{command} ended in a fall:\n{done.stdout[-2000:]}"
-    assert _tracked_changes() == before, f"{command} changed committed files"
+    assert _dirty_tracked() - before == set(), f"{command} changed committed files"
 
 
 def test_the_engage_ramp_example_needs_its_ramp(tmp_path: Path) -> None:
