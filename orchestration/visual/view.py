@@ -172,7 +172,7 @@ def _rounded(values: list[float | None], decimals: int) -> list[float | None]:
 # key suffix -> unit (longest first), after docs/outputs.md's summary.json table
 UNIT_SUFFIXES = (("_j_per_kg_m", "J/(kg m)"), ("_steps_per_min", "steps/min"), ("_rad_s", "rad s"),
                  ("_m_s", "m/s"), ("_deg", "deg"), ("_bw", "body weights"), ("_pct", "% of the cycle"),
-                 ("_si_pct", "%"), ("_s", "s"), ("_m", "m"), ("_j", "J"))
+                 ("_s", "s"), ("_m", "m"), ("_j", "J"))
 LABELS = {
     "gr0": "gait ratio stride / stance (GR0)", "gr1": "gait ratio stance / swing (GR1)",
     "gr2": "gait ratio swing / double support (GR2)", "golden_ratio": "golden ratio (target of GR0-GR2)",
@@ -183,24 +183,22 @@ LABELS = {
     "grf_norm": "ground force, norm", "human_norm": "human norm", "gait_symmetry": "left/right symmetry",
     "joint_angle_correlation": "joint angles: correlation with the norm", "n_strides": "strides",
     "n_cycles": "cycles", "step_time_si": "step time symmetry index", "step_length_si": "step length symmetry index",
-    "left_right_correlation": "left/right correlation", "metabolic_energy": "metabolic energy",
+    "left_right_correlation": "left/right correlation", "metabolic_energy": "metabolic energy", "rmse": "RMSE",
+    "first_peak_pct": "first peak, at", "second_peak_pct": "second peak, at",
 }
 DIMENSIONLESS = {"gr0", "gr1", "gr2", "golden_ratio", "r", "rom_ratio", "duty_factor", "stance_fraction",
                  "left_right_correlation", "joint_angle_correlation", "in_band"}
-UNIT_OVERRIDES = {"realtime_factor": "x real time"}
+UNIT_OVERRIDES = {"realtime_factor": "x real time", "step_time_si_pct": "%", "step_length_si_pct": "%"}
 
 
 def _label_unit(key: str) -> tuple[str, str]:
     """'stride_length_m' -> ('stride length', 'm'); the unit comes from the key's suffix."""
-    if key in UNIT_OVERRIDES:
-        return LABELS.get(key, key.replace("_", " ")), UNIT_OVERRIDES[key]
     for suffix, unit in UNIT_SUFFIXES:
         if key.endswith(suffix) and len(key) > len(suffix):
             stem = key[: -len(suffix)]
-            if suffix == "_pct" and stem.endswith("_si"):
-                stem, unit = stem, "%"
-            return LABELS.get(stem, stem.replace("_", " ")), unit
-    return LABELS.get(key, key.replace("_", " ")), "-" if key in DIMENSIONLESS else ""
+            label = LABELS.get(key) or LABELS.get(stem) or stem.replace("_", " ")
+            return label, UNIT_OVERRIDES.get(key, unit)
+    return LABELS.get(key, key.replace("_", " ")), UNIT_OVERRIDES.get(key, "-" if key in DIMENSIONLESS else "")
 
 
 def _format(value: Any) -> str:
@@ -218,10 +216,8 @@ def summary_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, str]]:
     joint tables one row each, lists of times a count and their range."""
     rows: list[tuple[str, str, str, str]] = []
 
-    def add(section: str, key: str, value: Any, unit_of: str | None = None) -> None:
-        label, unit = _label_unit(unit_of or key)
-        if unit_of:
-            label = _label_unit(key)[0]
+    def add(section: str, key: str, value: Any) -> None:
+        label, unit = _label_unit(key)
         if isinstance(value, dict) and value and all(not isinstance(v, (dict, list)) for v in value.values()):
             if set(value) <= {"left", "right", "hip", "knee", "ankle"}:  # one row: left 0.52, right 0.53
                 rows.append((section, label, ", ".join(f"{k} {_format(v)}" for k, v in value.items()), unit))
@@ -234,7 +230,7 @@ def summary_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, str]]:
         if isinstance(value, list):
             if value and all(isinstance(v, (int, float)) for v in value) and len(value) == 2 and key.endswith("_s"):
                 rows.append((section, label, f"{_format(value[0])} to {_format(value[1])}", unit))
-            elif value and all(isinstance(v, (int, float)) for v in value):
+            elif value and all(isinstance(v, (int, float)) for v in value):  # a list of times
                 rows.append((section, label, f"{len(value)}, from {_format(value[0])} to {_format(value[-1])}",
                              unit or "s"))
             else:
@@ -243,13 +239,12 @@ def summary_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, str]]:
         rows.append((section, label, _format(value), unit))
 
     for key, value in summary.items():
-        if key == "touchdowns" and isinstance(value, dict):  # per side: how many, first and last time
-            for side, times in value.items():
-                add("touchdowns", side, times, unit_of="touchdowns_s")
-            continue
         add("", key, value)
-    # the run's own numbers first, then one block per nested table
-    return [r for r in rows if not r[0]] + [r for r in rows if r[0]]
+    # the run's own numbers first, then one block per nested table, in the order the tables come
+    first = {}
+    for i, row in enumerate(rows):
+        first.setdefault(row[0], -1 if not row[0] else i)
+    return sorted(rows, key=lambda row: first[row[0]])
 
 
 def _summary_table(summary: dict[str, Any]) -> str:

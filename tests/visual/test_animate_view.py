@@ -177,13 +177,14 @@ def test_view_page_is_small(short_runs: dict[str, Path]) -> None:
 def test_summary_is_a_table_with_units(short_runs: dict[str, Path]) -> None:
     summary = json.loads((short_runs["walk_flat"] / "summary.json").read_text())
     rows = {(section, label): (value, unit) for section, label, value, unit in summary_rows(summary)}
+    assert len(rows) == len(summary_rows(summary))  # no quantity named twice in one section
     assert rows[("", "steady speed")][1] == "m/s"
     assert rows[("", "stride length")][1] == "m"
     assert rows[("", "cost of transport")][1] == "J/(kg m)"
     assert rows[("", "cadence")][1] == "steps/min"
     assert rows[("", "duration")] == (f"{summary['duration_s']:.4g}", "s")
     norm = [key for key in rows if key[0].startswith("human norm")]
-    assert ("human norm: hip", "rmse") in norm and rows[("human norm: hip", "rmse")][1] == "deg"
+    assert ("human norm: hip", "RMSE") in norm and rows[("human norm: hip", "RMSE")][1] == "deg"
     page = (short_runs["walk_flat"] / "view.html")
     if not page.exists():
         assert cli_main(["view", str(short_runs["walk_flat"])]) == 0
