@@ -65,6 +65,9 @@ COMMAND_HELP = {
              ("reflexwalk view runs/walk",)),
     "reproduce": ("Put the seed paper's results beside this project's, one result or all.",
                   ("reflexwalk reproduce --list", "reflexwalk reproduce fig8 --quick --out runs/reproduce")),
+    "export": ("Export the walker of a scenario for other FMI tools: body FMU, SSP package or one container FMU.",
+               ("reflexwalk export ssp walk_flat --out walker.ssp",
+                "reflexwalk export fmu walk_flat --out walker.fmu")),
 }
 """Every subcommand's --help: the line that says what it does, then its examples (tests/orchestration/
 test_cli_help.py walks them all)."""
@@ -369,6 +372,7 @@ def build_parser() -> argparse.ArgumentParser:
         ("optimize", "reflexwalk.optimize.cli", "optimize the reflex parameters (PSO / CMA-ES on Dask)"),
         ("cpg", "reflexwalk.cpg.cli", "3FBL: CPG patterns, passive check, grids and other studies"),
         ("robustness", "reflexwalk.robustness", "push and initial-speed sweeps of a gait"),
+        ("export", "reflexwalk.export.cli", "the walker as a body FMU, an SSP or a container FMU (issue 30)"),
     ):
         _add_module_command(sub, name, module, help_text)
     # issue 14: animate, view, reproduce (their parsers live in reflexwalk.visual and reflexwalk.reproduce)

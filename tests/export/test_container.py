@@ -1,0 +1,47 @@
+"""`reflexwalk export fmu`: one container FMU (fmu-manipulation-toolbox) holding the controller and the body,
+stepped inside at 1 ms controller first; fmpy.simulate_fmu walks the native master's walk bit for bit."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from reflexwalk.runs import channels as ch
+from reflexwalk.scenario import Scenario
+from reflexwalk.simulation import simulate
+
+pytest.importorskip("fmu_manipulation_toolbox", reason="the container is built with fmu-manipulation-toolbox")
+
+
+@pytest.fixture(scope="module")
+def walker_fmu(tmp_path_factory: pytest.TempPathFactory, walk_flat: Scenario, controller_fmu: Path) -> Path:
+    from reflexwalk.export.container import build_container_fmu
+
+    return build_container_fmu(walk_flat, tmp_path_factory.mktemp("container") / "walker.fmu", controller_fmu)
+
+
+def test_fmpy_simulates_it_three_seconds_as_the_native_master(walker_fmu: Path, walk_flat: Scenario) -> None:
+    """fmpy records the container's outputs at t_n after its step to t_n: the body's state at t_n (the master's
+    trace row n) and the torques the body held from t_n-1 (the master's trace row n). The sensors the controller
+    read at t_n are the master's row n + 1 (its inputs are recorded after the step that used them)."""
+    import fmpy
+
+    names = [*ch.FMU_INPUTS, *ch.TORQUES, "body.com.x", "body.com.vx", "body.hip.height"]
+    result = fmpy.simulate_fmu(str(walker_fmu), stop_time=3.0, output=names, output_interval=0.001)
+    reference = simulate(dataclasses.replace(walk_flat, duration_s=3.0), master="python").trace
+    n = len(reference.time)
+    assert len(result) == n
+    assert np.array_equal(result["time"], reference.time)
+
+    def column(name: str) -> np.ndarray:
+        return reference.values[:, reference.names.index(name)]
+
+    for name in (*ch.TORQUES, "body.com.x", "body.com.vx"):
+        assert np.array_equal(result[name], column(name)), name
+    for name in ch.FMU_INPUTS:
+        assert np.array_equal(result[name][:-1], column(name)[1:]), name
+    assert result["body.hip.height"].min() > 0.8
+    assert result["body.com.x"][-1] > 3.0
