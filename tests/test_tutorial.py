@@ -3,7 +3,8 @@
 The commands are read from the tutorial's ```sh blocks: comments dropped, continuation lines joined, a here-document
 (`cat > FILE <<'EOF'` ... `EOF`) kept whole with its lines. They run in tutorial order, each with bash, in one
 scratch folder that stands for the fresh clone: it sees the checkout's scenarios/, params/ and studies/ (as
-symlinks, read only) and has this interpreter's bin folder (the .venv) first on PATH.
+symlinks, read only), has this interpreter's bin folder (the .venv) first on PATH, and runs `reflexwalk` as this
+interpreter's `-m reflexwalk.cli`.
 
 What differs from a user's session, and why:
 - **Shorter walks.** Where the command takes `--duration`, the test appends a shorter one (argparse keeps the last),
@@ -163,7 +164,9 @@ def _run(command: str, how: How, cwd: Path, full: bool) -> subprocess.CompletedP
         command = f"{command} {how.extra}"
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
     env.pop("VIRTUAL_ENV", None)
-    return subprocess.run(["bash", "-e", "-c", command], cwd=cwd, env=env, capture_output=True, text=True,
+    # `reflexwalk` is this interpreter's, whether or not its bin folder has the console script
+    script = f'reflexwalk() {{ "{sys.executable}" -m reflexwalk.cli "$@"; }}\n{command}'
+    return subprocess.run(["bash", "-e", "-c", script], cwd=cwd, env=env, capture_output=True, text=True,
                           timeout=1800)
 
 
