@@ -219,6 +219,7 @@ class Mechanics:
         self._interval_end = 0.0  # run(): end time of the 1 ms step in progress
         self._callback_error: BaseException | None = None  # run(): what the solver callback raised
         self._exchange: compiled.CompiledExchange | None = None  # of the current run_compiled()
+        self._complete_step: Callable[[], None] = self._controller_exchange  # run()'s or run_compiled()'s exchange
         self._compiled_force_views: tuple | None = None  # (exchange, [(object, view of exchange.force)])
         if cfg.reuse_jacobian:
             self._solver.SetUserFunctionInitializeStep(mbs, self._initialize_step)
@@ -359,6 +360,7 @@ class Mechanics:
         self._interval_end = (n + 1) * STEP_S
         self._controller = controller
         self._callback_error = None
+        self._complete_step = self._controller_exchange
         self._solver.SetUserFunctionInitializeStep(self.mbs, self._run_initialize_step)
         try:
             ok = self._solver.SolveSteps(self.mbs, self._settings)
@@ -380,7 +382,8 @@ class Mechanics:
                              settings: exu.SimulationSettings) -> bool:
         """The InitializeStep of run(): called by exudyn before every solver step (including the retries and
         sub-steps of a halved step). At the end of a 1 ms step it does what step() does between two SolveSteps
-        calls (finish the step, ask the controller, set the forces) and restarts the time and Jacobian
+        calls (finish the step, ask the controller, set the forces: _controller_exchange in run(), the compiled
+        step in run_compiled()) and restarts the time and Jacobian
         bookkeeping exactly as a new SolveSteps call would; then it advances the time as
         CSolverImplicitSecondOrderTimeInt::UpdateCurrentTime does with adaptive steps (the step is clipped to end
         at the end of the 1 ms), here against the end of the 1 ms step instead of the solver's end time, which
@@ -389,11 +392,7 @@ class Mechanics:
             it, conv = self._it, self._conv
             t = it.currentTime
             if t >= self._interval_end - 1e-10:  # SolveSteps' end-of-loop test: this 1 ms step is complete
-                self._finish_step()
-                torques = self._controller()
-                if torques is None:
-                    raise _StopRun
-                self._begin_step(torques)
+                self._complete_step()  # the exchange; raises _StopRun to end the run
                 n = self._step_index
                 t = n * STEP_S
                 end = self._interval_end = (n + 1) * STEP_S
@@ -420,6 +419,14 @@ class Mechanics:
             self._callback_error = exc
             raise
         return True
+
+    def _controller_exchange(self) -> None:
+        """The end of a 1 ms step in run(): what step() does between two SolveSteps calls."""
+        self._finish_step()
+        torques = self._controller()
+        if torques is None:
+            raise _StopRun
+        self._begin_step(torques)
 
     # ------------------------------------------------------------------ compiled exchange step
     def step_tables(self) -> compiled.StepTables:
@@ -487,7 +494,8 @@ class Mechanics:
         self._interval_end = (n + 1) * STEP_S
         self._exchange = exchange
         self._callback_error = None
-        self._solver.SetUserFunctionInitializeStep(self.mbs, self._compiled_initialize_step)
+        self._complete_step = self._compiled_exchange
+        self._solver.SetUserFunctionInitializeStep(self.mbs, self._run_initialize_step)
         stopped = False
         try:
             ok = self._solver.SolveSteps(self.mbs, self._settings)
@@ -513,48 +521,19 @@ class Mechanics:
         self._adopt_compiled(exchange)
         return self._step_index - start_index
 
-    def _compiled_initialize_step(self, solver: exu.MainSolverImplicitSecondOrder, mbs: exu.MainSystem,
-                                  settings: exu.SimulationSettings) -> bool:
-        """The InitializeStep of run_compiled: _run_initialize_step with the exchange in compiled code."""
-        try:
-            it, conv = self._it, self._conv
-            t = it.currentTime
-            if t >= self._interval_end - 1e-10:  # this 1 ms step is complete
-                exchange = self._exchange
-                sd = self._system_data
-                exchange.q[:] = sd.GetODE2Coordinates()
-                exchange.qt[:] = sd.GetODE2Coordinates_t()
-                n = self._step_index = self._step_index + 1
-                bits = exchange.step(1, it.newtonJacobiCount, it.newtonSteps, 0)
-                if bits & compiled.DISCRETE_CHANGED:
-                    self._apply_compiled(exchange)
-                if bits & compiled.STOP or (bits & compiled.TICK and exchange.tick()):
-                    raise _StopRun
-                self._write_compiled_forces(exchange)
-                self._refresh_jacobian = refresh = bool(bits & compiled.REFRESH_JACOBIAN)
-                t = n * STEP_S
-                end = self._interval_end = (n + 1) * STEP_S
-                dt = self._max_step
-                if refresh:
-                    conv.jacobianUpdateRequested = True
-                elif conv.jacobianUpdateRequested:
-                    conv.jacobianUpdateRequested = False
-            else:  # the next sub-step of a halved step, or a retry
-                end = self._interval_end
-                dt = it.currentStepSize
-                if not self._refresh_jacobian and conv.jacobianUpdateRequested:
-                    conv.jacobianUpdateRequested = False
-            if t + dt > end:
-                dt = end - t
-            if dt != it.currentStepSize:
-                it.currentStepSize = dt
-            t += dt
-            it.currentTime = t
-            self._system_data.SetTime(t)
-        except BaseException as exc:
-            self._callback_error = exc
-            raise
-        return True
+    def _compiled_exchange(self) -> None:
+        """The end of a 1 ms step in run_compiled(): the coordinates to the compiled step, its decisions to exudyn."""
+        exchange, it, sd = self._exchange, self._it, self._system_data
+        exchange.q[:] = sd.GetODE2Coordinates()
+        exchange.qt[:] = sd.GetODE2Coordinates_t()
+        self._step_index += 1
+        bits = exchange.step(1, it.newtonJacobiCount, it.newtonSteps, 0)
+        if bits & compiled.DISCRETE_CHANGED:
+            self._apply_compiled(exchange)
+        if bits & compiled.STOP or (bits & compiled.TICK and exchange.tick()):
+            raise _StopRun
+        self._write_compiled_forces(exchange)
+        self._refresh_jacobian = bool(bits & compiled.REFRESH_JACOBIAN)
 
     def _write_compiled_forces(self, exchange: compiled.CompiledExchange) -> None:
         views = self._compiled_force_views
