@@ -21,9 +21,8 @@ import argparse
 import contextlib
 import csv
 import shlex
-import signal
 import sys
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -95,8 +94,7 @@ def run_cells(cells: Sequence[Cell], params_file: Path, duration_s: float, *, sc
 
     if client is None:
         with contextlib.ExitStack() as stack:
-            with _sigint_blocked():  # the workers started now never see Ctrl-C: the main process stops them
-                own = stack.enter_context(dask_client(scheduler, workers))
+            own = stack.enter_context(dask_client(scheduler, workers))  # its workers never see Ctrl-C
             return run_cells(cells, params_file, duration_s, timeout_s=timeout_s, client=own, evaluator=evaluator,
                              options=options, finished=finished, progress=progress)
     fmu = default_fmu_path()
@@ -127,27 +125,6 @@ def run_cells(cells: Sequence[Cell], params_file: Path, duration_s: float, *, sc
         if progress is not None:
             progress.update(len(chunk))
     return [rows[i] if i in rows else {**store[keys[i]], **cells[i].label} for i in range(len(cells))]
-
-
-@contextlib.contextmanager
-def _sigint_blocked() -> Iterator[None]:
-    """SIGINT blocked in this thread while inside: threads and processes started here inherit the mask, so a
-    Ctrl-C (sent to the whole process group) reaches only this process, once the block ends; without that each
-    Dask worker printed its own KeyboardInterrupt traceback. multiprocessing's resource tracker is started first:
-    starting it unblocks SIGINT in the calling thread (resource_tracker.ensure_running), which would undo the
-    block for the first cluster of a process."""
-    from multiprocessing import resource_tracker
-
-    try:
-        resource_tracker.ensure_running()
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    except (AttributeError, OSError, ValueError):
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def write_csv(path: Path, rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> None:

@@ -16,6 +16,7 @@ import logging
 import math
 import os
 import shutil
+import signal
 import tempfile
 import time
 import uuid
@@ -78,13 +79,35 @@ def dask_client(scheduler: str | None = None, n_workers: int | None = None,
         with dask.config.set({"distributed.scheduler.allowed-failures": worker_death_retries,
                               "distributed.scheduler.worker-saturation": 1.0,
                               "temporary-directory": scratch}):
-            cluster = LocalCluster(n_workers=n_workers or default_worker_count(), threads_per_worker=1,
-                                   processes=True, dashboard_address=dashboard_address, local_directory=scratch,
-                                   silence_logs=logging.ERROR)
+            with sigint_blocked():  # the workers started now never see Ctrl-C: the main process stops them
+                cluster = LocalCluster(n_workers=n_workers or default_worker_count(), threads_per_worker=1,
+                                       processes=True, dashboard_address=dashboard_address,
+                                       local_directory=scratch, silence_logs=logging.ERROR)
         with cluster, Client(cluster) as client:
             yield client
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def sigint_blocked() -> Iterator[None]:
+    """SIGINT blocked in this thread while inside: threads and processes started here inherit the mask, so a
+    Ctrl-C (sent to the whole process group) reaches only this process, once the block ends; without that each
+    Dask worker printed its own KeyboardInterrupt traceback. multiprocessing's resource tracker is started first:
+    starting it unblocks SIGINT in the calling thread (resource_tracker.ensure_running), which would undo the
+    block for the first cluster of a process."""
+    from multiprocessing import resource_tracker
+
+    try:
+        resource_tracker.ensure_running()
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    except (AttributeError, OSError, ValueError):
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _processing(dask_scheduler: Any, keys: list[str]) -> list[str]:

@@ -350,3 +350,31 @@ def test_a_bad_start_or_scenario_of_the_config_names_its_file(tmp_path: Path, lo
     assert fragment in str(info.value), info.value
     assert "p.toml" not in str(info.value), "the scenario's parameter file holds no bad value"
     assert not (tmp_path / "run" / "history.jsonl").exists(), "refused before any evaluation"
+
+
+@pytest.mark.slow  # a Dask cluster of 2 workers: about 20 s
+def test_ctrl_c_stops_optimize_without_worker_tracebacks(tmp_path: Path) -> None:
+    """The embedded cluster's workers start with SIGINT blocked (dask_pool.sigint_blocked), so the terminal's
+    Ctrl-C, sent to the whole process group, reaches only the main process: one line, no worker tracebacks."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from optimize_helpers import write_config
+
+    config = write_config(tmp_path, generations=50, options="work_iterations = 100000")
+    proc = subprocess.Popen([sys.executable, "-m", "reflexwalk.cli", "optimize", str(config), "--out",
+                             str(tmp_path / "run"), "--workers", "2"], cwd=tmp_path, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 90
+    while not (tmp_path / "run" / "checkpoint.json").exists() and time.monotonic() < deadline:
+        time.sleep(0.5)
+    time.sleep(2.0)  # well inside a generation
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=90)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
+    assert "continue with --resume" in err or "--resume" in err, err
