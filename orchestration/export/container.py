@@ -4,7 +4,8 @@ fmu-manipulation-toolbox's FMU container holds the controller FMU and the scenar
 inside at 1 ms in sequence, controller first: the body's sensors at t_n into the controller, its doStep, its
 torques into the body, the body's doStep; the order of the native master (docs/conventions.md), so the
 container walks the master's walk. The scenario's controller parameters are start values inside the container.
-Outputs: every body output (trunk, COM, ground forces, joint angles, ...) and the 6 torques, by their names.
+Outputs: every body output (trunk, COM, ground forces, joint angles, ...), the 6 torques, the limb states and the
+metabolic energy, by their names; inputs: the controller's supraspinal.frequency and supraspinal.amplitude.
 """
 
 from __future__ import annotations
@@ -85,6 +86,8 @@ def build_container_fmu(scenario: Scenario, out: Path, controller_fmu: Path) -> 
         for variable in _fmu_variables(body):
             if variable["causality"] == "output":
                 node.add_output(BODY_FMU, variable["name"], variable["name"])
+        for name in ch.SUPRASPINAL_INPUTS:  # omega and mu of the CPGs: 0 (not driven) unless the importer sets them
+            node.add_input(name, CONTROLLER_FMU, name)
         for name in ch.LIMB_STATES:
             node.add_output(CONTROLLER_FMU, name, name)
         node.add_output(CONTROLLER_FMU, ch.METABOLIC_ENERGY, ch.METABOLIC_ENERGY)

@@ -12,7 +12,7 @@ from reflexwalk.runs import channels as ch
 from reflexwalk.runs.trace_io import Trace
 
 STEP_NS = 1_000_000
-BODY_CHANNELS = [*ch.FMU_INPUTS, "body.com.x", "body.com.y", "body.com.vx", "body.hip.height"]
+BODY_CHANNELS = [*ch.FMU_INPUTS, "body.com.x", "body.com.y", "body.com.vx", "body.hip.height", "pose.HAT.y"]
 CONTROLLER_CHANNELS = [*ch.TORQUES, ch.METABOLIC_ENERGY]
 
 

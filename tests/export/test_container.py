@@ -23,6 +23,16 @@ def walker_fmu(tmp_path_factory: pytest.TempPathFactory, walk_flat: Scenario, co
     return build_container_fmu(walk_flat, tmp_path_factory.mktemp("container") / "walker.fmu", controller_fmu)
 
 
+def test_the_container_passes_fmpy_validation_and_exposes_the_cpg_inputs(walker_fmu: Path) -> None:
+    from fmpy import read_model_description
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(walker_fmu)) == []
+    variables = {v.name: v for v in read_model_description(str(walker_fmu)).modelVariables}
+    assert [n for n, v in variables.items() if v.causality == "input"] == ch.SUPRASPINAL_INPUTS
+    assert {*ch.TORQUES, *ch.FMU_INPUTS, "body.com.x", "body.hip.height", "metabolic.energy"} <= set(variables)
+
+
 def test_fmpy_simulates_it_three_seconds_as_the_native_master(walker_fmu: Path, walk_flat: Scenario) -> None:
     """fmpy records the container's outputs at t_n after its step to t_n: the body's state at t_n (the master's
     trace row n) and the torques the body held from t_n-1 (the master's trace row n). The sensors the controller
