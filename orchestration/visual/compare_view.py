@@ -24,6 +24,7 @@ from .plotly_walker import WalkerStyle, add_animation, figure_html
 MAX_SIGNALS = 40  # time plots in the page; failing ones first, so a long list loses only passing ones
 PLOT_RATE_HZ = 100.0
 WALKER_FPS = 20.0
+WALKER_HEIGHT_PX = 700
 COLOURS = COMPARE_COLOUR
 
 
@@ -31,22 +32,22 @@ def _ordered_signals(result: Comparison) -> list[str]:
     return sorted(result.signals, key=lambda n: (result.signals[n].valid, n))[:MAX_SIGNALS]
 
 
-def build_compare_figure(result: Comparison) -> tuple[go.Figure, dict[str, Any] | None]:
-    """The page's figure and its walker animation (None without the pose channels)."""
+def build_compare_figure(result: Comparison) -> tuple[go.Figure | None, go.Figure | None, dict[str, Any] | None]:
+    """The page's figures, walkers and plots, and the walker animation (no walkers and no animation without
+    the pose channels in both traces; no plots without signals)."""
     base, new = result.base, result.new
     signals = _ordered_signals(result)
     channels = [] if result.gait is None else sorted(result.gait.channels,
                                                      key=lambda n: (result.gait.channels[n].passed, n))
     has_walker = not missing_channels(base) and not missing_channels(new)
-    titles = (["walkers: BASE grey, NEW with muscles"] if has_walker else [])
-    titles += [f"{n}: {'valid' if result.signals[n].valid else f'{result.signals[n].n_errors} errors'}"
+    titles = [f"{n}: {'valid' if result.signals[n].valid else f'{result.signals[n].n_errors} errors'}"
                for n in signals]
     titles += [f"{n} over the gait cycle: {'inside' if result.gait.channels[n].passed else 'OUTSIDE'} the band"
                for n in channels]
-    heights = ([3.0] if has_walker else []) + [1.0] * (len(signals) + len(channels))
-    fig = make_subplots(rows=len(titles), cols=1, row_heights=[h / sum(heights) for h in heights],
-                        vertical_spacing=min(0.3 / len(titles), 0.04), subplot_titles=titles)
-    first_time_row = 2 if has_walker else 1
+    heights = [1.0] * (len(signals) + len(channels))
+    fig = make_subplots(rows=max(len(titles), 1), cols=1, vertical_spacing=min(0.3 / max(len(titles), 1), 0.04),
+                        subplot_titles=titles or None)
+    first_time_row = 1
     t_end = min(float(base.time[-1]), float(new.time[-1]))
     t = np.arange(max(float(base.time[0]), float(new.time[0])), t_end + 1e-9, 1.0 / PLOT_RATE_HZ)
     row = first_time_row
@@ -71,27 +72,32 @@ def build_compare_figure(result: Comparison) -> tuple[go.Figure, dict[str, Any] 
         fig.update_xaxes(title_text="% gait cycle", row=row, col=1)
         row += 1
     height = int(230 * sum(heights)) + 150
-    animation = None
+    fig.update_layout(height=height, template="plotly_white", margin=dict(t=60, b=80),
+                      legend=dict(orientation="h", x=0.0, y=1.0, yanchor="bottom", xanchor="left"))
+    plots = fig if titles else None
+    walker, animation = None, None
     if has_walker:
         times = np.arange(t[0], t_end + 1e-9, 1.0 / WALKER_FPS)
         walkers = [(walker_frames(new, times), WalkerStyle("NEW")),
                    (walker_frames(base, times), WalkerStyle("BASE", hat="#8c8c8c", left="#8c8c8c", right="#b3b3b3",
                                                              opacity=0.55, muscles=False))]
-        cursor_axes = [f"x{r}" for r in range(first_time_row, first_time_row + len(signals))]
-        animation = add_animation(fig, walkers, None, cursor_axes, frame_ms=1000.0 / WALKER_FPS,
-                                  plot_height_px=height - 190)
-    fig.update_layout(height=height, template="plotly_white", margin=dict(t=110, b=80),
-                      legend=dict(orientation="h", x=0.0, y=1.0, yanchor="bottom", xanchor="left"),
-                      title=dict(text="BASE vs NEW", x=0.5))
-    return fig, animation
+        cursor_axes = ["x"] + [f"x{r}" for r in range(2, len(signals) + 1)] if signals else []
+        walker = go.Figure()
+        walker.update_layout(height=WALKER_HEIGHT_PX, template="plotly_white", margin=dict(t=60, b=50),
+                             title=dict(text="BASE vs NEW: BASE grey, NEW with its muscles", x=0.5),
+                             xaxis=dict(title="x (m)"), yaxis=dict(title="y (m)"), showlegend=False)
+        animation = add_animation(walker, walkers, None, plots, cursor_axes, frame_ms=1000.0 / WALKER_FPS)
+    return walker, plots, animation
 
 
 def write_compare_view(result: Comparison, directory: Path) -> Path:
     """Write directory/interactive.html and return its path."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    fig, animation = build_compare_figure(result)
-    plot = figure_html(fig, "compare-view", animation)
+    walker, plots, animation = build_compare_figure(result)
+    figures = [fig for fig in (walker, plots) if fig is not None]
+    plot = "" if not figures else figure_html(
+        [(f"compare-view{'-plots' if i else ''}", fig) for i, fig in enumerate(figures)], animation)
     verdict = "PASSED" if result.passed else "DIFFERENCES FOUND"
     omitted = len(result.signals) - len(_ordered_signals(result))
     page = (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>reflexwalk compare</title></head>"

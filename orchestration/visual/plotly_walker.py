@@ -1,10 +1,12 @@
 """The walker as Plotly traces, animated in the page (shared by `reflexwalk view` and `compare --report`).
 
 The page holds the body's local points once and, per frame, only the 7 segment poses, the 14 activations and
-the 2 ground forces; a small script (WALKER_JS) turns a frame into the walker's lines, the camera range, the
-time stamp and a vertical time cursor on every time plot, and applies them with one `Plotly.update`. Plotly's
-own frames would repeat every line, colour and layout of every frame (10 MB for a 20 s run) and take Python
-tens of seconds to validate.
+the 2 ground forces; a small script (WALKER_JS) turns a frame into the walker's lines, the camera range and the
+time stamp, applied with one `Plotly.update` of the walker's own figure, and moves a vertical time cursor on
+every time plot (one relayout of the plots' figure). Plotly's own frames would repeat every line, colour and
+layout of every frame (10 MB for a 20 s run) and take Python tens of seconds to validate. The walker has a
+figure of its own because Plotly recomputes and redraws every trace of a figure when one trace or axis range
+changes: in one figure with the 2000-point time plots a frame took about a second to draw.
 
 plotly.js is inlined gzip-compressed (1.5 MB instead of 4.8 MB) and unpacked by the browser's
 DecompressionStream (Chromium 80, Firefox 113, Safari 16.4 and later), so the page still works offline.
@@ -134,18 +136,23 @@ def frame_payload(f: WalkerFrames, style: WalkerStyle, traces: list[int]) -> dic
     return out
 
 
-def add_animation(fig: go.Figure, walkers: Sequence[tuple[WalkerFrames, WalkerStyle]], terrain: Terrain | None,
-                  cursor_axes: Sequence[str], axes: tuple[str, str] = ("x", "y"), frame_ms: float = 50.0,
-                  plot_height_px: float = 1000.0) -> dict[str, Any]:
-    """Add the walker traces (at the first frame), play/pause buttons and the time slider to `fig`; return the
-    animation for `figure_html`.
+def cursor_shapes(t: float, cursor_axes: Sequence[str]) -> list[dict[str, Any]]:
+    """A vertical line at time t over the whole height of each time plot (x axes "x", "x2", ...)."""
+    return [dict(type="line", xref=xa, yref=f"y{xa[1:]} domain", x0=t, x1=t, y0=0, y1=1,
+                 line=dict(color=CURSOR_COLOUR, width=1.5)) for xa in cursor_axes]
 
-    The first walker's frames set the times (the others must share them); `cursor_axes` are the x axes ("x2",
-    ...) of the time plots, each getting a vertical cursor (a layout shape over that axis' domain) that follows
-    the slider. The controls sit 30 px above the plot area (`plot_height_px`: the figure height less its top
-    and bottom margins).
+
+def add_animation(fig: go.Figure, walkers: Sequence[tuple[WalkerFrames, WalkerStyle]], terrain: Terrain | None,
+                  plots: go.Figure | None, cursor_axes: Sequence[str], axes: tuple[str, str] = ("x", "y"),
+                  frame_ms: float = 50.0) -> dict[str, Any]:
+    """Add the walker traces (at the first frame) to the walker's figure `fig`; return the animation for
+    `figure_html`, whose script puts play / pause buttons and a time slider above the walker.
+
+    The first walker's frames set the times (the others must share them); `cursor_axes` are the x axes ("x",
+    "x2", ...) of the time plots in the figure `plots`, each getting a vertical cursor (a layout shape over that
+    axis' domain) that follows the slider. The controls are HTML, not Plotly's: Plotly redraws its slider (a
+    tick and label per frame) with every frame, which was most of a frame's cost.
     """
-    y_controls = 1.0 + 30.0 / plot_height_px
     main = walkers[0][0]
     fig.add_trace(ground_trace(main, terrain, axes))
     fig.add_trace(colourbar_trace(axes))
@@ -165,20 +172,10 @@ def add_animation(fig: go.Figure, walkers: Sequence[tuple[WalkerFrames, WalkerSt
                              xaxis=axes[0], yaxis=axes[1]))
     t0 = float(main.time[0])
     xname, yname = _layout_name(axes[0]), _layout_name(axes[1])
-    fig.update_layout({xname: {"range": [x0[0], x0[0] + width]}, yname: {"range": [y0[0], y0[0] + height]},
-                       "shapes": [dict(type="line", xref=xa, yref=f"y{xa[1:]} domain", x0=t0, x1=t0, y0=0, y1=1,
-                                       line=dict(color=CURSOR_COLOUR, width=1.5)) for xa in cursor_axes]})
+    fig.update_layout({xname: {"range": [x0[0], x0[0] + width]}, yname: {"range": [y0[0], y0[0] + height]}})
+    if plots is not None:
+        plots.update_layout(shapes=cursor_shapes(t0, cursor_axes))
     fig.update_layout({yname: {"scaleanchor": axes[0], "scaleratio": 1}})
-    # method "skip": the controls only send events; the page script draws the frames
-    fig.update_layout(
-        updatemenus=[dict(type="buttons", direction="left", x=0.0, y=y_controls, xanchor="left", yanchor="bottom",
-                          showactive=False, buttons=[dict(label="play", method="skip", args=["play"]),
-                                                     dict(label="pause", method="skip", args=["pause"])])],
-        sliders=[dict(active=0, x=0.12, y=y_controls, len=0.86, xanchor="left", yanchor="bottom", pad=dict(t=0, b=0),
-                      currentvalue=dict(prefix="t = ", suffix=" s", font=dict(size=13, color="#333")),
-                      font=dict(color="rgba(0,0,0,0)", size=1), ticklen=0, tickwidth=0,
-                      steps=[dict(method="skip", label=f"{t:.3f}") for t in main.time])],
-    )
     points = body_points()
     return {
         "time": _round(main.time, 3), "frame_ms": frame_ms, "axes": [xname, yname], "stamp": stamp_index,
@@ -214,20 +211,22 @@ def json_script(element_id: str, value: Any) -> str:
     return data_script(element_id, json.dumps(value, separators=(",", ":"), allow_nan=False))
 
 
-def figure_html(fig: go.Figure, div_id: str, animation: dict[str, Any] | None = None,
+def figure_html(figures: Sequence[tuple[str, go.Figure]], animation: dict[str, Any] | None = None,
                 extra: dict[str, Any] | None = None, config: dict[str, Any] | None = None) -> str:
-    """The figure as an HTML fragment: plotly.js (compressed), the figure, the animation, the script."""
-    spec = pio.to_json(fig, validate=False, pretty=False)
+    """Figures (div id, figure) as an HTML fragment: plotly.js (compressed), each figure, the animation (of the
+    first figure, its cursors on the second), the extra data (the channel chooser) and the script."""
     config = {"displaylogo": False, **(config or {})}
-    return "\n".join([
-        f'<div id="{div_id}"><p class="loading">loading the plots (plotly.js, unpacked by the browser) ...</p></div>',
-        data_script("plotly-js-gz", plotly_js_gzip_base64(), kind="text/plain"),
-        data_script(f"{div_id}-figure", spec),
-        json_script(f"{div_id}-config", config),
-        json_script(f"{div_id}-animation", animation),
-        json_script(f"{div_id}-extra", extra or {}),
-        f"<script>{WALKER_JS}\nreflexwalkShow({json.dumps(div_id)});</script>",
-    ])
+    ids = [div_id for div_id, _ in figures]
+    main = ids[0]
+    out = [data_script("plotly-js-gz", plotly_js_gzip_base64(), kind="text/plain")]
+    for div_id, fig in figures:
+        out.append(f'<div id="{div_id}"><p class="loading">loading the plots (plotly.js, unpacked by the browser)'
+                   " ...</p></div>")
+        out.append(data_script(f"{div_id}-figure", pio.to_json(fig, validate=False, pretty=False)))
+    out += [json_script(f"{main}-config", config), json_script(f"{main}-animation", animation),
+            json_script(f"{main}-extra", extra or {}),
+            f"<script>{WALKER_JS}\nreflexwalkShow({json.dumps(ids)});</script>"]
+    return "\n".join(out)
 
 
 # the page script: unpack plotly.js, draw the figure, animate the walker(s), serve the channel menu
@@ -246,24 +245,28 @@ async function reflexwalkLoadPlotly() {
 
 function reflexwalkJSON(id) { return JSON.parse(document.getElementById(id).textContent); }
 
-async function reflexwalkShow(divId) {
-  const gd = document.getElementById(divId);
+async function reflexwalkShow(divIds) {
+  const divs = divIds.map(id => document.getElementById(id));
   try {
     await reflexwalkLoadPlotly();
   } catch (err) {
-    gd.textContent = String(err);
+    divs[0].textContent = String(err);
     throw err;
   }
-  const fig = reflexwalkJSON(divId + "-figure");
-  const anim = reflexwalkJSON(divId + "-animation");
-  const extra = reflexwalkJSON(divId + "-extra");
-  gd.textContent = "";
-  await Plotly.newPlot(gd, fig.data, fig.layout, reflexwalkJSON(divId + "-config"));
-  if (extra.chooser) reflexwalkChooser(gd, extra.chooser);
-  if (anim) reflexwalkAnimate(gd, anim);
+  const main = divIds[0];
+  const anim = reflexwalkJSON(main + "-animation");
+  const extra = reflexwalkJSON(main + "-extra");
+  const config = reflexwalkJSON(main + "-config");
+  for (const gd of divs) {
+    const fig = reflexwalkJSON(gd.id + "-figure");
+    gd.textContent = "";
+    await Plotly.newPlot(gd, fig.data, fig.layout, config);
+  }
+  if (extra.chooser) reflexwalkChooser(document.getElementById(extra.chooser.div), extra.chooser);
+  if (anim) reflexwalkAnimate(divs[0], divs[1] || null, anim);
 }
 
-function reflexwalkAnimate(gd, anim) {
+function reflexwalkAnimate(gd, plots, anim) {
   const n = anim.time.length, P = anim.points, cam = anim.camera;
   let current = 0, playing = false, busy = false, wanted = null;
 
@@ -307,16 +310,32 @@ function reflexwalkAnimate(gd, anim) {
     const layout = {};
     layout[anim.axes[0] + ".range"] = [x0, x0 + cam.width];
     layout[anim.axes[1] + ".range"] = [y0, y0 + cam.height];
-    layout.shapes = anim.cursor_axes.map(xa => ({type: "line", xref: xa, yref: "y" + xa.slice(1) + " domain",
+    // the whole shapes array at once: Plotly only redraws the shapes (per-shape keys redraw every plot)
+    const shapes = anim.cursor_axes.map(xa => ({type: "line", xref: xa, yref: "y" + xa.slice(1) + " domain",
       x0: time, x1: time, y0: 0, y1: 1, line: {color: anim.cursor_colour, width: 1.5}}));
-    return [{x: xs, y: ys, "line.color": colours, text: texts}, layout, traces];
+    return [{x: xs, y: ys, "line.color": colours, text: texts}, layout, traces, shapes];
   }
 
+  // the controls: play, pause, a slider over the frames and the time
+  const bar = document.createElement("div");
+  bar.id = gd.id + "-controls";
+  bar.style.cssText = "display:flex;gap:0.6em;align-items:center;margin:0.4em 0;font-family:sans-serif";
+  bar.innerHTML = '<button type="button">play</button><button type="button">pause</button>'
+    + '<input type="range" min="0" step="1" value="0" style="flex:1" aria-label="time">'
+    + '<span style="font-family:monospace;min-width:9em"></span>';
+  gd.parentNode.insertBefore(bar, gd);
+  const [playButton, pauseButton] = bar.querySelectorAll("button");
+  const slider = bar.querySelector("input"), label = bar.querySelector("span");
+  slider.max = String(n - 1);
+  label.textContent = "t = " + anim.time[0].toFixed(3) + " s";
+
   async function show(k, moveSlider) {
-    const [data, layout, traces] = frame(k);
-    if (moveSlider) layout["sliders[0].active"] = k;
+    const [data, layout, traces, shapes] = frame(k);
+    if (moveSlider) slider.value = String(k);
+    label.textContent = "t = " + anim.time[k].toFixed(3) + " s";
     current = k;
-    await Plotly.update(gd, data, layout, traces);
+    await Promise.all([Plotly.update(gd, data, layout, traces),
+                       plots && shapes.length ? Plotly.relayout(plots, {shapes: shapes}) : null]);
   }
 
   // slider drags come faster than frames draw: draw the newest wanted frame, drop the ones in between
@@ -349,15 +368,9 @@ function reflexwalkAnimate(gd, anim) {
     playing = false;
   }
 
-  gd.on("plotly_sliderchange", e => {
-    const k = e.step._index;
-    if (k !== current || busy) { playing = false; request(k); }
-  });
-  gd.on("plotly_buttonclicked", e => {
-    const what = (e.button.args || [])[0];
-    if (what === "play") play();
-    else if (what === "pause") playing = false;
-  });
+  slider.addEventListener("input", () => { playing = false; request(Number(slider.value)); });
+  playButton.addEventListener("click", play);
+  pauseButton.addEventListener("click", () => { playing = false; });
 }
 
 function reflexwalkChooser(gd, chooser) {

@@ -33,6 +33,8 @@ from .run_folder import RunFolder, load_run
 PLOT_RATE_HZ = 100.0  # time plots are drawn from the trace resampled to this rate (the trace is 1 kHz)
 CHOOSER_RATE_HZ = 50.0  # the in-page channel chooser carries every channel at this rate
 CHOOSER_LEVELS = 65535  # each chooser channel as 16-bit steps of its own range (finer than any screen)
+WALKER_HEIGHT_PX = 680
+PLOTS_DIV = "run-view-plots"  # the time plots' figure; the walker's is "run-view"
 
 
 def resample(trace: Trace, rate_hz: float) -> np.ndarray:
@@ -72,8 +74,9 @@ def _quantised(values: np.ndarray) -> list[Any]:
 
 
 def build_figure(run: RunFolder, channels: Sequence[str] = (),
-                 fps: float = 20.0) -> tuple[go.Figure, dict[str, Any], dict[str, Any]]:
-    """The page's figure, its walker animation and the chooser's channels (see plotly_walker.figure_html)."""
+                 fps: float = 20.0) -> tuple[go.Figure, go.Figure, dict[str, Any], dict[str, Any]]:
+    """The page's figures (walker, time plots), the walker animation and the chooser's channels
+    (see plotly_walker.figure_html)."""
     trace = run.trace
     for name in channels:
         if not trace.has(name):
@@ -83,21 +86,18 @@ def build_figure(run: RunFolder, channels: Sequence[str] = (),
     if not (1.0 <= fps <= 100.0):
         raise UserError(f"--fps {fps!r}: expected 1..100 walker frames per simulated second")
     t = resample(trace, PLOT_RATE_HZ)
-    rows: list[tuple[str, float]] = [("walker", 2.6)]
-    rows += [(f"{j} (deg, clinical: flexion / dorsiflexion +)", 1.2) for j in JOINTS]
+    rows: list[tuple[str, float]] = [(f"{j} (deg, clinical: flexion / dorsiflexion +)", 1.2) for j in JOINTS]
     rows += [("ground forces (N): vertical solid, horizontal dotted", 1.2)]
     rows += [(f"{side} leg: muscle activations (0..1)", 1.0) for side in SIDES]
     rows += [(f"{name} ({_unit(name) or '?'})", 1.0) for name in channels]
     rows += [("chosen channel (menu on the right)", 1.0)]
     heights = [h for _, h in rows]
     fig = make_subplots(rows=len(rows), cols=1, row_heights=[h / sum(heights) for h in heights],
-                        vertical_spacing=0.025, subplot_titles=[r for r, _ in rows])
-    # all time rows share the x axis of row 2
-    for r in range(3, len(rows) + 1):
-        fig.update_xaxes(matches="x2", row=r, col=1)
+                        vertical_spacing=0.03, subplot_titles=[r for r, _ in rows])
+    # all time rows share one x axis
+    for r in range(2, len(rows) + 1):
+        fig.update_xaxes(matches="x", row=r, col=1)
     fig.update_xaxes(title_text="time (s)", row=len(rows), col=1)
-    fig.update_xaxes(title_text="x (m)", row=1, col=1)
-    fig.update_yaxes(title_text="y (m)", row=1, col=1)
 
     def curve(values: np.ndarray, **kwargs: Any) -> go.Scatter:
         # x as start and step instead of a repeated time array; float32 y: finer than any screen
@@ -107,7 +107,7 @@ def build_figure(run: RunFolder, channels: Sequence[str] = (),
     def at(name: str) -> np.ndarray:
         return np.interp(t, trace.time, trace[name])
 
-    row = 2
+    row = 1
     for joint in JOINTS:
         xs, ys = norm_band_polygons(trace, joint)
         fig.add_trace(go.Scatter(x=_rounded(xs, 3), y=_rounded(ys, 2), fill="toself", mode="none",
@@ -151,18 +151,20 @@ def build_figure(run: RunFolder, channels: Sequence[str] = (),
     menu = dict(buttons=buttons, active=names.index(default), direction="down", showactive=True,
                 x=1.0, xanchor="right", y=fig.layout[f"yaxis{chooser_axis[1:]}"].domain[1], yanchor="bottom",
                 name="channel")
-    chooser = {"trace": chooser_index,
+    chooser = {"div": PLOTS_DIV, "trace": chooser_index,
                "channels": {name: _quantised(np.interp(chooser_t, trace.time, trace[name])) for name in names}}
+    fig.update_layout(updatemenus=[menu], height=int(260 * sum(heights)), margin=dict(l=60, r=30, t=40, b=40),
+                      template="plotly_white", legend=dict(orientation="h", y=-0.03, yanchor="top"))
 
+    # the walker in a figure of its own: a frame then redraws the walker only (plotly_walker's docstring)
+    walker = go.Figure()
+    walker.update_layout(height=WALKER_HEIGHT_PX, margin=dict(l=60, r=30, t=30, b=50), template="plotly_white",
+                         xaxis=dict(title="x (m)"), yaxis=dict(title="y (m)"), showlegend=False)
     frames = walker_frames(trace, np.arange(float(trace.time[0]), float(trace.time[-1]) + 1e-9, 1.0 / fps))
-    cursor_axes = [f"x{r}" for r in range(2, len(rows) + 1)]
-    height = int(260 * sum(heights))
-    animation = add_animation(fig, [(frames, WalkerStyle(run.title))], run.terrain, cursor_axes,
-                              frame_ms=1000.0 / fps, plot_height_px=height - 130)
-    fig.update_layout(updatemenus=[*fig.layout.updatemenus, menu])
-    fig.update_layout(height=height, margin=dict(l=60, r=30, t=90, b=40), template="plotly_white",
-                      legend=dict(orientation="h", y=-0.02, yanchor="top"))  # the page's heading is the title
-    return fig, animation, {"chooser": chooser}
+    cursor_axes = ["x"] + [f"x{r}" for r in range(2, len(rows) + 1)]
+    animation = add_animation(walker, [(frames, WalkerStyle(run.title))], run.terrain, fig, cursor_axes,
+                              frame_ms=1000.0 / fps)
+    return walker, fig, animation, {"chooser": chooser}
 
 
 def _rounded(values: list[float | None], decimals: int) -> list[float | None]:
@@ -278,21 +280,21 @@ pre{{background:#f6f6f6;padding:1em;max-height:30em;overflow:auto}}</style></hea
 """
 
 
-def page(fig: go.Figure, animation: dict[str, Any], extra: dict[str, Any], title: str, subtitle: str,
-         summary: dict[str, Any], provenance: dict[str, Any]) -> str:
+def page(walker: go.Figure, plots: go.Figure, animation: dict[str, Any], extra: dict[str, Any], title: str,
+         subtitle: str, summary: dict[str, Any], provenance: dict[str, Any]) -> str:
     """The whole HTML page, plotly.js inlined (the page works offline)."""
-    plot = figure_html(fig, "run-view", animation, extra, config={"responsive": True})
+    plot = figure_html([("run-view", walker), (PLOTS_DIV, plots)], animation, extra, config={"responsive": True})
     return PAGE.format(title=html.escape(title), subtitle=subtitle, plot=plot, summary=_summary_table(summary),
                        provenance=html.escape(json.dumps(provenance, indent=1, default=str)))
 
 
 def write_view(run_dir: Path, out: Path, channels: Sequence[str] = (), fps: float = 20.0) -> Path:
     run = load_run(run_dir)
-    fig, animation, extra = build_figure(run, channels, fps)
+    walker, plots, animation, extra = build_figure(run, channels, fps)
     s = run.summary
     status = (f"fell at {s.get('fall_time_s')} s ({s.get('fall_reason')})" if s.get("fell")
               else f"walked {run.trace.duration:.2f} s")
     subtitle = html.escape(f"{run.path}: {status}. Drag the slider or press play; the grey line marks the walker's "
                            "time on every plot. Zoom a time plot to zoom them all.")
-    write_text_atomic(out, page(fig, animation, extra, run.title, subtitle, run.summary, run.provenance))
+    write_text_atomic(out, page(walker, plots, animation, extra, run.title, subtitle, run.summary, run.provenance))
     return out

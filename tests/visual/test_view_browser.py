@@ -18,9 +18,11 @@ BROWSER = find_chromium()
 pytestmark = pytest.mark.skipif(
     BROWSER is None, reason="no Chromium on PATH (Debian: apt-get install -y chromium; .ci/run installs it)")
 
+# the walker's figure is 'run-view', the time plots' (with the cursors) 'run-view-plots'
 WALKER_LEFT_LEG = """(() => { const gd = document.getElementById('run-view');
+  const plots = document.getElementById('run-view-plots');
   const tr = gd.data.find(d => d.name && d.name.endsWith(' left'));
-  return JSON.stringify({x: Array.from(tr.x), shapes: (gd.layout.shapes || []).map(s => s.x0),
+  return JSON.stringify({x: Array.from(tr.x), shapes: (plots.layout.shapes || []).map(s => s.x0),
                          range: gd.layout.xaxis.range}); })()"""
 
 
@@ -39,17 +41,17 @@ def test_view_renders_and_slider_moves_the_walker(short_runs: dict[str, Path]) -
     browser = Chromium(BROWSER)
     try:
         browser.open((run_dir / "view.html").resolve().as_uri())
-        _wait_for(browser, "!!document.querySelector('#run-view .main-svg') && "
-                           "document.getElementById('run-view')._fullLayout !== undefined")
-        n_plots = browser.evaluate("document.querySelectorAll('#run-view .cartesianlayer .subplot').length")
+        _wait_for(browser, "!!document.querySelector('#run-view-plots .main-svg') && "
+                           "document.getElementById('run-view-plots')._fullLayout !== undefined")
+        n_plots = browser.evaluate("document.querySelectorAll('.cartesianlayer .subplot').length")
         assert n_plots >= 8  # walker, 3 joints, ground forces, 2 activation rows, chosen channel
-        n_lines = browser.evaluate("document.querySelectorAll('#run-view .scatterlayer .trace').length")
+        n_lines = browser.evaluate("document.querySelectorAll('.scatterlayer .trace').length")
         assert n_lines > 20
         before_text = browser.evaluate(WALKER_LEFT_LEG)  # compared as the browser's own JSON text
         before = json.loads(before_text)
         browser.screenshot(ARTIFACTS / "view_start.png")
 
-        rail = browser.evaluate("""(() => { const r = document.querySelector('#run-view .slider-rail-rect')
+        rail = browser.evaluate("""(() => { const r = document.querySelector('#run-view-controls input[type=range]')
             .getBoundingClientRect(); return [r.left, r.top, r.width, r.height]; })()""")
         browser.click(rail[0] + 0.8 * rail[2], rail[1] + rail[3] / 2)  # 80 % along the slider
         # wait until the frame is applied: walker data, camera and cursors (the asserts below then say what moved)
