@@ -105,13 +105,10 @@ class ReflexwalkBody(Fmi2Slave):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.scenario_name = "unknown"
         resources = Path(self.resources) if self.resources else None
-        self._config_table: dict[str, Any] | None = None
+        self._config_table: dict[str, Any] | None = None  # read now; the body is built at initialization
         if resources is not None and (resources / "body_config.json").is_file():
             self._config_table = json.loads((resources / "body_config.json").read_text())
-            self.scenario_name = self._config_table.get("scenario", "unknown")
-            self.modelName = "ReflexwalkBody"
         self._mech: Mechanics | None = None
         self._torques = [0.0] * 6
         self._values = [0.0] * (len(SENSORS) + len(CHANNELS) + len(HIP))

@@ -103,3 +103,24 @@ def test_the_scenario_is_baked_in(tmp_path: Path) -> None:
     assert table["terrain"]["seed"] == scenario.seed
     assert [p["force_n"] for p in table["pushes"]] == [p.force_n for p in scenario.pushes]
     assert table["initial"]["forward_speed_mps"] == scenario.initial.forward_speed_mps
+
+
+def test_a_body_without_ground_is_refused_by_name(walk_flat: Scenario) -> None:
+    from reflexwalk.export.body_fmu import check_exportable
+
+    scenario = dataclasses.replace(walk_flat, contact=dataclasses.replace(walk_flat.contact, enabled=False))
+    with pytest.raises(ExportError, match=r"\[contact\]: enabled = false"):
+        check_exportable(scenario)
+
+
+def test_a_scenario_feature_the_exporter_does_not_know_is_refused_by_its_name(walk_flat: Scenario,
+                                                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    """A Scenario field added later, set away from its default, is refused until the exporter learns it (here the
+    pushes stand in for such a field)."""
+    from reflexwalk.export import body_fmu
+    from reflexwalk.mechanics import Push
+
+    monkeypatch.setattr(body_fmu, "_REPRESENTED", body_fmu._REPRESENTED - {"pushes"})
+    body_fmu.check_exportable(walk_flat)  # at its default: nothing to represent
+    with pytest.raises(ExportError, match="the scenario feature 'pushes' cannot be represented"):
+        body_fmu.check_exportable(dataclasses.replace(walk_flat, pushes=(Push(50.0, 1.0, 0.1),)))
