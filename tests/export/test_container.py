@@ -4,6 +4,8 @@ stepped inside at 1 ms controller first; fmpy.simulate_fmu walks the native mast
 from __future__ import annotations
 
 import dataclasses
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +33,14 @@ def test_the_container_passes_fmpy_validation_and_exposes_the_cpg_inputs(walker_
     variables = {v.name: v for v in read_model_description(str(walker_fmu)).modelVariables}
     assert [n for n, v in variables.items() if v.causality == "input"] == ch.SUPRASPINAL_INPUTS
     assert {*ch.TORQUES, *ch.FMU_INPUTS, "body.com.x", "body.hip.height", "metabolic.energy"} <= set(variables)
+
+
+def test_the_container_passes_the_fmutool_checker(walker_fmu: Path) -> None:
+    fmutool = Path(sys.executable).with_name("fmutool")
+    out = subprocess.run([str(fmutool), "-input", str(walker_fmu), "-check"], capture_output=True, text=True,
+                         timeout=120)
+    text = out.stdout + out.stderr
+    assert "seems to be compliant with FMI-2.0" in text and "No semantic error" in text, text
 
 
 def test_fmpy_simulates_it_three_seconds_as_the_native_master(walker_fmu: Path, walk_flat: Scenario) -> None:
