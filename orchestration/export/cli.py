@@ -80,5 +80,25 @@ def run(args: argparse.Namespace) -> int:
         "fmu": lambda: build_container_fmu(scenario, out, default_fmu_path()),
     }
     written = builders[args.kind]()
+    if args.kind == "ssp":
+        _warn_about_libcosim(scenario)
     print(written)
     return 0
+
+
+def _warn_about_libcosim(scenario: Any) -> None:
+    """One line on stderr when the parameter set sets Enumeration parameters, which libcosim drops."""
+    import sys
+
+    from ..fmu_interface import read_interface
+    from ..params import check_params
+    from ..resources import default_fmu_path
+    from .ssp import enumeration_parameters_set
+
+    fmu = default_fmu_path()
+    names = enumeration_parameters_set(check_params(scenario.params, read_interface(fmu), str(scenario.name)), fmu)
+    if names:
+        print(f"reflexwalk export: warning: {len(names)} Enumeration parameters of {scenario.params_file.name} are "
+              f"set away from their defaults ({', '.join(names[:3])}{', ...' if len(names) > 3 else ''}); the SSV "
+              "carries them, but libcosim ignores Enumeration variables and runs with their defaults",
+              file=sys.stderr)

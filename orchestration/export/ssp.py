@@ -51,8 +51,16 @@ def _fmu_variables(fmu: Path) -> list[dict[str, str]]:
         kind = next(child for child in variable if child.tag in ("Real", "Integer", "Boolean", "String",
                                                                   "Enumeration"))
         found.append({"name": variable.get("name", ""), "causality": variable.get("causality", "local"),
-                      "type": kind.tag, "unit": kind.get("unit", "")})
+                      "type": kind.tag, "unit": kind.get("unit", ""), "start": kind.get("start", "")})
     return found
+
+
+def enumeration_parameters_set(params: dict[str, Any], controller_fmu: Path) -> list[str]:
+    """The parameters of `params` that are FMI Enumerations set away from their start value: libcosim ignores
+    Enumeration variables (it says so in a warning per variable), so in libcosim these keep their defaults."""
+    declared = {v["name"]: v for v in _fmu_variables(controller_fmu)}
+    return sorted(name for name, value in params.items()
+                  if declared[name]["type"] == "Enumeration" and str(int(value)) != declared[name]["start"])
 
 
 def _connector(parent: ElementTree.Element, name: str, kind: str, unit: str) -> None:

@@ -32,3 +32,15 @@ def test_a_supraspinal_schedule_is_refused_in_one_line(kind: str, tmp_path: Path
 def test_an_out_folder_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     assert main(["export", "ssp", "walk_flat", "--out", str(tmp_path)]) == 2
     assert "is a folder" in capsys.readouterr().err
+
+
+def test_export_ssp_warns_of_the_enumeration_parameters_libcosim_drops(tmp_path: Path,
+                                                                        capsys: pytest.CaptureFixture) -> None:
+    """libcosim ignores FMI Enumeration variables, so a 3FBL parameter set's pathway types would silently be the
+    defaults there: one warning line names them (the SSP itself carries them)."""
+    out = tmp_path / "walker.ssp"
+    assert main(["export", "ssp", "walk_flat", "--params", "3fbl_hipB", "--out", str(out)]) == 0
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "cpg.HAM_from_HAM_force.type" in err and "libcosim" in err, err
+    with zipfile.ZipFile(out) as z:
+        assert 'name="cpg.HAM_from_HAM_force.type"' in z.read("resources/walk_flat.ssv").decode()
