@@ -183,7 +183,7 @@ def add_animation(fig: go.Figure, walkers: Sequence[tuple[WalkerFrames, WalkerSt
         "cursor_axes": list(cursor_axes), "cursor_colour": CURSOR_COLOUR,
         "points": {
             "groups": [[[b, *p[1]] for b in idx for p in points.segments[b]] for idx in GROUPS.values()],
-            "muscles": [[[*e[0:1], *e[1]] for e in ends] for ends in points.muscles.values()],
+            "muscles": [[[e[0], *e[1]] for e in ends] for ends in points.muscles.values()],
             "force_origin": [[p[0], *p[1]] for p in points.force_origin.values()],
         },
         "force_scale": FORCE_SCALE_M_PER_N, "lut": activation_lut(LUT_SIZE), "walkers": payload_walkers,
