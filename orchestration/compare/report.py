@@ -22,10 +22,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
 import numpy as np  # noqa: E402
+from matplotlib import font_manager  # noqa: E402
 from matplotlib.collections import PolyCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.markers import TICKLEFT  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
-from PIL import Image  # noqa: E402  (matplotlib's own PNG writer)
+from PIL import Image, ImageDraw, ImageFont  # noqa: E402  (matplotlib's own PNG writer)
 
 from reflexwalk.compare.command import Comparison  # noqa: E402
 from reflexwalk.compare.tube import tube_bounds  # noqa: E402
@@ -36,6 +38,7 @@ PLOT_DPI = 80
 # fixed margins (fractions of the figure) that leave room for the tick labels, axis label and title
 MARGINS = dict(left=0.085, right=0.985, bottom=0.25, top=0.9)  # the legend is in the bottom row
 FILLS = (("tab:blue", 0.25), ("tab:blue", 0.08), ("tab:orange", 0.25))  # cycle plot: BASE SD, band, NEW SD
+TEXT_RGB = (0, 0, 0)
 PARALLEL_MIN_PLOTS = 60  # fewer plots are drawn faster than a helper process starts
 PNG_COMPRESSION = 1  # zlib level: 1 is several times faster than PIL's default 6 for files about 1.3x larger
 ENVELOPE_BINS = 1500  # time plots: about two bins per pixel column of the 720-pixel-wide figure
@@ -86,7 +89,11 @@ def band_envelope(t: np.ndarray, lower: np.ndarray, upper: np.ndarray,
 class _Plot:
     """One figure drawn once with everything that is the same for every signal (frame, time axis, axis
     label, legend), kept as a background image; per signal only the data, the value axis and the title are
-    drawn on a copy of that background (blitting), and the pixels are written as PNG."""
+    drawn on a copy of that background (blitting), and the pixels are written as PNG.
+
+    The per-signal text (title, value tick labels, offset) is drawn with PIL in matplotlib's own font and
+    sizes: matplotlib lays out and rasterises every glyph of every Text on every draw, which was more than half
+    of a plot's time (issue 26)."""
 
     def __init__(self, handles: list, x_range: tuple[float, float], xlabel: str) -> None:
         self.fig, self.ax = plt.subplots(figsize=PLOT_SIZE_IN, dpi=PLOT_DPI)
@@ -101,7 +108,17 @@ class _Plot:
         ax.yaxis.set_visible(False)
         self.fig.canvas.draw()
         self.background = self.fig.canvas.copy_from_bbox(self.fig.bbox)
-        ax.yaxis.set_visible(True)
+        px = PLOT_DPI / 72.0  # pixels per point
+        font = font_manager.findfont(font_manager.FontProperties())
+        self.title_font = ImageFont.truetype(font, round(_points(plt.rcParams["axes.titlesize"]) * px))
+        self.tick_font = ImageFont.truetype(font, round(_points(plt.rcParams["ytick.labelsize"]) * px))
+        self.title_pad = plt.rcParams["axes.titlepad"] * px
+        self.tick_pad = (plt.rcParams["ytick.major.size"] + plt.rcParams["ytick.major.pad"]) * px
+        # the value axis' tick marks, drawn as markers on the left edge
+        self.ticks = Line2D([], [], linestyle="none", marker=TICKLEFT, color=plt.rcParams["ytick.color"],
+                            markersize=plt.rcParams["ytick.major.size"],
+                            markeredgewidth=plt.rcParams["ytick.major.width"], clip_on=False)
+        ax.add_line(self.ticks)
 
     def _set_ylim(self, lo: float, hi: float) -> None:
         lo, hi = self.ax.yaxis.get_major_locator().nonsingular(lo, hi)
@@ -112,12 +129,27 @@ class _Plot:
                extra_text: list | None = None) -> None:
         ax = self.ax
         self._set_ylim(*y_range)
-        self.title.set_text(title)
+        y0, y1 = ax.get_ylim()
+        locs = [v for v in ax.yaxis.get_major_locator().tick_values(y0, y1) if y0 <= v <= y1]
+        labels = ax.yaxis.get_major_formatter().format_ticks(locs)
+        offset = ax.yaxis.get_major_formatter().get_offset()
+        x_left = ax.get_xlim()[0]
+        self.ticks.set_data([x_left] * len(locs), locs)
         self.fig.canvas.restore_region(self.background)
-        for artist in [*artists, ax.yaxis, *ax.spines.values(), self.title, *(extra_text or [])]:
+        for artist in [*artists, self.ticks, *ax.spines.values(), *(extra_text or [])]:
             ax.draw_artist(artist)
-        rgb = np.asarray(self.fig.canvas.buffer_rgba())[..., :3]
-        Image.fromarray(rgb).save(path, compress_level=PNG_COMPRESSION)
+        image = Image.fromarray(np.asarray(self.fig.canvas.buffer_rgba())[..., :3])
+        draw = ImageDraw.Draw(image)
+        height = image.height
+        box = ax.bbox  # display pixels, origin at the bottom left; PIL's is at the top left
+        for loc, label in zip(locs, labels, strict=True):
+            y = height - ax.transData.transform((x_left, loc))[1]
+            draw.text((box.x0 - self.tick_pad, y), label, font=self.tick_font, fill=TEXT_RGB, anchor="rm")
+        if offset:
+            draw.text((box.x0, height - box.y1 - 2), offset, font=self.tick_font, fill=TEXT_RGB, anchor="ld")
+        draw.text(((box.x0 + box.x1) / 2, height - box.y1 - self.title_pad), title, font=self.title_font,
+                  fill=TEXT_RGB, anchor="ms")
+        image.save(path, compress_level=PNG_COMPRESSION)
 
     def band(self, colour: str, alpha: float) -> PolyCollection:
         """A filled band whose outline each signal replaces (`_set_band`)."""
@@ -127,6 +159,11 @@ class _Plot:
 
     def close(self) -> None:
         plt.close(self.fig)
+
+
+def _points(size: float | str) -> float:
+    """A matplotlib font size ("large", 10.0, ...) in points."""
+    return font_manager.FontProperties(size=size).get_size_in_points()
 
 
 def _set_band(band: PolyCollection, x: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
@@ -252,11 +289,15 @@ def _draw_in_parallel(result: Comparison, jobs: list[tuple[str, str]], directory
 
     The helper is a plain `python -c` child fed by pickle on its standard input, not multiprocessing, whose
     spawn would re-run the caller's main module."""
-    if (os.cpu_count() or 1) < 2 or len(jobs) < PARALLEL_MIN_PLOTS:
+    if (os.cpu_count() or 1) < 2 or len(jobs) < PARALLEL_MIN_PLOTS or not sys.executable:
         _draw_plots(result, jobs, directory)
         return
-    helper = subprocess.Popen([sys.executable, "-c", "from reflexwalk.compare.report import _helper; _helper()"],
-                              stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        helper = subprocess.Popen([sys.executable, "-c", "from reflexwalk.compare.report import _helper; _helper()"],
+                                  stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+    except OSError:  # no second process to be had: all of them here
+        _draw_plots(result, jobs, directory)
+        return
     payload = pickle.dumps((result, jobs[1::2], directory), protocol=pickle.HIGHEST_PROTOCOL)
     feeder = threading.Thread(target=_feed, args=(helper, payload), daemon=True)  # so drawing starts at once
     feeder.start()
