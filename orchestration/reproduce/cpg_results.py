@@ -23,7 +23,7 @@ from ..params import load_params
 from ..resources import project_dir, scenarios_dir
 from ..runs.channels import JOINTS
 from ..scenario import load_scenario
-from .core import Context, Outcome, Row, params_file, save_figure, write_rows_csv
+from .core import Context, Outcome, Row, paper_values, params_file, read_rows_csv, save_figure, write_rows_csv
 from .walks import recorded_walk, walk_cells
 
 QUICK_S = 8.0
@@ -31,6 +31,9 @@ STUDIES = project_dir() / "studies"
 ANKLE_PATHWAYS = ("SOL_from_SOL_force", "TA_from_SOL_force", "TA_from_TA_length", "GAS_from_GAS_force")
 GRID_MODELS = ("hipA", "hipB", "biArt", "ankle")
 N_FEEDBACKS = 15  # paper Table 1 (docs/cpg.md, "Feedback activity")
+BASE_NOTE = ("why rows differ: every 3FBL model here is built on the hand-tuned GH2010 gains, not on the paper's"
+             " optimized, slope-robust FBL solution; the rebuild on that base waits for the family of"
+             " studies/optimize/paper_fbl/README.md (issue 27 items 1 and 3)")
 
 
 def _plt() -> Any:
@@ -57,6 +60,25 @@ def feedback_activity_of(params: Mapping[str, Any]) -> dict[str, float]:
     return {"muscle": 100 * sum(muscle) / len(muscle), "all": 100 * (sum(muscle) + sum(others) + rest) / N_FEEDBACKS}
 
 
+CPG_TYPES = {1: "osc", 2: "cst"}
+TABLE3_MODELS = ("ankle", "biArt", "hipA", "hipB", "fdb_min")
+
+
+def table3_mismatches(params: Mapping[str, Any], column: Mapping[str, Sequence[Any]], tol: float = 0.05) -> list[str]:
+    """The muscle-sensor pathways whose CPG type or 1 - alpha differ from a Table 3 column (pathway -> [type,
+    1 - alpha]; a pathway not named, or named with 1 - alpha = 0, has no CPG share)."""
+    out = []
+    for pathway in (p.name for p in PATHWAYS if p.muscle_sensor):
+        kind = CPG_TYPES.get(int(params.get(f"cpg.{pathway}.type", 0)), "none")
+        share = 1.0 - float(params.get(f"cpg.{pathway}.alpha", 1.0)) if kind != "none" else 0.0
+        want_kind, want_share = column.get(pathway, ("none", 0.0))
+        if want_share <= tol and share <= tol:
+            continue  # no CPG share in both (Table 3's "Osc 0.0" is pure feedback)
+        if kind != want_kind or abs(share - float(want_share)) > tol:
+            out.append(f"{pathway} {kind} {share:.2g} (paper {want_kind} {float(want_share):.2g})")
+    return out
+
+
 def table3(ctx: Context) -> Outcome:
     activity = []
     for model in ("ankle", "biArt", "hipA", "hipB", "fdb_min", "fdb_min_sol_first", "fdb_min_table3"):
@@ -81,13 +103,22 @@ def table3(ctx: Context) -> Outcome:
     save_figure(fig, ctx.out, "passive")
     plt.close(fig)
     fdb = next(a for a in activity if a["model"] == "fdb_min")
+    maps = []
+    for model in TABLE3_MODELS:
+        wrong = table3_mismatches(load_params(params_file(f"3fbl_{model}.toml")),
+                                  paper_values()[f"table3.map_{model}"]["column"])
+        maps.append(Row(f"table3.map_{model}", not wrong, f"params/3fbl_{model}.toml: " + (
+            "every entry as in Table 3" if not wrong else "differs on " + "; ".join(wrong)
+            + (" (the fdb_min procedure on the GH2010 base found another map: docs/cpg.md, studies/cpg_fdb_min_osc;"
+               " the paper's column is params/3fbl_fdb_min_table3.toml)" if model == "fdb_min" else ""))))
     return Outcome([
         Row("table3.passive_min_r", worst, f"worst of the 18 muscle-sensor predictors, {ctx.pick(QUICK_S, 20):g} s walk"
             " of 3fbl_passive.toml, from 5 s on"),
         Row("table3.fdb_min_muscle_activity", fdb["muscle_pct"],
             "params/3fbl_fdb_min.toml (`reflexwalk cpg fdbmin --kinds osc_first`)"),
         Row("table3.fdb_min_all_activity", fdb["all_pct"], "as above, N = 15"),
-    ])
+        *maps,
+    ], [BASE_NOTE])
 
 
 def table4(ctx: Context) -> Outcome:
@@ -114,7 +145,11 @@ def table4(ctx: Context) -> Outcome:
         Row("table4.hf_from_ham_sensitive", sen.get("HF_from_HAM_length"), f"beta steps of {step:g}"),
         Row("table4.ankle_replaceable", max(ankle) if ankle else math.nan,
             f"largest FDB_sen of {', '.join(p for p in ANKLE_PATHWAYS if p in sen)}"),
-    ])
+        Row("table4.gait2_sensitive_count", float(sum(v > 0 for v in sen.values())) if sen else math.nan,
+            f"of the {len(sen)} swept pathways, on the GH2010 gait (studies/cpg_replacement/README.md: every pathway"
+            " is replaceable there; the paper's gait 2 is an optimized slope-robust solution,"
+            " studies/optimize/paper_fbl/README.md)"),
+    ], [BASE_NOTE])
 
 
 def slope(x: Sequence[float], y: Sequence[float]) -> float:
@@ -135,6 +170,14 @@ def fig6(ctx: Context) -> Outcome:
     def trend(kind: str, name: str, key: str) -> float:
         mine = [r for r in rows if r["kind"] == kind and r["pathway"] == name and _walked(r)]
         return slope([float(r["beta"]) for r in mine], [float(r[key]) for r in mine])
+
+    def linearity(kind: str, name: str, key: str) -> float:
+        mine = [r for r in rows if r["kind"] == kind and r["pathway"] == name and _walked(r)]
+        return r_squared([float(r["beta"]) for r in mine], [float(r[key]) for r in mine])
+
+    def fallen_share(kind: str) -> float:
+        mine = [r for r in rows if r["kind"] == kind]
+        return sum(r.get("fell") is True for r in mine) / len(mine) if mine else math.nan
 
     def speed_range(kind: str) -> float:
         spans = []
@@ -166,12 +209,45 @@ def fig6(ctx: Context) -> Outcome:
         Row("fig6.hf_cst_speed", trend("cst", "HF_from_HF_length", "steady_speed_m_s"), "walking cells only"),
         Row("fig6.cst_stronger_than_osc", bool(cst > osc) if np.isfinite(cst) and np.isfinite(osc) else None,
             f"mean speed span per pathway: cst {cst:.3f} m/s, osc {osc:.3f} m/s"),
-    ])
+        Row("fig6.sol_cst_speed_linear", linearity("cst", "SOL_from_SOL_force", "steady_speed_m_s"),
+            "R^2 of a straight line, walking cells only"),
+        Row("fig6.sol_cst_stride_linear", linearity("cst", "SOL_from_SOL_force", "stride_length_m"),
+            "R^2 of a straight line, walking cells only"),
+        Row("fig6.hf_cst_stride_flat", abs(trend("cst", "HF_from_HF_length", "stride_length_m")),
+            "|slope|, walking cells only (SOL <- SOL force: "
+            f"{trend('cst', 'SOL_from_SOL_force', 'stride_length_m'):+.3f})"),
+        Row("fig6.cst_falls_more", bool(fallen_share("cst") > fallen_share("osc"))
+            if np.isfinite(fallen_share("cst")) and np.isfinite(fallen_share("osc")) else None,
+            f"fallen cells: cst {fallen_share('cst'):.0%}, osc {fallen_share('osc'):.0%} of the sweeps"
+            + (" (on the GH2010 gait no osc or cst cell falls: studies/cpg_alpha/README.md)"
+               if fallen_share("cst") == 0 else "")),
+    ], ["the sweeps run on params/3fbl_passive.toml, the GH2010 gait with passive CPGs (studies/cpg_alpha/README.md);"
+        " SOL's speed drops most at the first cst step, so a line fits its stride better than its speed; " + BASE_NOTE])
+
+
+def r_squared(x: Sequence[float], y: Sequence[float]) -> float:
+    """Coefficient of determination of a least-squares line (NaN with fewer than three points or constant y)."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if len(x) < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
+        return math.nan
+    fit = np.polyval(np.polyfit(x, y, 1), x)
+    return float(1 - np.sum((y - fit) ** 2) / np.sum((y - y.mean()) ** 2))
 
 
 def _mean_cycle(trace: Any, joint: str) -> np.ndarray:
     cycles = CycleView.of(trace, "left").normalised(trace, f"left.{joint}.angle")
     return geyer_to_clinical_deg(joint, cycles.mean(axis=0)) if len(cycles) else np.full(101, np.nan)
+
+
+def _mean_cycle_of(trace: Any, channel: str) -> np.ndarray:
+    cycles = CycleView.of(trace, "left").normalised(trace, channel)
+    return cycles.mean(axis=0) if len(cycles) else np.full(101, np.nan)
+
+
+def knee_swing_peak(trace: Any) -> float:
+    """% of the cycle where the mean left knee flexion (clinical) peaks, looked for after 40 % (swing)."""
+    knee = _mean_cycle(trace, "knee")
+    return float(40 + np.nanargmax(knee[40:])) if np.isfinite(knee).any() else math.nan
 
 
 def fig7(ctx: Context) -> Outcome:
@@ -200,11 +276,30 @@ def fig7(ctx: Context) -> Outcome:
     plt.close(fig)
     v_fdb, v_fbl = rows[0]["steady_speed_m_s"], rows[1]["steady_speed_m_s"]
     change = 100 * (v_fdb / v_fbl - 1) if ok and v_fdb and v_fbl else math.nan
+    muscle_r = {m: correlation(_mean_cycle_of(fdb.trace, f"left.{m}.activation"),
+                               _mean_cycle_of(fbl.trace, f"left.{m}.activation")) if ok else math.nan
+                for m in ("SOL", "GAS", "TA")}
+    ankle_r = {q: correlation(_mean_cycle_of(fdb.trace, f"left.ankle.{q}"),
+                              _mean_cycle_of(fbl.trace, f"left.ankle.{q}")) if ok else math.nan
+               for q in ("angle", "torque")}
+    duty = (fdb.summary.get("duty_factor"), fbl.summary.get("duty_factor"))
+    peaks = (knee_swing_peak(fdb.trace), knee_swing_peak(fbl.trace)) if ok else (math.nan, math.nan)
     return Outcome([
         Row("fig7.fdb_min_speed", v_fdb if not fdb.fell else math.nan, f"{duration:g} s walk, steady speed"),
         Row("fig7.fdb_min_speed_change", change, f"FBL here is GH2010 at {v_fbl} m/s" if v_fbl else "FBL fell"),
         Row("fig7.fdb_min_hip_unchanged", hip_r, "mean left hip cycles, fdb_min vs FBL"),
-    ])
+        Row("fig7.ankle_muscles_differ", max(muscle_r.values()) if ok else math.nan,
+            "mean left activation cycles, fdb_min vs FBL: "
+            + ", ".join(f"{m} r = {v:.3f}" for m, v in muscle_r.items())),
+        Row("fig7.ankle_shape_kept", min(ankle_r.values()) if ok else math.nan,
+            "mean left ankle cycles, fdb_min vs FBL: " + ", ".join(f"{q} r = {v:.3f}" for q, v in ankle_r.items())),
+        Row("fig7.longer_stance", bool(duty[0] > duty[1]) if ok and None not in duty else None,
+            f"duty factor fdb_min {duty[0]:.3f}, FBL {duty[1]:.3f}" if ok and None not in duty else "a walk fell"),
+        Row("fig7.knee_peak_later", bool(peaks[0] > peaks[1]) if ok else None,
+            f"knee flexion peak at {peaks[0]:.0f} % (fdb_min) and {peaks[1]:.0f} % (FBL) of the cycle (1 % bins)"),
+    ], ["FBL here is GH2010, and this fdb_min's map is not Table 3's (row table3.map_fdb_min): it keeps osc"
+        " predictors on TA and GAS where the paper's used cst (an osc predictor keeps its feedback's shape, so the"
+        " ankle muscles keep their pattern); " + BASE_NOTE])
 
 
 def fig8(ctx: Context) -> Outcome:
@@ -218,12 +313,14 @@ def fig8(ctx: Context) -> Outcome:
                           checkpoint=f"grid_{model}.csv", study_csv=STUDIES / f"cpg_grid_{model}" / "grid.csv")
         ok = [r for r in rows if _walked(r)]
         all_rows += [{"model": model, **r} for r in rows]
-        if len(ok) >= 3 and np.ptp([float(r["omega"]) for r in ok]) > 0 and np.ptp([float(r["mu"]) for r in ok]) > 0:
-            design = np.column_stack([np.ones(len(ok)), [float(r["omega"]) for r in ok], [float(r["mu"]) for r in ok]])
-            coef = np.linalg.lstsq(design, np.array([float(r["steady_speed_m_s"]) for r in ok]), rcond=None)[0]
-            trends[model] = {"omega": float(coef[1]), "mu": float(coef[2]), "stable": len(ok)}
-        else:
-            trends[model] = {"omega": math.nan, "mu": math.nan, "stable": len(ok)}
+        speed = plane_fit(ok, "steady_speed_m_s")
+        stride = plane_fit(ok, "stride_length_m")
+        lengths = [float(r["stride_length_m"]) for r in ok if r.get("stride_length_m") is not None]
+        speeds = [float(r["steady_speed_m_s"]) for r in ok]
+        trends[model] = {"omega": speed[0], "mu": speed[1], "stable": len(ok), "stride_mu": stride[1],
+                         "stride_span": float(np.ptp(lengths) / np.mean(lengths)) if len(lengths) > 1 else math.nan,
+                         "stride_per_speed": slope(speeds, [float(r["stride_length_m"]) for r in ok]),
+                         "stride_time_per_speed": slope(speeds, [float(r["stride_time_s"]) for r in ok])}
         omegas = sorted({float(r["omega"]) for r in rows})
         mus = sorted({float(r["mu"]) for r in rows})
         grid = np.full((len(mus), len(omegas)), np.nan)
@@ -239,16 +336,55 @@ def fig8(ctx: Context) -> Outcome:
     plt.close(fig)
     write_rows_csv(ctx.out / "grids.csv", all_rows)
     write_rows_csv(ctx.out / "trends.csv", [{"model": m, **t} for m, t in trends.items()])
+    fdb_rows = walk_cells(ctx, grid_cells(n), params_file("3fbl_fdb_min.toml"), duration,
+                          checkpoint="grid_fdb_min.csv", study_csv=STUDIES / "cpg_grid_fdb_min" / "grid.csv")
+    write_rows_csv(ctx.out / "grid_fdb_min.csv", fdb_rows)
+    fdb_stable = sum(_walked(r) for r in fdb_rows)
     stable = {m: t["stable"] for m, t in trends.items()}
     detail = f"{n} x {n} cells of {duration:g} s; slope of a plane fit speed ~ omega + mu over the walking cells"
+    others = ("hipB", "biArt", "ankle")
+    counts = "walking cells: " + ", ".join(f"{m} {v}/{n * n}" for m, v in stable.items())
+    rising = [m for m, t in trends.items() if t["omega"] > paper_values()["fig8.hipA_speed_with_omega"]["tolerance"]]
+    omega_text = "speed slopes in omega (m/s per Hz): " + ", ".join(f"{m} {t['omega']:+.3f}" for m, t in trends.items())
+    step = {m: t["stride_time_per_speed"] for m, t in trends.items()}
     return Outcome([
         Row("fig8.hipA_speed_with_omega", trends["hipA"]["omega"], detail),
         Row("fig8.hipB_speed_with_mu", trends["hipB"]["mu"], detail),
         Row("fig8.biArt_speed_with_mu", trends["biArt"]["mu"], detail),
         Row("fig8.ankle_speed_with_omega", trends["ankle"]["omega"], detail),
-        Row("fig8.hipA_most_restricted", stable["hipA"] < min(v for m, v in stable.items() if m != "hipA"),
-            "walking cells: " + ", ".join(f"{m} {v}/{n * n}" for m, v in stable.items())),
-    ])
+        Row("fig8.hipA_most_restricted", stable["hipA"] < min(v for m, v in stable.items() if m != "hipA"), counts),
+        Row("fig8.others_stable_large", min(stable[m] for m in others) / (n * n), counts),
+        Row("fig8.only_hipA_speeds_up_with_omega", rising == ["hipA"],
+            omega_text + f"; rising: {', '.join(rising) or 'none'}"),
+        Row("fig8.hipB_flat_in_omega", abs(trends["hipB"]["omega"]), detail),
+        Row("fig8.hipA_strongest_omega", bool(abs(trends["hipA"]["omega"]) > max(abs(trends["hipB"]["omega"]),
+                                                                              abs(trends["biArt"]["omega"])))
+            if all(np.isfinite(trends[m]["omega"]) for m in ("hipA", "hipB", "biArt")) else None, omega_text),
+        Row("fig8.biArt_stride_with_mu", trends["biArt"]["stride_mu"],
+            f"{n} x {n} cells of {duration:g} s; slope of a plane fit stride length ~ omega + mu over the walking"
+            " cells"),
+        Row("fig8.hipA_stride_small", trends["hipA"]["stride_span"], "(max - min) / mean of the walking cells"),
+        Row("fig8.hipB_stride_small", trends["hipB"]["stride_span"], "(max - min) / mean of the walking cells"),
+        Row("fig8.ankle_stride_with_speed", trends["ankle"]["stride_per_speed"],
+            f"least-squares slope of stride length on speed over the {stable['ankle']} walking cells"),
+        Row("fig8.step_duration_falls", all(v < 0 for v in step.values()) if all(np.isfinite(list(step.values())))
+            else None, "slope of stride time on speed (s per m/s): "
+            + ", ".join(f"{m} {v:+.3f}" for m, v in step.items())),
+        Row("fig8.fdb_min_hard_to_modulate", fdb_stable < min(stable.values()),
+            f"fdb_min {fdb_stable}/{n * n} walking cells; " + counts),
+    ], [BASE_NOTE])
+
+
+def plane_fit(rows: Sequence[Mapping[str, Any]], key: str) -> tuple[float, float]:
+    """(d key / d omega, d key / d mu) of a least-squares plane over the rows (NaN when the cells span no plane)."""
+    ok = [r for r in rows if r.get(key) is not None]
+    omega = [float(r["omega"]) for r in ok]
+    mu = [float(r["mu"]) for r in ok]
+    if len(ok) < 3 or np.ptp(omega) == 0 or np.ptp(mu) == 0:
+        return math.nan, math.nan
+    design = np.column_stack([np.ones(len(ok)), omega, mu])
+    coef = np.linalg.lstsq(design, np.array([float(r[key]) for r in ok]), rcond=None)[0]
+    return float(coef[1]), float(coef[2])
 
 
 def transition(ctx: Context) -> Outcome:
@@ -291,4 +427,78 @@ def transition(ctx: Context) -> Outcome:
     return Outcome([
         Row("transition.speed_range", [min(speeds), max(speeds)] if ok else [math.nan, math.nan], detail),
         Row("transition.span", max(speeds) - min(speeds) if ok else math.nan, detail),
+        Row("transition.stable", not result.fell,
+            f"{scenario.name}, {scenario.duration_s:g} s" + (f": fell at {result.summary.get('fall_time_s')} s"
+                                                             if result.fell else ": walked to the end")),
     ])
+
+
+FBL_PUSH_SCENARIO = scenarios_dir() / "walk_flat.toml"
+FDB_MIN_PUSH_SCENARIO = STUDIES / "robustness_fdb_min" / "walk_flat_fdb_min.toml"
+PAPER_PUSH_S = 0.25  # section 3.3.1
+
+
+def largest_push_recovered(rows: Sequence[Mapping[str, Any]]) -> float:
+    """Largest push force F (N) such that every push of the sweep with |force| <= F, forward and backward, was
+    survived (0 when the smallest push already fells the walker)."""
+    pushes = sorted(((abs(float(r["value"])), r["fell"] in (True, "True")) for r in rows
+                     if r["study"] == "push"), key=lambda p: p[0])
+    best = 0.0
+    for force in sorted({f for f, _ in pushes}):
+        if any(fell for f, fell in pushes if f == force):
+            break
+        best = force
+    return best
+
+
+def _push_rows(ctx: Context, scenario: Any, committed: Any) -> list[dict[str, Any]]:
+    from .. import robustness
+
+    if ctx.studies:
+        ctx.notes.append(f"numbers read from the committed study {committed.relative_to(project_dir())} (not rerun):"
+                         " `reflexwalk robustness` push sweep, 20 s walks")
+        return [dict(r) for r in read_rows_csv(committed)]
+    forces = ctx.pick((-50.0, -25.0, 25.0, 50.0), robustness.PUSH_FORCES_N)
+    cases = [robustness.Case("push", f) for f in forces]
+    rows = [row for _, row in robustness.run_cases(cases, scenario, workers=ctx.workers,
+                                                   duration=ctx.pick(10.0, 20.0))]
+    return sorted(rows, key=lambda r: float(r["value"]))
+
+
+def pushes(ctx: Context) -> Outcome:
+    """Section 3.3.1: the largest 0.25 s push the FBL and 3FBL_fdb_min recover from. The project's sweep
+    (`reflexwalk robustness`) pushes the trunk for 0.2 s from t = 8 s; a force is compared with the paper's at
+    equal impulse (x 0.2 / 0.25)."""
+    from .. import robustness
+
+    scale = robustness.PUSH_DURATION_S / PAPER_PUSH_S
+    found = {}
+    table = []
+    for model, scenario, committed in (
+            ("FBL (GH2010)", FBL_PUSH_SCENARIO, STUDIES / "robustness" / "robustness.csv"),
+            ("3FBL_fdb_min", FDB_MIN_PUSH_SCENARIO, STUDIES / "robustness_fdb_min" / "result" / "robustness.csv")):
+        rows = _push_rows(ctx, scenario, committed)
+        table += [{"model": model, **{k: r.get(k) for k in ("study", "value", "fell", "fall_time_s")}}
+                  for r in rows if r["study"] == "push"]
+        found[model] = largest_push_recovered(rows)
+    write_rows_csv(ctx.out / "pushes.csv", table)
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
+    for i, model in enumerate(found):
+        mine = [r for r in table if r["model"] == model]
+        ax.scatter([float(r["value"]) for r in mine], [i] * len(mine),
+                   c=["tab:red" if r["fell"] in (True, "True") else "tab:green" for r in mine], s=40)
+    ax.set_yticks(range(len(found)), list(found))
+    ax.set_xlabel(f"push force (N, {robustness.PUSH_DURATION_S:g} s on the trunk; red: falls)")
+    ax.set_title("Section 3.3.1: push recovery, FBL against 3FBL_fdb_min")
+    save_figure(fig, ctx.out, "pushes")
+    plt.close(fig)
+    sweep = f"{robustness.PUSH_DURATION_S:g} s pushes"
+    return Outcome([
+        Row("pushes.fbl", found["FBL (GH2010)"] * scale,
+            f"{found['FBL (GH2010)']:g} N of {sweep} in both directions, x {scale:g} for equal impulse"),
+        Row("pushes.fdb_min", found["3FBL_fdb_min"] * scale,
+            f"{found['3FBL_fdb_min']:g} N of {sweep} in both directions, x {scale:g} for equal impulse (the fdb_min"
+            " of the osc-first search on the GH2010 base survives only the -25 N push; its robust variant and why:"
+            " docs/cpg.md, studies/robustness_fdb_min_robust)"),
+    ], [BASE_NOTE])

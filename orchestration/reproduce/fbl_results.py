@@ -21,6 +21,9 @@ from .walks import recorded_walk
 OPTIMIZED = ("fbl_opt_seed1.toml", "fbl_opt_seed2.toml", "fbl_opt_seed3.toml", "fbl_opt_seed4.toml")
 GH2010 = "gh2010.toml"
 HUMAN_COT = 2.1  # J/(kg m), Weyand et al. 2010 as cited in paper 3.1.1
+FAMILY_NOTE = ("the optimized solutions here are the 4 small-budget ones (params/fbl_opt_seed*.toml: 3 terrains"
+               " x 15 s), not the paper's family of 10; the family by the paper's procedure is under way:"
+               " studies/optimize/paper_fbl/README.md (issue 27 item 1)")
 
 
 def _plt() -> Any:
@@ -42,7 +45,8 @@ def fig4(ctx: Context) -> Outcome:
     for name in OPTIMIZED:
         _, s = _walk(ctx, name)
         rows.append({"solution": name, "fell": s.get("fell"), "cot_j_per_kg_m": s.get("cot_j_per_kg_m"),
-                     "steady_speed_m_s": s.get("steady_speed_m_s"), "duration_s": s.get("duration_s")})
+                     "steady_speed_m_s": s.get("steady_speed_m_s"), "duration_s": s.get("duration_s"),
+                     "step_asymmetry": step_asymmetry(s)})
     write_rows_csv(ctx.out / "cot.csv", rows)
     walking = sorted((r for r in rows if not r["fell"] and r["cot_j_per_kg_m"] is not None),
                      key=lambda r: r["cot_j_per_kg_m"])
@@ -60,8 +64,79 @@ def fig4(ctx: Context) -> Outcome:
     plt.close(fig)
     span = [min(cots), max(cots)] if cots else [math.nan, math.nan]
     detail = f"{len(walking)} of {len(rows)} optimized solutions walked {ctx.pick(8, 30)} s"
+    asym = [float(r["step_asymmetry"]) for r in walking if math.isfinite(r["step_asymmetry"])]
     return Outcome([Row("fig4.cot_range", span, detail),
-                    Row("fig4.human_cot", min(cots) if cots else math.nan, "lowest CoT of the solutions")])
+                    Row("fig4.human_cot", min(cots) if cots else math.nan, "lowest CoT of the solutions"),
+                    Row("fig4.all_stable", bool(rows) and len(walking) == len(rows), detail),
+                    Row("fig4.symmetric", max(asym) if asym else math.nan,
+                        "|left-to-right step - right-to-left step| / their mean, steady window, worst solution")])
+
+
+def step_asymmetry(summary: dict[str, Any]) -> float:
+    """|mean left->right step time - mean right->left step time| / their mean, over the steady window's touchdowns."""
+    touchdowns = summary.get("touchdowns") or {}
+    t0 = (summary.get("steady_window_s") or [0.0])[0]
+    events = sorted([(t, "left") for t in touchdowns.get("left", []) if t >= t0]
+                    + [(t, "right") for t in touchdowns.get("right", []) if t >= t0])
+    steps: dict[str, list[float]] = {"left": [], "right": []}
+    for (ta, leg_a), (tb, leg_b) in zip(events[:-1], events[1:], strict=True):
+        if leg_a != leg_b:
+            steps[leg_a].append(tb - ta)
+    if not steps["left"] or not steps["right"]:
+        return math.nan
+    a, b = float(np.mean(steps["left"])), float(np.mean(steps["right"]))
+    return abs(a - b) / ((a + b) / 2)
+
+
+GOLDEN_RATIO = (1 + math.sqrt(5)) / 2
+
+
+def golden(ctx: Context) -> Outcome:
+    """Section 3.1.2: GR0 = cycle / stance, GR1 = stance / swing, GR2 = swing / double support of the optimized
+    solutions (the walk summary's gr0, gr1, gr2)."""
+    rows = []
+    for name in OPTIMIZED:
+        _, s = _walk(ctx, name)
+        if s.get("fell"):
+            rows.append({"solution": name, "fell": True})
+            continue
+        rows.append({"solution": name, "fell": False, **{k: float(s.get(k, math.nan)) for k in ("gr0", "gr1", "gr2")}})
+    write_rows_csv(ctx.out / "golden_ratios.csv", rows)
+    ok = [r for r in rows if not r["fell"] and all(math.isfinite(r[k]) for k in ("gr0", "gr1", "gr2"))]
+    gr = {k: np.array([r[k] for r in ok]) for k in ("gr0", "gr1", "gr2")}
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
+    for i, k in enumerate(("gr0", "gr1", "gr2")):
+        ax.plot(np.full(len(gr[k]), i) + np.linspace(-0.15, 0.15, len(gr[k])), gr[k], "o", label=k.upper())
+    ax.axhline(GOLDEN_RATIO, color="k", ls="--", lw=1, label="golden ratio 1.618")
+    ax.set_xticks(range(3), ["GR0 cycle/stance", "GR1 stance/swing", "GR2 swing/double support"])
+    ax.set_title("Section 3.1.2: gait ratios of the optimized solutions")
+    ax.legend(fontsize=8)
+    save_figure(fig, ctx.out, "golden_ratios")
+    plt.close(fig)
+    n = len(ok)
+    values = "; ".join(f"{k.upper()} " + ", ".join(f"{v:.3f}" for v in gr[k]) for k in gr)
+    detail = f"{n} of {len(rows)} optimized solutions walked: {values}"
+    if n:
+        farthest = float(gr["gr0"][np.argmax(np.abs(gr["gr0"] - GOLDEN_RATIO))])
+        mean = {k: float(v.mean()) for k, v in gr.items()}
+    else:
+        farthest, mean = math.nan, {k: math.nan for k in gr}
+    std = {k: float(np.std(v)) if n > 1 else math.nan for k, v in gr.items()}
+    spread = f"standard deviations GR0 {std['gr0']:.3f}, GR1 {std['gr1']:.3f}, GR2 {std['gr2']:.3f}"
+
+    def claim(ok: bool) -> bool | None:
+        return bool(ok) if n > 1 else None  # a bias or a spread needs at least two solutions
+
+    return Outcome([
+        Row("golden.gr0_sigma", farthest, detail),
+        Row("golden.gr1_close", mean["gr1"], "mean over the solutions"),
+        Row("golden.gr1_below", claim(mean["gr1"] < GOLDEN_RATIO), f"mean GR1 {mean['gr1']:.3f}"),
+        Row("golden.gr1_more_variable", claim(std["gr1"] > std["gr0"]), spread),
+        Row("golden.gr2_above", claim(mean["gr2"] > GOLDEN_RATIO), f"mean GR2 {mean['gr2']:.3f}"),
+        Row("golden.gr2_more_variable", claim(std["gr2"] > std["gr1"]), spread),
+    ], [f"GR0 above the golden ratio means a stance shorter than 62 % of the cycle; the paper's reason for its own"
+        f" longer swing (no toes: the leg leaves the ground early) holds for this model's foot too; {FAMILY_NOTE}"])
 
 
 def torque_correlation(trace: Trace) -> dict[str, float]:
@@ -103,6 +178,8 @@ def fig5(ctx: Context) -> Outcome:
         row.update({f"angle_r_{j}": v for j, v in joint_angle_correlation(trace).items()})
         row.update({f"torque_r_{j}": v for j, v in torque_correlation(trace).items()})
         row.update({f"emg_share_{m}": v for m, v in emg_agreement(trace).items()})
+        row["cot_j_per_kg_m"] = s.get("cot_j_per_kg_m")
+        row["hip_rom_deg"] = hip_range_of_motion(trace)
         rows.append(row)
     write_rows_csv(ctx.out / "correlations.csv", rows)
     ok = [r for r in rows if not r["fell"]]
@@ -127,6 +204,15 @@ def fig5(ctx: Context) -> Outcome:
     ankle = [np.mean([r[f"emg_share_{m}"] for m in ("SOL", "GAS", "TA")]) for r in opt]
     prox = [np.mean([r[f"emg_share_{m}"] for m in ("GLU", "VAS", "HAM")]) for r in opt]
     muscles_claim = bool(opt) and bool(sum(a > p for a, p in zip(ankle, prox, strict=True)) > len(opt) / 2)
+    hf_higher = sum(r["emg_share_HF"] > p for r, p in zip(opt, prox, strict=True))
+    ankle_low = sum(r["angle_r_ankle"] < min(r["angle_r_hip"], r["angle_r_knee"]) for r in opt)
+    speeds = [float(r["steady_speed_m_s"]) for r in opt if r.get("steady_speed_m_s") is not None]
+    by_cot = sorted((r for r in opt if r.get("cot_j_per_kg_m") is not None), key=lambda r: r["cot_j_per_kg_m"])
+    rom_claim = bool(by_cot[-1]["hip_rom_deg"] < by_cot[0]["hip_rom_deg"]) if len(by_cot) > 1 else None
+    rom_detail = ("hip range of motion, mean left cycle: "
+                  f"cheapest {by_cot[0]['solution']} {by_cot[0]['hip_rom_deg']:.1f} deg, "
+                  f"costliest {by_cot[-1]['solution']} {by_cot[-1]['hip_rom_deg']:.1f} deg" if len(by_cot) > 1
+                  else "fewer than 2 walking solutions")
     return Outcome([
         Row("fig5.hip_angle_r", gh.get("angle_r_hip"), f"GH2010 gains, mean left cycle vs {NORM_LABELS[DEFAULT_NORM]}"),
         Row("fig5.knee_angle_r", gh.get("angle_r_knee"), "as above"),
@@ -137,7 +223,21 @@ def fig5(ctx: Context) -> Outcome:
         Row("fig5.ankle_muscles_match", muscles_claim,
             "share of activation inside human EMG-on periods, SOL/GAS/TA mean vs GLU/VAS/HAM mean, "
             f"higher in {sum(a > p for a, p in zip(ankle, prox, strict=True))} of {len(opt)} solutions"),
-    ])
+        Row("fig5.opt_speed", float(np.mean(speeds)) if speeds else math.nan,
+            "steady speeds " + ", ".join(f"{v:.2f}" for v in speeds) + " m/s"),
+        Row("fig5.hf_muscle_match", bool(opt) and bool(hf_higher > len(opt) / 2),
+            f"HF share above the GLU/VAS/HAM mean in {hf_higher} of {len(opt)} solutions"),
+        Row("fig5.ankle_angle_lowest", bool(opt) and bool(ankle_low > len(opt) / 2),
+            f"ankle angle r below hip and knee in {ankle_low} of {len(opt)} optimized solutions"),
+        Row("fig5.hip_rom_costliest_smaller", rom_claim, rom_detail),
+    ], ["the GH2010 rows differ from the paper's port of the same gains: its contact model differs, as the paper"
+        f" says of its own (section 2.3); {FAMILY_NOTE}"])
+
+
+def hip_range_of_motion(trace: Trace) -> float:
+    """Range (deg) of the mean left hip angle cycle."""
+    cycles = CycleView.of(trace, "left").normalised(trace, "left.hip.angle")
+    return float(np.degrees(np.ptp(cycles.mean(axis=0)))) if len(cycles) else math.nan
 
 
 def feedback_matrix(trace: Trace, leg: str = "left") -> tuple[list[str], np.ndarray]:
@@ -171,10 +271,14 @@ def synergies(ctx: Context) -> Outcome:
     worst_at_4: list[float] = []
     mean_at_4: list[float] = []
     overall_at_4: list[float] = []
+    mn_at_4: list[float] = []
     for name in OPTIMIZED:
         trace, s = _walk(ctx, name)
         if trace is None or s.get("fell"):
             continue
+        mn = motoneuron_matrix(trace)
+        f_mn = nmf(mn, 4, iterations=ctx.pick(400, 2000), restarts=ctx.pick(2, 5))
+        mn_at_4.append(float(np.nanmean(row_correlations(mn, f_mn.reconstruct()))))
         names, v = feedback_matrix(trace)
         for k in ks:
             f = nmf(v, k, iterations=ctx.pick(400, 2000), restarts=ctx.pick(2, 5))
@@ -205,4 +309,22 @@ def synergies(ctx: Context) -> Outcome:
                         f"{len(mean_at_4)} optimized solutions, left leg, mean gait cycle of each gated |X_in| "
                         f"(rows scaled to max 1); lowest over the solutions of the mean r; the worst single pathway "
                         f"reaches r = {min(worst_at_4):.3f}; all pathways together (flattened) r = "
-                        f"{min(overall_at_4):.3f} to {max(overall_at_4):.3f}" if mean_at_4 else "no walk")])
+                        f"{min(overall_at_4):.3f} to {max(overall_at_4):.3f}" if mean_at_4 else "no walk"),
+                    Row("nmf.four_synergies_motoneurons", min(mn_at_4) if mn_at_4 else math.nan,
+                        f"{len(mn_at_4)} optimized solutions, left leg, mean gait cycle of the 7 muscle stimulations "
+                        "(rows scaled to max 1); lowest over the solutions of the mean r" if mn_at_4 else "no walk")],
+                   [f"the feedback pathways are rebuilt less well than the 7 motoneurons: sparse pathways (gated to a"
+                    f" short phase) are the worst rebuilt; {FAMILY_NOTE}"])
+
+
+def motoneuron_matrix(trace: Trace, leg: str = "left") -> np.ndarray:
+    """The mean gait cycle (101 points) of every muscle's stimulation (the motoneuron output), rows scaled to max 1."""
+    view = CycleView.of(trace, leg)
+    rows = []
+    for muscle in MUSCLES:
+        cycles = view.normalised(trace, f"{leg}.{muscle}.stimulation")
+        if len(cycles):
+            mean = np.clip(cycles.mean(axis=0), 0.0, None)
+            if mean.max() > 0:
+                rows.append(mean / mean.max())
+    return np.array(rows) if rows else np.zeros((0, 101))

@@ -75,8 +75,19 @@ def test_from_studies_reads_the_committed_grids_and_says_so(tmp_path: Path) -> N
     assert cli_main(["reproduce", "fig8", "--from-studies", "--out", str(tmp_path)]) == 0
     status = json.loads((tmp_path / "status.json").read_text(encoding="utf-8"))
     assert status["mode"] == "committed" and status["quick"] is False
-    assert len(status["notes"]) == 4 and all("not rerun" in n and "commit" in n for n in status["notes"])
+    study_notes = [n for n in status["notes"] if "not rerun" in n]
+    assert len(study_notes) == 5 and all("commit" in n for n in study_notes)  # 4 grids and fdb_min's
+    assert any("studies/optimize/paper_fbl/README.md" in n for n in status["notes"])  # why rows differ
     assert "committed study" in (tmp_path / "RESULT.md").read_text(encoding="utf-8")
     grids = (tmp_path / "grids.csv").read_text(encoding="utf-8").splitlines()
     assert len(grids) == 1 + 4 * 121  # the full 11 x 11 grids of the four models
     assert cli_main(["reproduce", "fig7", "--from-studies", "--out", str(tmp_path / "x")]) == 2
+
+
+def test_pushes_from_studies_reads_both_sweeps(tmp_path: Path) -> None:
+    assert cli_main(["reproduce", "pushes", "--from-studies", "--out", str(tmp_path)]) == 0
+    status = json.loads((tmp_path / "status.json").read_text(encoding="utf-8"))
+    assert status["mode"] == "committed" and [r["key"] for r in status["rows"]] == ["pushes.fbl", "pushes.fdb_min"]
+    assert sum("not rerun" in n for n in status["notes"]) == 2
+    pushes = (tmp_path / "pushes.csv").read_text(encoding="utf-8").splitlines()
+    assert len(pushes) == 1 + 2 * 12  # the 12 forces of each sweep

@@ -14,14 +14,15 @@ from reflexwalk.reproduce.registry import RESULTS
 
 def test_every_paper_value_has_source_tolerance_and_reason() -> None:
     values = paper_values()
-    assert len(values) >= 25
+    assert len(values) >= 40
     for key, v in values.items():
         assert {"source", "quantity", "kind", "value", "tolerance", "why"} <= set(v), key
         assert v["kind"] in {"range", "value", "min", "max", "sign", "claim"}, key
         assert v["why"].strip() and v["source"].strip(), key
     # every result of the issue is registered: Fig. 4-8, Tables 3 and 4, the transition, the NMF remark
-    assert [r.name for r in RESULTS] == ["fig4", "fig5", "table3", "table4", "fig6", "fig7", "fig8", "transition",
-                                         "synergies"]
+    # (and, for issue 27 item 4, the golden ratios of section 3.1.2 and the pushes of section 3.3.1)
+    assert [r.name for r in RESULTS] == ["fig4", "golden", "fig5", "table3", "table4", "fig6", "fig7", "pushes",
+                                         "fig8", "transition", "synergies"]
     groups = {k.split(".")[0] for k in values}
     assert groups == {r.name if r.name != "synergies" else "nmf" for r in RESULTS}
 
