@@ -130,7 +130,7 @@ def main() -> None:
             if side == "current":
                 ok = wall < TARGETS[command] and (command != "view" or mb <= VIEW_MAX_MB)
                 line += f"  target < {TARGETS[command]:g} s" + (f", <= {VIEW_MAX_MB:g} MB" if command == "view" else "")
-                line += ": met" if ok else ": NOT met"
+                line += ": met" if ok else f": not met at load {load_after[0]:.1f}"
             print(line)
         if baseline_dir:
             old, new = results[("baseline", command)], results[("current", command)]

@@ -69,6 +69,20 @@ def test_view_renders_and_slider_moves_the_walker(short_runs: dict[str, Path]) -
         # the time cursors follow: all at the same time, ~80 % of the run
         assert len(set(after["shapes"])) == 1 and 0.9 < after["shapes"][0] < 1.5
         assert shot.stat().st_size > 20_000
+        # play moves the slider on by itself; pause stops it
+        value = "Number(document.querySelector('#run-view-controls input').value)"
+        browser.click(rail[0] + 0.1 * rail[2], rail[1] + rail[3] / 2)
+        _wait_for(browser, f"{value} < 10", timeout_s=30)
+        start = browser.evaluate(value)
+        play, pause = browser.evaluate("""[...document.querySelectorAll('#run-view-controls button')].map(b => {
+            const r = b.getBoundingClientRect(); return [r.left + r.width / 2, r.top + r.height / 2]; })""")
+        browser.click(*play)
+        _wait_for(browser, f"{value} > {start}", timeout_s=30)
+        browser.click(*pause)
+        time.sleep(0.5)
+        paused = browser.evaluate(value)
+        time.sleep(1.0)
+        assert browser.evaluate(value) == paused
         errors = browser.console_errors()
         assert errors == [], errors
     finally:
