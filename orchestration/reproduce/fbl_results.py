@@ -226,7 +226,8 @@ def fig5(ctx: Context) -> Outcome:
         Row("fig5.opt_speed", float(np.mean(speeds)) if speeds else math.nan,
             "steady speeds " + ", ".join(f"{v:.2f}" for v in speeds) + " m/s"),
         Row("fig5.hf_muscle_match", bool(opt) and bool(hf_higher > len(opt) / 2),
-            f"HF share above the GLU/VAS/HAM mean in {hf_higher} of {len(opt)} solutions"),
+            f"HF share above the GLU/VAS/HAM mean in {hf_higher} of {len(opt)} solutions (HF's human on-periods here"
+            " are the iliopsoas'; the paper's Figure 5E compares HF with the adductor longus, caption (i))"),
         Row("fig5.ankle_angle_lowest", bool(opt) and bool(ankle_low > len(opt) / 2),
             f"ankle angle r below hip and knee in {ankle_low} of {len(opt)} optimized solutions"),
         Row("fig5.hip_rom_costliest_smaller", rom_claim, rom_detail),
