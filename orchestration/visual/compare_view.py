@@ -78,15 +78,17 @@ def build_compare_figure(result: Comparison) -> tuple[go.Figure | None, go.Figur
     walker, animation = None, None
     if has_walker:
         times = np.arange(t[0], t_end + 1e-9, 1.0 / WALKER_FPS)
-        walkers = [(walker_frames(new, times), WalkerStyle("NEW")),
-                   (walker_frames(base, times), WalkerStyle("BASE", hat="#8c8c8c", left="#8c8c8c", right="#b3b3b3",
-                                                             opacity=0.55, muscles=False))]
+        # BASE first, so NEW is drawn over it in its own colours; the camera follows NEW
+        walkers = [(walker_frames(base, times), WalkerStyle("BASE", hat="#8c8c8c", left="#8c8c8c", right="#b3b3b3",
+                                                             opacity=0.55, muscles=False)),
+                   (walker_frames(new, times), WalkerStyle("NEW"))]
         cursor_axes = ["x"] + [f"x{r}" for r in range(2, len(signals) + 1)] if signals else []
         walker = go.Figure()
         walker.update_layout(height=WALKER_HEIGHT_PX, template="plotly_white", margin=dict(t=60, b=50),
                              title=dict(text="BASE vs NEW: BASE grey, NEW with its muscles", x=0.5),
                              xaxis=dict(title="x (m)"), yaxis=dict(title="y (m)"), showlegend=False)
-        animation = add_animation(walker, walkers, None, plots, cursor_axes, frame_ms=1000.0 / WALKER_FPS)
+        animation = add_animation(walker, walkers, None, plots, cursor_axes, frame_ms=1000.0 / WALKER_FPS,
+                                  follow=1)
     return walker, plots, animation
 
 

@@ -144,16 +144,17 @@ def cursor_shapes(t: float, cursor_axes: Sequence[str]) -> list[dict[str, Any]]:
 
 def add_animation(fig: go.Figure, walkers: Sequence[tuple[WalkerFrames, WalkerStyle]], terrain: Terrain | None,
                   plots: go.Figure | None, cursor_axes: Sequence[str], axes: tuple[str, str] = ("x", "y"),
-                  frame_ms: float = 50.0) -> dict[str, Any]:
+                  frame_ms: float = 50.0, follow: int = 0) -> dict[str, Any]:
     """Add the walker traces (at the first frame) to the walker's figure `fig`; return the animation for
     `figure_html`, whose script puts play / pause buttons and a time slider above the walker.
 
-    The first walker's frames set the times (the others must share them); `cursor_axes` are the x axes ("x",
-    "x2", ...) of the time plots in the figure `plots`, each getting a vertical cursor (a layout shape over that
-    axis' domain) that follows the slider. The controls are HTML, not Plotly's: Plotly redraws its slider (a
-    tick and label per frame) with every frame, which was most of a frame's cost.
+    Walkers are drawn in order (later ones on top); all share the frame times, and the camera follows walker
+    `follow`. `cursor_axes` are the x axes ("x", "x2", ...) of the time plots in the figure `plots`, each
+    getting a vertical cursor (a layout shape over that axis' domain) that follows the slider. The controls are
+    HTML, not Plotly's: Plotly redraws its slider (a tick and label per frame) with every frame, which was most
+    of a frame's cost.
     """
-    main = walkers[0][0]
+    main = walkers[follow][0]
     fig.add_trace(ground_trace(main, terrain, axes))
     fig.add_trace(colourbar_trace(axes))
     payload_walkers = []
