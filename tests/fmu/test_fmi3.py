@@ -316,6 +316,7 @@ def test_fmi3_divergent_activation_integration_is_refused(fmu3_path: Path) -> No
     c3.fmu.freeInstance()
 
 
+@pytest.mark.slow  # builds the scalar twin: about 20-35 s, over the default suite's budget (issue 29 item 5)
 def test_scalar_variant_for_importers_without_arrays(fmu_path: Path) -> None:
     """Issue 28 item 5: OMSimulator reads FMI 3 arrays element by element; the scalar variant has none and
     gives bitwise the FMI 2 outputs, CPG shape knots set one by one."""

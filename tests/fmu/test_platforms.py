@@ -293,6 +293,7 @@ def test_fmi3_linux64_cross_build_gives_the_native_outputs_bitwise(platform_fmu3
     native.close()
 
 
+@pytest.mark.slow  # two cross-builds from scratch: 30-80 s, over the default suite's budget (issue 29 item 5)
 def test_linux64_binary_is_reproducible_and_carries_no_paths(tmp_path: Path) -> None:
     """Issue 28 item 4: the same sources built in two different folders (sources and generated files copied
     to each) give byte-identical linux64 binaries without debug sections or build paths (about 15 s)."""
