@@ -73,7 +73,7 @@ def _run(tree: Path, args: argparse.Namespace) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--compare-to", type=Path, required=True, help="the other checkout")
+    parser.add_argument("--compare-to", type=Path, help="the other checkout (required)")
     parser.add_argument("--config", type=Path, default=REPO / "studies" / "optimize" / "quick_fbl.toml")
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--evaluations", type=int, default=6)
@@ -88,6 +88,8 @@ def main() -> None:
     if args.worker:
         _worker(args)
         return
+    if args.compare_to is None:
+        parser.error("--compare-to is required")
     print(f"{args.config.name}: {args.evaluations} evaluations per worker, {args.rounds} rounds, load {_uptime()}")
     results: dict[str, list[dict]] = {"old": [], "new": []}
     for _ in range(args.rounds):
