@@ -1,9 +1,10 @@
 """HTML report of a comparison: per signal the tube plot, per channel the overlaid cycle bands (PNG).
 
-Speed (issue 26: two 20 s runs, 191 signals, 382 PNGs): one figure per kind of plot is built once and its
-artists are given new data for every signal, the layout is fixed instead of recomputed (tight_layout measured
-the text of every plot), and the time plots draw each line through the extreme samples of every pixel column
-(`envelope`) rather than all 20,000 samples, which gives the same picture.
+Speed (issue 26: two 20 s runs, 191 signals, 382 PNGs): one figure per kind of plot is drawn once as a
+background and blitted (`_Plot`), the layout is fixed instead of recomputed (tight_layout measured the text of
+every plot), the per-signal text is drawn with PIL, the time plots draw each line through the extreme samples
+of every pixel column (`envelope`) rather than all 20,000 samples, which gives the same picture, and a helper
+process draws every other PNG when there is a second core (`_draw_in_parallel`).
 """
 
 from __future__ import annotations
