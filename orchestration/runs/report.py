@@ -106,8 +106,11 @@ def render_report(trace: Trace, summary: dict[str, Any], title: str, terrain: Te
     scores = summary.get("human_norm")
     if not isinstance(scores, dict) or scores.get("norm") != norm:
         scores = human_norm_scores(trace, norm)
-    fig = plt.figure(figsize=(16, 15), constrained_layout=True)
-    grid = fig.add_gridspec(5, 4, height_ratios=[1, 1, 1, 1.1, 0.9])
+    # fixed margins instead of constrained_layout, which measured every text of the 20 panels several times
+    # (0.65 of the report's 1.65 s)
+    fig = plt.figure(figsize=(16, 15), layout="none")
+    grid = fig.add_gridspec(5, 4, height_ratios=[1, 1, 1, 1.1, 0.9], left=0.045, right=0.99, top=0.9, bottom=0.04,
+                            hspace=0.45, wspace=0.2)
     fig.suptitle(title + _headline(summary), fontsize=12)
 
     for i, joint in enumerate(("hip", "knee", "ankle")):
