@@ -33,11 +33,18 @@ TRACE_JSON = "trace.json"
 SUMMARY_JSON = "summary.json"
 REPORT_PNG = "report.png"
 RUN_FILES = (TRACE_CSV, TRACE_JSON, SUMMARY_JSON, REPORT_PNG)
+VIEW_HTML = "view.html"  # reflexwalk view RUN_DIR
+ANIMATION_MP4 = "walk.mp4"  # reflexwalk animate RUN_DIR (or run --animate)
+ANIMATION_GIF = "walk.gif"
+DERIVED_FILES = (VIEW_HTML, ANIMATION_MP4, ANIMATION_GIF)
+"""Files that `view` and `animate` add to a run folder from its trace. A new run into the folder replaces it
+whole, so they go with the old run (they would show the old walk); `run --animate` draws the new walk.mp4."""
 
 
 def is_run_file(name: str) -> bool:
-    """The entries a run folder may hold (an earlier run's files): what `run --out DIR` may replace."""
-    return name in RUN_FILES
+    """The entries a run folder may hold (an earlier run's files and the pictures made from them): what
+    `run --out DIR` may replace."""
+    return name in RUN_FILES or name in DERIVED_FILES
 
 
 def run_folder(out_dir: Path | str) -> OutputFolder:

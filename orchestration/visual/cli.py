@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from ..errors import UserError
+from ..runs.output import ANIMATION_MP4, VIEW_HTML
 
 
 def configure_animate(p: argparse.ArgumentParser) -> None:
@@ -44,7 +45,7 @@ def animate_run(run_dir: Path, out: Path | None = None, *, t_from: float | None 
         raise UserError(f"--speed {speed!r}: expected a playback factor in [0.01, 100]")
     if not (1 <= fps <= 120):
         raise UserError(f"--fps {fps!r}: expected 1..120 frames per second")
-    out = Path(out) if out is not None else Path(run_dir) / "walk.mp4"
+    out = Path(out) if out is not None else Path(run_dir) / ANIMATION_MP4
     if out.suffix.lower() not in (".mp4", ".gif"):
         raise UserError(f"--out {out}: expected a .mp4 or .gif file name")
     run = load_run(run_dir)
@@ -80,7 +81,7 @@ def configure_view(p: argparse.ArgumentParser) -> None:
 def run_view(args: argparse.Namespace) -> int:
     from .view import write_view
 
-    out = Path(args.out) if args.out else Path(args.run_dir) / "view.html"
+    out = Path(args.out) if args.out else Path(args.run_dir) / VIEW_HTML
     print(write_view(Path(args.run_dir), out, channels=args.channel, fps=args.fps))
     return 0
 

@@ -133,3 +133,20 @@ def test_a_folder_renamed_aside_by_a_killed_process_is_put_back(tmp_path: Path) 
     with pytest.raises(RuntimeError):
         folder.write(fill)
     assert snapshot(tmp_path / "run") == {"trace.csv": b"old trace"}
+
+
+def test_a_run_folder_with_its_view_and_animation_can_be_run_into_again(tmp_path: Path) -> None:
+    """`view` and `animate` add view.html and walk.mp4 to a run folder; a new `run --out` into it replaces the
+    folder whole, those pictures of the old walk included (before: refused as files run does not write)."""
+    from reflexwalk.cli import main
+
+    out = tmp_path / "x"
+    assert main(["run", "walk_flat", "--duration", "0.3", "--out", str(out)]) == 0
+    (out / "view.html").write_text("<html>old walk</html>")
+    (out / "walk.mp4").write_bytes(b"old walk")
+    (out / "notes.txt").write_text("mine")  # a user's own file still stops a run from replacing the folder
+    assert main(["run", "walk_flat", "--duration", "0.3", "--out", str(out)]) == 2
+    (out / "notes.txt").unlink()
+    assert main(["run", "walk_flat", "--duration", "0.4", "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["report.png", "summary.json", "trace.csv", "trace.json"]
+    assert is_run_file("view.html") and is_run_file("walk.mp4") and not is_run_file("notes.txt")
