@@ -40,8 +40,12 @@ NATIVE = BUILD / "native"  # the CMake builds (system compiler) that the cross b
 STEPS = 3000  # three cycles of the driver's 1 s input script
 AARCH64_SYSROOT = Path("/usr/aarch64-linux-gnu")  # Debian libc6-arm64-cross, for qemu-aarch64 -L
 
-pytestmark = pytest.mark.skipif(not zig_available(),
-                                reason="zig not installed (pip install 'reflexwalk[platforms]', PyPI ziglang)")
+# Cross-building five platforms with zig takes minutes while zig's cache is cold (a fresh machine), so these run
+# on request, not in `make test` (issue 29 item 5): `.venv/bin/python -m pytest -m slow tests/fmu/test_platforms.py`;
+# .ci/run runs them after the default suite.
+pytestmark = [pytest.mark.slow,
+              pytest.mark.skipif(not zig_available(),
+                                 reason="zig not installed (pip install 'reflexwalk[platforms]', PyPI ziglang)")]
 
 
 @pytest.fixture(scope="module")
