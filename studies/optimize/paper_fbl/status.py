@@ -26,7 +26,9 @@ def run_row(config_path: Path) -> dict:
     if not checkpoint.is_file():
         return row
     state = json.loads(checkpoint.read_text())
-    records = [json.loads(line) for line in (folder / "history.jsonl").read_text().splitlines() if line.strip()]
+    history = folder / "history.jsonl"  # absent until the first generation is done
+    lines = history.read_text().splitlines() if history.is_file() else []
+    records = [json.loads(line) for line in lines if line.strip()]
     records = records[: state["records"]]  # lines after the checkpoint belong to an unfinished generation
     walks = [t for r in records for t in r["terrains"] if t.get("summary")]
     best = state.get("best") or {}
