@@ -209,37 +209,15 @@ def cmd_init(args: argparse.Namespace) -> int:
 
 def _run_and_write(scenario_path: str, out_dir: str, args: argparse.Namespace) -> int:
     """Check everything, probe --out, simulate, then replace the run folder whole (runs/folder.py)."""
-    import dataclasses
-
-    from .resources import resolve_params, resolve_scenario
     from .runs import interrupt
     from .runs.output import run_folder, write_run_folder
     from .runs.progress import heartbeat
-    from .scenario import check_runnable, duration_problem, load_scenario
+    from .scenario import load_with_options
     from .simulation import RunInterrupted, simulate
 
     folder = run_folder(out_dir)
-    scenario = load_scenario(resolve_scenario(scenario_path))
-    changes: dict[str, Any] = {}
-    if getattr(args, "duration", None) is not None:
-        d = args.duration
-        problem = duration_problem(d)
-        if problem:
-            raise UserError(f"--duration {d!r}: {problem}")
-        changes["duration_s"] = float(d)
-    if getattr(args, "seed", None) is not None:
-        if args.seed < 0:
-            raise UserError(f"--seed {args.seed}: expected an integer >= 0")
-        changes["seed"] = args.seed
-    if getattr(args, "params", None) is not None:
-        from .params import load_params
-
-        params_file = resolve_params(args.params)
-        changes["params"] = load_params(params_file)
-        changes["params_file"] = params_file.resolve()
-    if changes:
-        scenario = dataclasses.replace(scenario, **changes)
-        check_runnable(scenario)
+    scenario = load_with_options(scenario_path, duration_s=getattr(args, "duration", None),
+                                 seed=getattr(args, "seed", None), params=getattr(args, "params", None))
     overrides = _parse_set(getattr(args, "set", None) or [])
     folder.probe()
     try:

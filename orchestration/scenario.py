@@ -29,9 +29,9 @@ from reflexwalk.mechanics import ContactParameters, InitialState, Push, TerrainC
 from reflexwalk.mechanics.terrain import KIND_FIELDS, unused_terrain_fields
 
 from .config_tables import dataclass_from_table, read_toml
-from .errors import ScenarioError
+from .errors import ScenarioError, UserError
 from .params import ParamValue, SourcedValues, flatten, load_params, load_speed_map
-from .resources import params_dir, shipped_file
+from .resources import params_dir, resolve_params, resolve_scenario, shipped_file
 
 EXCHANGE_STEP_S = 1e-3  # the co-simulation exchange step (docs/architecture.md); fixed by design
 
@@ -305,4 +305,29 @@ def load_scenario(path: Path) -> Scenario:
         supraspinal=tuple(schedule),
     )
     check_runnable(scenario)
+    return scenario
+
+
+def load_with_options(text: str | Path, *, duration_s: float | None = None, seed: int | None = None,
+                      params: str | Path | None = None) -> Scenario:
+    """A scenario file (or a shipped scenario's name) with a command line's --duration, --seed and --params on
+    top; UserError naming the option whose value is wrong."""
+    scenario = load_scenario(resolve_scenario(text))
+    changes: dict[str, Any] = {}
+    if duration_s is not None:
+        problem = duration_problem(duration_s)
+        if problem:
+            raise UserError(f"--duration {duration_s!r}: {problem}")
+        changes["duration_s"] = float(duration_s)
+    if seed is not None:
+        if seed < 0:
+            raise UserError(f"--seed {seed}: expected an integer >= 0")
+        changes["seed"] = seed
+    if params is not None:
+        params_file = resolve_params(params)
+        changes["params"] = load_params(params_file)
+        changes["params_file"] = params_file.resolve()
+    if changes:
+        scenario = dataclasses.replace(scenario, **changes)
+        check_runnable(scenario)
     return scenario

@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -38,29 +37,9 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
 
 
 def _scenario(args: argparse.Namespace) -> Any:
-    from ..params import load_params
-    from ..resources import resolve_params, resolve_scenario
-    from ..scenario import check_runnable, duration_problem, load_scenario
+    from ..scenario import load_with_options
 
-    scenario = load_scenario(resolve_scenario(args.scenario))
-    changes: dict[str, Any] = {}
-    if args.duration is not None:
-        problem = duration_problem(args.duration)
-        if problem:
-            raise UserError(f"--duration {args.duration!r}: {problem}")
-        changes["duration_s"] = float(args.duration)
-    if args.seed is not None:
-        if args.seed < 0:
-            raise UserError(f"--seed {args.seed}: expected an integer >= 0")
-        changes["seed"] = args.seed
-    if args.params is not None:
-        params_file = resolve_params(args.params)
-        changes["params"] = load_params(params_file)
-        changes["params_file"] = params_file.resolve()
-    if changes:
-        scenario = dataclasses.replace(scenario, **changes)
-        check_runnable(scenario)
-    return scenario
+    return load_with_options(args.scenario, duration_s=args.duration, seed=args.seed, params=args.params)
 
 
 def run(args: argparse.Namespace) -> int:
