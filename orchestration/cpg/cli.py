@@ -85,8 +85,9 @@ def _models(args: argparse.Namespace) -> int:
 
 def _passive(args: argparse.Namespace) -> int:
     from .passive import correlations, format_result
-    from .runs import run, scenario_with
+    from .runs import check_model_file, run, scenario_with
 
+    check_model_file(Path(args.params))
     result = run(scenario_with(params_file=Path(args.params), duration_s=args.duration))
     if result.trace is None or result.fell:
         print(f"reflexwalk cpg passive: the walk did not complete: {result.stop_reason}", file=sys.stderr)
@@ -97,8 +98,12 @@ def _passive(args: argparse.Namespace) -> int:
 
 
 def _speedmap(args: argparse.Namespace) -> int:
+    import tomllib
+
     from ..errors import UserError
+    from ..params import NON_FMU_TABLES, flatten
     from ..runs.atomic import write_text_atomic
+    from .runs import check_model_file
     from .speed.speed_map import from_grid, with_speed_map
 
     grid = Path(args.grid) if args.grid else project_dir() / "studies" / f"cpg_grid_{args.model}" / "grid.csv"
@@ -109,6 +114,7 @@ def _speedmap(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else params if args.update_committed else \
         Path(SPEEDMAP_OUT) / f"3fbl_{args.model}.toml"
     committed.refuse_committed(out, args.update_committed)
+    values = check_model_file(params)  # what the copy keeps: a mistake in it names this file, not the copy
     try:
         speed_map = from_grid(grid)
     except (KeyError, ValueError) as exc:
@@ -118,7 +124,15 @@ def _speedmap(args: argparse.Namespace) -> int:
     except ValueError:
         source = str(grid)
     speed_map = type(speed_map)(speed_map.speed_m_s, speed_map.omega_hz, speed_map.mu, source=source)
-    write_text_atomic(out, with_speed_map(params.read_text(encoding="utf-8"), speed_map))
+    text = with_speed_map(params.read_text(encoding="utf-8"), speed_map)
+    try:
+        kept = flatten({k: v for k, v in tomllib.loads(text).items() if k not in NON_FMU_TABLES})
+    except tomllib.TOMLDecodeError:
+        kept = {}
+    if kept != values:
+        raise UserError(f"{params}: its [speed_map] table could not be replaced without changing its other values; "
+                        "move the table to the end of the file")
+    write_text_atomic(out, text)
     low, high = speed_map.range_m_s
     print(f"{out}: speed map {low:.3f} .. {high:.3f} m/s through {len(speed_map.speed_m_s)} grid cells of {grid}")
     return 0

@@ -37,6 +37,7 @@ from ..runs.partial import PartialRows, command_line
 from ..runs.progress import Progress
 from .models import MODELS
 from .pathways import PATHWAYS, TYPE_CODE
+from .runs import check_model_file
 
 GRID_OMEGA = (0.2, 2.5)  # Hz, paper 3.3.2
 GRID_MU = (0.1, 4.0)
@@ -384,6 +385,7 @@ def run_study(args: argparse.Namespace) -> int:
                          keep_existing=True)
             _print_range(rows)
             return 0
+        check_model_file(params)  # a mistake in it: one line naming it, before any walk
         found = _walk_cells(args, folder, grid_cells(args.n), params)
         if found is None:
             return interrupt.exit_status()
@@ -399,6 +401,7 @@ def run_study(args: argparse.Namespace) -> int:
         return 0
     if args.cpg_command in ("replacement", "alpha"):
         folder = study_folder(study_out(args, args.cpg_command), args.cpg_command)
+        check_model_file(Path(args.params))
         kinds = ["osc"] if args.cpg_command == "replacement" else ["cst", "osc"]
         found = _walk_cells(args, folder, sweep_cells(kinds), Path(args.params))
         if found is None:

@@ -34,6 +34,7 @@ from ...resources import project_dir
 from ...runs import committed
 from ..models import mixing_lines
 from ..pathways import PATHWAYS
+from ..runs import check_model_file
 from .fdb_min_objective import evaluate
 
 
@@ -47,11 +48,25 @@ def check_walk(config: Any, values: dict[str, Any]) -> dict[str, Any]:
 DEFAULT_OUT = Path("runs") / "fdb_min_result" / "best.toml"
 
 
+def reference_file(config: Any) -> Path:
+    """The FBL whose gait is kept: the CONFIG's `reference_params` (relative to the project, as the evaluator reads
+    it)."""
+    return project_dir() / str(config.evaluator.options.get("reference_params", "params/3fbl_passive.toml"))
+
+
+def check_inputs(config: Any) -> None:
+    """The CONFIG's start (its fixed values: the candidate sets the open ones) and reference files, checked before the
+    check walk: a mistake in either is one line naming that file (issue 28), not the scenario's --set."""
+    if config.start is not None:
+        check_model_file(config.start, source=f"{config.start} (the start of {config.source})",
+                         open_names={q.name for q in config.parameters})
+    check_model_file(reference_file(config))
+
+
 def header_text(config: Any, run_dir: Path, record: dict[str, Any], names: tuple[str, ...], done: int,
                 values: dict[str, Any], check: dict[str, Any], history_at: str = "next to the CONFIG") -> str:
     measures = check["objective_measures"]
-    fbl = load_params(project_dir() / str(config.evaluator.options.get("reference_params",
-                                                                       "params/3fbl_passive.toml")))
+    fbl = load_params(reference_file(config))
     design = mixing_lines(values, [p.name for p in PATHWAYS])
     gains = [q.name for q in config.parameters if q.name.startswith("reflex.")]
     reflex = ", ".join(f"{g.split('.', 1)[1]} {float(values[g]):.3f} (FBL {float(fbl[g]):.3f})" for g in gains)
@@ -106,6 +121,7 @@ def ship(args: argparse.Namespace) -> int:
 
     best = best_design(args.config, args.run_dir)
     config, folder, done, names, record = best.config, best.folder, best.generations_done, best.names, best.record
+    check_inputs(config)
     values = best.values
     check = check_walk(config, values)
     if (check["objective_stage"], check["objective_value"]) != (record["stage"], record["value"]):

@@ -354,8 +354,8 @@ def run(args: argparse.Namespace) -> int:
     from ...resources import project_dir
     from ...runs import interrupt
     from ...runs.partial import command_line
+    from ..runs import check_model_file, scenario_with
     from ..runs import run as run_walk
-    from ..runs import scenario_with
     from ..studies import write_csv, write_provenance
 
     rule = KIND_RULES[args.kinds]
@@ -369,6 +369,7 @@ def run(args: argparse.Namespace) -> int:
     for path, what in ((args.out, "--out"), (trials_dir / "trials.csv", "--trials"),
                        (trials_dir / "provenance.json", "--trials")):
         committed.refuse_committed(path, update, what)
+    check_model_file(base)  # a mistake in it: one line naming it, before the reference walk and the trials
     reuse = read_trials(Path(args.reuse)) if args.reuse else None
     write_provenance(trials_dir, args)
     walked: dict[str, dict[str, Any]] = {}

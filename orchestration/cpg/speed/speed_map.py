@@ -102,9 +102,15 @@ def _toml_list(values: Sequence[float]) -> str:
 
 
 def with_speed_map(text: str, speed_map: SpeedMap) -> str:
-    """A parameter file's text with its `[speed_map]` table (the last table, if present) replaced by `speed_map`."""
+    """A parameter file's text with its `[speed_map]` table (if present) removed and `speed_map` as the last table;
+    the tables after an old `[speed_map]` are kept."""
     marker = f"\n[{TABLE}]\n"
-    head = text.split(marker)[0].rstrip("\n") + "\n"
+    head, found, rest = text.partition(marker)
+    if found:
+        after = rest.find("\n[")  # the next table's header ends the old map
+        if after >= 0:
+            head = head.rstrip("\n") + "\n\n" + rest[after + 1:]
+    head = head.rstrip("\n") + "\n"
     return (head + f"\n[{TABLE}]\n# measured by `reflexwalk cpg speedmap` (docs/cpg.md): speed [m/s] -> omega [Hz], "
             "mu\n"
             f"source = \"{speed_map.source}\"\nspeed_m_s = {_toml_list(speed_map.speed_m_s)}\n"

@@ -38,6 +38,7 @@ from ...resources import project_dir
 from ...runs import committed
 from ..models import mixing_lines
 from ..pathways import BY_NAME
+from ..runs import check_model_file
 from ..studies import write_csv
 
 
@@ -85,6 +86,9 @@ def ship(args: argparse.Namespace) -> int:
 
     best = best_design(args.config, args.run_dir)
     config, folder, done, names, record = best.config, best.folder, best.generations_done, best.names, best.record
+    if config.start is not None:  # its fixed values go into the shipped file (the candidate sets the open ones)
+        check_model_file(config.start, source=f"{config.start} (the start of {config.source})",
+                         open_names={q.name for q in config.parameters})
     values = split_design(best.values)
     values = {k: v for k, v in values.items() if not k.endswith(".cst")}
     commands = config.evaluator.options["commands"]

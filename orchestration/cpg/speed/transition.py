@@ -14,7 +14,7 @@ from ...runs.atomic import write_bytes_atomic, write_text_atomic
 from ...runs.folder import OutputFolder
 from ...runs.progress import heartbeat
 from ...scenario import SupraspinalPoint, load_scenario
-from ..runs import run
+from ..runs import check_model_file, run
 
 TRANSITION_FILES = ("speed.png", "summary.json")
 WINDOW_S = 2.0  # moving window of the forward speed (about two strides)
@@ -52,6 +52,7 @@ def run_transition(scenario_path: Path, out_dir: Path | str, duration_s: float |
 
     folder = OutputFolder(out_dir, owned=lambda name: name in TRANSITION_FILES)
     scenario = load_scenario(scenario_path)
+    check_model_file(scenario.params_file)  # its [speed_map] too, which the walk reads only for speed commands
     if duration_s is not None:
         problem = duration_problem(duration_s)
         if problem:
