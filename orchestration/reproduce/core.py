@@ -44,14 +44,7 @@ class Row:
         self.verdict = judge(self.paper, self.project)
 
     def paper_text(self) -> str:
-        v, kind = self.paper["value"], self.paper["kind"]
-        if kind == "range":
-            return f"{v[0]:g} to {v[1]:g}"
-        if kind == "sign":
-            return "increases" if v > 0 else "decreases"
-        if kind == "claim":
-            return "yes"
-        return {"min": ">= ", "max": "<= "}.get(kind, "") + f"{v:g}"
+        return paper_text(self.paper)
 
     def project_text(self) -> str:
         p = self.project
@@ -66,6 +59,18 @@ class Row:
         if self.paper["kind"] == "sign":
             return f"slope {p:+.3g}"
         return f"{p:.3g}"
+
+
+def paper_text(paper: Mapping[str, Any]) -> str:
+    """A paper value as the tables show it: '2.2 to 3.5', '>= 0.98', 'decreases', 'yes'."""
+    v, kind = paper["value"], paper["kind"]
+    if kind == "range":
+        return f"{v[0]:g} to {v[1]:g}"
+    if kind == "sign":
+        return "increases" if v > 0 else "decreases"
+    if kind == "claim":
+        return "yes"
+    return {"min": ">= ", "max": "<= "}.get(kind, "") + f"{v:g}"
 
 
 def _finite(x: Any) -> bool:
@@ -169,7 +174,10 @@ def params_file(name: str) -> Path:
 
 
 def save_figure(fig: Any, out: Path, stem: str) -> None:
-    """PNG and SVG of a matplotlib figure."""
+    """PNG and SVG of a matplotlib figure, which is then closed."""
+    import matplotlib.pyplot as plt
+
     out.mkdir(parents=True, exist_ok=True)
     fig.savefig(out / f"{stem}.png", dpi=110)
     fig.savefig(out / f"{stem}.svg")
+    plt.close(fig)

@@ -18,12 +18,13 @@ from ..cpg.pathways import PATHWAYS
 from ..cpg.speed.transition import WINDOW_S, speed_over_time
 from ..cpg.studies import STUDY_DURATION_S, grid_cells, sensitivity, sweep_cells
 from ..gait.cycles import CycleView
-from ..gait.norms import correlation, geyer_to_clinical_deg
+from ..gait.norms import DEFAULT_NORM, NORM_LABELS, correlation, geyer_to_clinical_deg, norm_band
 from ..params import load_params
 from ..resources import project_dir, scenarios_dir
 from ..runs.channels import JOINTS
 from ..scenario import load_scenario
 from .core import Context, Outcome, Row, paper_values, params_file, read_rows_csv, save_figure, write_rows_csv
+from .figures import annotate_paper, label_axes, mark_paper, paper_label, paper_value, pyplot
 from .walks import recorded_walk, walk_cells
 
 QUICK_S = 8.0
@@ -36,13 +37,9 @@ BASE_NOTE = ("why rows differ: every 3FBL model here is built on the hand-tuned 
              " studies/optimize/paper_fbl/README.md (issue 27 items 1 and 3)")
 
 
-def _plt() -> Any:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+def _number(x: Any) -> float:
+    """A CSV or summary value as a float (NaN for a missing one)."""
+    return math.nan if x is None or x == "" else float(x)
 
 
 def _walked(r: Mapping[str, Any]) -> bool:
@@ -92,16 +89,7 @@ def table3(ctx: Context) -> Outcome:
         check = correlations(result.trace)
         worst, corr = check.worst_muscle_pathway[1], check.correlation
     write_rows_csv(ctx.out / "passive.csv", [{"pathway": k, "r": v} for k, v in corr.items()])
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(9, 4), constrained_layout=True)
-    ax.barh(list(corr), list(corr.values()))
-    ax.axvline(0.98, color="k", ls=":", label="paper: lowest r 0.98")
-    ax.set_xlim(min([0.9, *[v for v in corr.values() if np.isfinite(v)]]), 1.0)
-    ax.tick_params(axis="y", labelsize=6)
-    ax.set_title("Section 3.2.1 passive check: CPG predictor vs feedback (r)")
-    ax.legend()
-    save_figure(fig, ctx.out, "passive")
-    plt.close(fig)
+    save_figure(passive_figure(corr, activity), ctx.out, "passive")
     fdb = next(a for a in activity if a["model"] == "fdb_min")
     maps = []
     for model in TABLE3_MODELS:
@@ -121,6 +109,31 @@ def table3(ctx: Context) -> Outcome:
     ], [BASE_NOTE])
 
 
+def passive_figure(corr: Mapping[str, float], activity: Sequence[Mapping[str, Any]]) -> Any:
+    """Left: the passive CPG predictors' correlation with their feedback (pathway -> r). Right: the feedback
+    activity of each 3FBL model (rows: model, muscle_pct, all_pct), the paper's fdb_min marked."""
+    fig, (ax, bx) = pyplot().subplots(1, 2, figsize=(12, 4.5), constrained_layout=True, width_ratios=(3, 2))
+    ax.barh(list(corr), list(corr.values()), label="this project (passive CPGs)")
+    mark_paper(ax, "table3.passive_min_r", axis="x", label=f"{paper_label('table3.passive_min_r')} (lowest r)")
+    ax.set_xlim(min([0.9, *[v for v in corr.values() if np.isfinite(v)]]), 1.0)
+    ax.tick_params(axis="y", labelsize=6)
+    label_axes(ax, "correlation r, CPG predictor vs its feedback (-)", "predictor (pathway, sensor)",
+               "Section 3.2.1 passive check")
+    ax.legend(fontsize=7, loc="lower left")
+    models = [a["model"] for a in activity]
+    x = np.arange(len(models))
+    bx.bar(x - 0.2, [a["muscle_pct"] for a in activity], 0.4, label="9 muscle-sensor pathways")
+    bx.bar(x + 0.2, [a["all_pct"] for a in activity], 0.4, label=f"all {N_FEEDBACKS} feedbacks")
+    at = models.index("fdb_min") if "fdb_min" in models else 0
+    keys = ("table3.fdb_min_muscle_activity", "table3.fdb_min_all_activity")
+    bx.hlines([paper_value(k) for k in keys], [at - 0.4, at], [at, at + 0.4], colors="k", lw=2.5,
+              label="paper, 3FBL_fdb_min: " + ", ".join(f"{paper_value(k):g} %" for k in keys))
+    bx.set_xticks(x, models, rotation=25, fontsize=7)
+    label_axes(bx, "3FBL model (params/3fbl_*.toml)", "feedback activity (%)", "Section 2.6: feedback activity")
+    bx.legend(fontsize=7, loc="lower left")
+    return fig
+
+
 def table4(ctx: Context) -> Outcome:
     pathways = ctx.pick(["HF_from_HAM_length", "SOL_from_SOL_force", "GAS_from_GAS_force"],
                         [p.name for p in PATHWAYS if p.muscle_sensor])
@@ -130,14 +143,7 @@ def table4(ctx: Context) -> Outcome:
     write_rows_csv(ctx.out / "replacement.csv", rows)
     table = sensitivity(rows)
     write_rows_csv(ctx.out / "sensitivity.csv", table)
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
-    ax.barh([r["pathway"] for r in table], [r["fdb_sen"] for r in table])
-    ax.set_xlim(0, 1)
-    ax.set_xlabel("FDB_sen (first beta whose walk falls; 0 = fully replaceable)")
-    ax.set_title("Table 4: feedback sensitivity, osc predictors")
-    save_figure(fig, ctx.out, "table4")
-    plt.close(fig)
+    save_figure(table4_figure(table), ctx.out, "table4")
     sen = {r["pathway"]: float(r["fdb_sen"]) for r in table}
     ankle = [sen[p] for p in ANKLE_PATHWAYS if p in sen]
     step = 1 / (ctx.pick(3, 11) - 1)
@@ -150,6 +156,27 @@ def table4(ctx: Context) -> Outcome:
             " is replaceable there; the paper's gait 2 is an optimized slope-robust solution,"
             " studies/optimize/paper_fbl/README.md)"),
     ], [BASE_NOTE])
+
+
+def table4_figure(table: Sequence[Mapping[str, Any]]) -> Any:
+    """FDB_sen of each swept pathway (rows: pathway, fdb_sen), the paper's range for HF <- HAM length marked."""
+    fig, ax = pyplot().subplots(figsize=(7.5, 4), constrained_layout=True)
+    names = [r["pathway"] for r in table]
+    ax.barh(names, [float(r["fdb_sen"]) for r in table], label="this project (GH2010 gait)")
+    low, high = paper_value("table4.hf_from_ham_sensitive")
+    label = f"{paper_label('table4.hf_from_ham_sensitive')} (HF <- HAM length, 5 of 7 gaits)"
+    if "HF_from_HAM_length" in names:
+        at = names.index("HF_from_HAM_length")
+        ax.fill_betweenx([at - 0.4, at + 0.4], low, high, color="0.6", alpha=0.5, label=label)
+    else:
+        mark_paper(ax, "table4.hf_from_ham_sensitive", axis="x", label=label)
+    ax.set_xlim(0, 1)
+    ax.tick_params(axis="y", labelsize=7)
+    label_axes(ax, "FDB_sen (-): first beta whose walk falls; 0 = fully replaceable", "pathway (muscle <- sensor)",
+               "Table 4: feedback sensitivity, osc predictors")
+    annotate_paper(ax, ["table4.ankle_replaceable"], loc="lower right")
+    ax.legend(fontsize=7, loc="upper right")
+    return fig
 
 
 def slope(x: Sequence[float], y: Sequence[float]) -> float:
@@ -188,20 +215,7 @@ def fig6(ctx: Context) -> Outcome:
                 spans.append(max(v) - min(v))
         return float(np.mean(spans)) if spans else math.nan
 
-    plt = _plt()
-    fig, axes = plt.subplots(2, 2, figsize=(10, 6), constrained_layout=True, sharex=True)
-    for col, kind in enumerate(("cst", "osc")):
-        for name in pathways:
-            mine = [r for r in rows if r["kind"] == kind and r["pathway"] == name and _walked(r)]
-            for row, key in enumerate(("steady_speed_m_s", "stride_length_m")):
-                axes[row][col].plot([r["beta"] for r in mine], [r[key] for r in mine], "o-", ms=3, label=name)
-        axes[0][col].set_title(f"Figure 6A: IN_cpg^{kind} share (1 - alpha)")
-        axes[0][col].set_ylabel("speed (m/s)")
-        axes[1][col].set_ylabel("stride length (m)")
-        axes[1][col].set_xlabel("CPG share 1 - alpha")
-    axes[0][0].legend(fontsize=6)
-    save_figure(fig, ctx.out, "figure6")
-    plt.close(fig)
+    save_figure(figure6(rows, pathways), ctx.out, "figure6")
     cst, osc = speed_range("cst"), speed_range("osc")
     return Outcome([
         Row("fig6.sol_cst_speed", trend("cst", "SOL_from_SOL_force", "steady_speed_m_s"), "walking cells only"),
@@ -223,6 +237,34 @@ def fig6(ctx: Context) -> Outcome:
                if fallen_share("cst") == 0 else "")),
     ], ["the sweeps run on params/3fbl_passive.toml, the GH2010 gait with passive CPGs (studies/cpg_alpha/README.md);"
         " SOL's speed drops most at the first cst step, so a line fits its stride better than its speed; " + BASE_NOTE])
+
+
+FIG6_NOTES = {("cst", "steady_speed_m_s"): ["fig6.sol_cst_speed", "fig6.hf_cst_speed"],
+              ("cst", "stride_length_m"): ["fig6.sol_cst_stride", "fig6.hf_cst_stride_flat"],
+              ("osc", "steady_speed_m_s"): ["fig6.cst_stronger_than_osc"],
+              ("osc", "stride_length_m"): ["fig6.cst_falls_more"]}
+
+
+def figure6(rows: Sequence[Mapping[str, Any]], pathways: Sequence[str]) -> Any:
+    """Speed and stride length of the walking cells against the CPG share (rows: kind, pathway, beta, fell,
+    steady_speed_m_s, stride_length_m), cst predictors left, osc right; the paper's trends in a box."""
+    fig, axes = pyplot().subplots(2, 2, figsize=(11, 7), constrained_layout=True, sharex=True)
+    for col, kind in enumerate(("cst", "osc")):
+        for name in pathways:
+            mine = [r for r in rows if r["kind"] == kind and r["pathway"] == name and _walked(r)]
+            for row, key in enumerate(("steady_speed_m_s", "stride_length_m")):
+                axes[row][col].plot([float(r["beta"]) for r in mine], [_number(r.get(key)) for r in mine], "o-",
+                                    ms=3, label=name)
+        for row, (key, what) in enumerate((("steady_speed_m_s", "steady speed (m/s)"),
+                                           ("stride_length_m", "stride length (m)"))):
+            ax = axes[row][col]
+            label_axes(ax, "CPG share 1 - alpha (-)", what,
+                       f"Figure 6A: IN_cpg^{kind} predictors" if row == 0 else None)
+            ax.xaxis.set_tick_params(labelbottom=True)
+            annotate_paper(ax, FIG6_NOTES[(kind, key)], loc="lower left")
+            if pathways:
+                ax.legend(fontsize=6, loc="upper right")
+    return fig
 
 
 def r_squared(x: Sequence[float], y: Sequence[float]) -> float:
@@ -259,21 +301,10 @@ def fig7(ctx: Context) -> Outcome:
             for m, r in (("3FBL_fdb_min", fdb), ("FBL (GH2010)", fbl))]
     write_rows_csv(ctx.out / "fdb_min_vs_fbl.csv", rows)
     ok = not fdb.fell and not fbl.fell and fdb.trace is not None and fbl.trace is not None
-    plt = _plt()
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), constrained_layout=True)
-    hip_r = math.nan
-    if ok:
-        for ax, joint in zip(axes, JOINTS, strict=True):
-            a, b = _mean_cycle(fdb.trace, joint), _mean_cycle(fbl.trace, joint)
-            ax.plot(b, label="FBL (GH2010)")
-            ax.plot(a, label="3FBL_fdb_min")
-            ax.set_title(f"Figure 7: {joint} angle (deg, clinical)")
-            ax.set_xlabel("gait cycle (%)")
-            if joint == "hip":
-                hip_r = correlation(a, b)
-        axes[0].legend(fontsize=7)
-    save_figure(fig, ctx.out, "figure7")
-    plt.close(fig)
+    cycles = {m: {j: _mean_cycle(r.trace, j) for j in JOINTS} for m, r in (("FBL (GH2010)", fbl), ("3FBL_fdb_min", fdb))
+              if ok}
+    save_figure(figure7(cycles, {r["model"]: r["steady_speed_m_s"] for r in rows}), ctx.out, "figure7")
+    hip_r = correlation(cycles["3FBL_fdb_min"]["hip"], cycles["FBL (GH2010)"]["hip"]) if ok else math.nan
     v_fdb, v_fbl = rows[0]["steady_speed_m_s"], rows[1]["steady_speed_m_s"]
     change = 100 * (v_fdb / v_fbl - 1) if ok and v_fdb and v_fbl else math.nan
     muscle_r = {m: correlation(_mean_cycle_of(fdb.trace, f"left.{m}.activation"),
@@ -302,13 +333,40 @@ def fig7(ctx: Context) -> Outcome:
         " ankle muscles keep their pattern); " + BASE_NOTE])
 
 
+FIG7_NOTES = {"hip": ["fig7.fdb_min_hip_unchanged"], "knee": ["fig7.knee_peak_later"],
+              "ankle": ["fig7.ankle_shape_kept"]}
+
+
+def figure7(cycles: Mapping[str, Mapping[str, np.ndarray]], speeds: Mapping[str, float | None]) -> Any:
+    """Mean left joint angle cycles (model -> joint -> 101 points, clinical deg) over the human norm, and each
+    model's steady speed (model -> m/s, None if it fell) against the paper's fdb_min speed."""
+    fig, axes = pyplot().subplots(1, 4, figsize=(15, 3.8), constrained_layout=True, width_ratios=(3, 3, 3, 2))
+    pct = np.linspace(0.0, 100.0, 101)
+    for ax, joint in zip(axes[:3], JOINTS, strict=True):
+        band = norm_band(joint)
+        ax.fill_between(band.pct, band.lower, band.upper, color="0.88", label=f"human: {NORM_LABELS[DEFAULT_NORM]}")
+        for model, curves in cycles.items():
+            ax.plot(pct, curves[joint], label=model)
+        label_axes(ax, "gait cycle (%)", f"{joint} angle (deg, clinical: flexion +)", f"Figure 7: {joint} angle")
+        annotate_paper(ax, FIG7_NOTES[joint], loc="title")
+        ax.legend(fontsize=6, loc="upper left" if joint == "knee" else "lower left")
+    bx = axes[3]
+    names = list(speeds)
+    bx.bar(range(len(names)), [v if v is not None else math.nan for v in speeds.values()], color="tab:blue",
+           label="this project")
+    mark_paper(bx, "fig7.fdb_min_speed", label=f"{paper_label('fig7.fdb_min_speed')} m/s (3FBL_fdb_min)")
+    bx.set_xticks(range(len(names)), names, fontsize=7)
+    label_axes(bx, "model", "steady speed (m/s)", "Section 3.3.1: speed")
+    bx.legend(fontsize=6, loc="lower right")
+    return fig
+
+
 def fig8(ctx: Context) -> Outcome:
     n, duration = ctx.pick(3, 11), ctx.pick(7.0, 30.0)
     trends: dict[str, dict[str, float]] = {}
     all_rows = []
-    plt = _plt()
-    fig, axes = plt.subplots(1, len(GRID_MODELS), figsize=(4 * len(GRID_MODELS), 3.6), constrained_layout=True)
-    for ax, model in zip(axes, GRID_MODELS, strict=True):
+    grids = {}
+    for model in GRID_MODELS:
         rows = walk_cells(ctx, grid_cells(n), params_file(f"3fbl_{model}.toml"), duration,
                           checkpoint=f"grid_{model}.csv", study_csv=STUDIES / f"cpg_grid_{model}" / "grid.csv")
         ok = [r for r in rows if _walked(r)]
@@ -321,19 +379,8 @@ def fig8(ctx: Context) -> Outcome:
                          "stride_span": float(np.ptp(lengths) / np.mean(lengths)) if len(lengths) > 1 else math.nan,
                          "stride_per_speed": slope(speeds, [float(r["stride_length_m"]) for r in ok]),
                          "stride_time_per_speed": slope(speeds, [float(r["stride_time_s"]) for r in ok])}
-        omegas = sorted({float(r["omega"]) for r in rows})
-        mus = sorted({float(r["mu"]) for r in rows})
-        grid = np.full((len(mus), len(omegas)), np.nan)
-        for r in ok:
-            grid[mus.index(float(r["mu"])), omegas.index(float(r["omega"]))] = float(r["steady_speed_m_s"])
-        im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis",
-                       extent=(omegas[0], omegas[-1], mus[0], mus[-1]))
-        ax.set_title(f"Figure 8: 3FBL_{model} speed (blank: fell)", fontsize=9)
-        ax.set_xlabel("omega (Hz)")
-        ax.set_ylabel("mu")
-        fig.colorbar(im, ax=ax)
-    save_figure(fig, ctx.out, "figure8")
-    plt.close(fig)
+        grids[model] = rows
+    save_figure(figure8(grids), ctx.out, "figure8")
     write_rows_csv(ctx.out / "grids.csv", all_rows)
     write_rows_csv(ctx.out / "trends.csv", [{"model": m, **t} for m, t in trends.items()])
     fdb_rows = walk_cells(ctx, grid_cells(n), params_file("3fbl_fdb_min.toml"), duration,
@@ -375,6 +422,39 @@ def fig8(ctx: Context) -> Outcome:
     ], [BASE_NOTE])
 
 
+FIG8_NOTES = {"hipA": ["fig8.hipA_speed_with_omega", "fig8.hipA_stride_small"],
+              "hipB": ["fig8.hipB_speed_with_mu", "fig8.hipB_flat_in_omega"],
+              "biArt": ["fig8.biArt_speed_with_mu", "fig8.biArt_stride_with_mu"],
+              "ankle": ["fig8.ankle_speed_with_omega", "fig8.ankle_stride_with_speed"]}
+
+
+def _cell_edges(centres: Sequence[float]) -> tuple[float, float]:
+    """The outer edges of evenly spaced cells around their centres (half a step beyond the first and last)."""
+    half = (centres[-1] - centres[0]) / (len(centres) - 1) / 2 if len(centres) > 1 else 0.5
+    return centres[0] - half, centres[-1] + half
+
+
+def figure8(grids: Mapping[str, Sequence[Mapping[str, Any]]]) -> Any:
+    """The steady speed over the omega x mu cells of each model (model -> rows: omega, mu, fell,
+    steady_speed_m_s; blank where the walker fell), with the paper's trends of that model in a box."""
+    fig, axes = pyplot().subplots(1, len(grids), figsize=(4.2 * len(grids), 4), constrained_layout=True,
+                                  squeeze=False)
+    for ax, (model, rows) in zip(axes[0], grids.items(), strict=True):
+        omegas = sorted({float(r["omega"]) for r in rows})
+        mus = sorted({float(r["mu"]) for r in rows})
+        grid = np.full((len(mus), len(omegas)), np.nan)
+        for r in rows:
+            if _walked(r):
+                grid[mus.index(float(r["mu"])), omegas.index(float(r["omega"]))] = float(r["steady_speed_m_s"])
+        im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis",
+                       extent=(*_cell_edges(omegas), *_cell_edges(mus)) if omegas else None)
+        label_axes(ax, "omega, CPG frequency (Hz)", "mu, CPG amplitude (-)",
+                   f"Figure 8: 3FBL_{model} speed (blank: fell)")
+        fig.colorbar(im, ax=ax).set_label("steady speed (m/s)")
+        annotate_paper(ax, FIG8_NOTES.get(model, []), loc="title")
+    return fig
+
+
 def plane_fit(rows: Sequence[Mapping[str, Any]], key: str) -> tuple[float, float]:
     """(d key / d omega, d key / d mu) of a least-squares plane over the rows (NaN when the cells span no plane)."""
     ok = [r for r in rows if r.get(key) is not None]
@@ -409,17 +489,9 @@ def transition(ctx: Context) -> Outcome:
     write_rows_csv(ctx.out / "plateaus.csv", plateaus)
     write_rows_csv(ctx.out / "speed.csv", [{"time_s": round(float(a), 4), "speed_m_s": float(b)}
                                            for a, b in zip(t, v, strict=True)][::10])
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(8, 3.5), constrained_layout=True)
-    ax.plot(t, v, label="this project")
-    ax.axhspan(0.75, 1.35, color="0.88", label="paper: 0.75 to 1.35 m/s")
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel(f"speed (m/s, {WINDOW_S:g} s window)")
-    ax.set_title(f"speed transition ({scenario.name}{', quick schedule' if ctx.quick else ''})"
-                 + (f": fell at {result.summary.get('fall_time_s')} s" if result.fell else ""))
-    ax.legend(fontsize=8)
-    save_figure(fig, ctx.out, "transition")
-    plt.close(fig)
+    title = (f"speed transition ({scenario.name}{', quick schedule' if ctx.quick else ''})"
+             + (f": fell at {result.summary.get('fall_time_s')} s" if result.fell else ""))
+    save_figure(transition_figure(t, v, plateaus, title), ctx.out, "transition")
     speeds = [p["mean_speed_m_s"] for p in plateaus]
     ok = speeds and not result.fell
     detail = (f"{len(speeds)} plateaus of {scenario.duration_s:g} s 3FBL_hipA walk" if ok
@@ -431,6 +503,19 @@ def transition(ctx: Context) -> Outcome:
             f"{scenario.name}, {scenario.duration_s:g} s" + (f": fell at {result.summary.get('fall_time_s')} s"
                                                              if result.fell else ": walked to the end")),
     ])
+
+
+def transition_figure(t: np.ndarray, v: np.ndarray, plateaus: Sequence[Mapping[str, float]], title: str) -> Any:
+    """The walker's speed over time (WINDOW_S window) and its plateau means against the paper's speed range."""
+    fig, ax = pyplot().subplots(figsize=(8, 3.5), constrained_layout=True)
+    mark_paper(ax, "transition.speed_range", label=f"{paper_label('transition.speed_range')} m/s")
+    ax.plot(t, v, label="this project")
+    if plateaus:
+        ax.hlines([p["mean_speed_m_s"] for p in plateaus], [p["from_s"] for p in plateaus],
+                  [p["to_s"] for p in plateaus], colors="tab:orange", lw=2, label="plateau means")
+    label_axes(ax, "time (s)", f"speed (m/s, {WINDOW_S:g} s window)", title)
+    ax.legend(fontsize=8, loc="lower right")
+    return fig
 
 
 FBL_PUSH_SCENARIO = scenarios_dir() / "walk_flat.toml"
@@ -465,6 +550,31 @@ def _push_rows(ctx: Context, scenario: Any, committed: Any) -> list[dict[str, An
     return sorted(rows, key=lambda r: float(r["value"]))
 
 
+PUSH_KEYS = {"FBL (GH2010)": "pushes.fbl", "3FBL_fdb_min": "pushes.fdb_min"}
+
+
+def pushes_figure(table: Sequence[Mapping[str, Any]], push_s: float) -> Any:
+    """Each push of the sweep (rows: model, value = force in N, fell) survived or not, and the paper's largest
+    recovered push of each model at the same impulse (its 0.25 s force x 0.25 / push_s), both directions."""
+    fig, ax = pyplot().subplots(figsize=(7.5, 3.5), constrained_layout=True)
+    models = list(dict.fromkeys(r["model"] for r in table)) or list(PUSH_KEYS)
+    for fell, colour, label in ((False, "tab:green", "recovered"), (True, "tab:red", "fell")):
+        mine = [(float(r["value"]), models.index(r["model"])) for r in table if (r["fell"] in (True, "True")) == fell]
+        ax.scatter([f for f, _ in mine], [i for _, i in mine], c=colour, s=40, label=label)
+    scale = PAPER_PUSH_S / push_s
+    at = [(i, paper_value(PUSH_KEYS[m]) * scale) for i, m in enumerate(models) if m in PUSH_KEYS]
+    ax.vlines([f * sign for _, f in at for sign in (-1, 1)], [i - 0.3 for i, _ in at for _ in (0, 1)],
+              [i + 0.3 for i, _ in at for _ in (0, 1)], colors="k", lw=2,
+              label=f"paper: largest push recovered ({', '.join(f'{paper_value(k):g} N' for k in PUSH_KEYS.values())}"
+                    f" for {PAPER_PUSH_S:g} s, same impulse)")
+    ax.set_yticks(range(len(models)), models)
+    ax.set_ylim(-0.6, len(models) + 0.2)  # room for the legend above the rows
+    label_axes(ax, f"push force (N, {push_s:g} s on the trunk; - backward, + forward)", "model",
+               "Section 3.3.1: push recovery, FBL against 3FBL_fdb_min")
+    ax.legend(fontsize=7, loc="upper left")
+    return fig
+
+
 def pushes(ctx: Context) -> Outcome:
     """Section 3.3.1: the largest 0.25 s push the FBL and 3FBL_fdb_min recover from. The project's sweep
     (`reflexwalk robustness`) pushes the trunk for 0.2 s from t = 8 s; a force is compared with the paper's at
@@ -482,17 +592,7 @@ def pushes(ctx: Context) -> Outcome:
                   for r in rows if r["study"] == "push"]
         found[model] = largest_push_recovered(rows)
     write_rows_csv(ctx.out / "pushes.csv", table)
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
-    for i, model in enumerate(found):
-        mine = [r for r in table if r["model"] == model]
-        ax.scatter([float(r["value"]) for r in mine], [i] * len(mine),
-                   c=["tab:red" if r["fell"] in (True, "True") else "tab:green" for r in mine], s=40)
-    ax.set_yticks(range(len(found)), list(found))
-    ax.set_xlabel(f"push force (N, {robustness.PUSH_DURATION_S:g} s on the trunk; red: falls)")
-    ax.set_title("Section 3.3.1: push recovery, FBL against 3FBL_fdb_min")
-    save_figure(fig, ctx.out, "pushes")
-    plt.close(fig)
+    save_figure(pushes_figure(table, robustness.PUSH_DURATION_S), ctx.out, "pushes")
     sweep = f"{robustness.PUSH_DURATION_S:g} s pushes"
     return Outcome([
         Row("pushes.fbl", found["FBL (GH2010)"] * scale,

@@ -6,6 +6,7 @@ optimization itself is not rerun here (hours of Dask time, see docs/optimize.md)
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -15,24 +16,16 @@ from ..gait.norms import DEFAULT_NORM, NORM_LABELS, correlation, emg_on_periods,
 from ..runs.channels import MUSCLES
 from ..runs.trace_io import Trace
 from .core import Context, Outcome, Row, params_file, save_figure, write_rows_csv
+from .figures import annotate_paper, label_axes, mark_paper, paper_label, paper_value, pyplot
 from .nmf import nmf, row_correlations
 from .walks import recorded_walk
 
 OPTIMIZED = ("fbl_opt_seed1.toml", "fbl_opt_seed2.toml", "fbl_opt_seed3.toml", "fbl_opt_seed4.toml")
 GH2010 = "gh2010.toml"
-HUMAN_COT = 2.1  # J/(kg m), Weyand et al. 2010 as cited in paper 3.1.1
+HUMAN_COT = paper_value("fig4.human_cot") / 1.25  # J/(kg m), Weyand et al. 2010 (paper 3.1.1: "within 25 %")
 FAMILY_NOTE = ("the optimized solutions here are the 4 small-budget ones (params/fbl_opt_seed*.toml: 3 terrains"
                " x 15 s), not the paper's family of 10; the family by the paper's procedure is under way:"
                " studies/optimize/paper_fbl/README.md (issue 27 item 1)")
-
-
-def _plt() -> Any:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def _walk(ctx: Context, name: str) -> tuple[Trace | None, dict[str, Any]]:
@@ -51,17 +44,7 @@ def fig4(ctx: Context) -> Outcome:
     walking = sorted((r for r in rows if not r["fell"] and r["cot_j_per_kg_m"] is not None),
                      key=lambda r: r["cot_j_per_kg_m"])
     cots = [float(r["cot_j_per_kg_m"]) for r in walking]
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
-    ax.axhspan(2.2, 3.5, color="0.85", label="paper: 10 solutions, 2.2 to 3.5")
-    ax.axhline(HUMAN_COT, color="k", ls="--", lw=1, label="human ~2.1 (Weyand 2010)")
-    ax.bar(range(len(cots)), cots, color="tab:blue", label="this project")
-    ax.set_xticks(range(len(cots)), [r["solution"].removesuffix(".toml") for r in walking], rotation=20)
-    ax.set_ylabel("CoT (J/(kg m))")
-    ax.set_title("Figure 4: cost of transport of optimized FBL solutions")
-    ax.legend(fontsize=8)
-    save_figure(fig, ctx.out, "figure4")
-    plt.close(fig)
+    save_figure(figure4(walking), ctx.out, "figure4")
     span = [min(cots), max(cots)] if cots else [math.nan, math.nan]
     detail = f"{len(walking)} of {len(rows)} optimized solutions walked {ctx.pick(8, 30)} s"
     asym = [float(r["step_asymmetry"]) for r in walking if math.isfinite(r["step_asymmetry"])]
@@ -70,6 +53,21 @@ def fig4(ctx: Context) -> Outcome:
                     Row("fig4.all_stable", bool(rows) and len(walking) == len(rows), detail),
                     Row("fig4.symmetric", max(asym) if asym else math.nan,
                         "|left-to-right step - right-to-left step| / their mean, steady window, worst solution")])
+
+
+def figure4(walking: Sequence[Mapping[str, Any]]) -> Any:
+    """Bars of the walking solutions' CoT (rows: solution, cot_j_per_kg_m) against the paper's range and the human."""
+    cots = [float(r["cot_j_per_kg_m"]) for r in walking]
+    fig, ax = pyplot().subplots(figsize=(6, 4), constrained_layout=True)
+    mark_paper(ax, "fig4.cot_range", label=f"{paper_label('fig4.cot_range')} (10 solutions)")
+    mark_paper(ax, "fig4.human_cot", label=f"{paper_label('fig4.human_cot')} (within 25 % of the human)")
+    ax.axhline(HUMAN_COT, color="k", ls=":", lw=1, label=f"human ~{HUMAN_COT:g} (Weyand 2010)")
+    ax.bar(range(len(cots)), cots, color="tab:blue", label="this project")
+    ax.set_xticks(range(len(cots)), [r["solution"].removesuffix(".toml") for r in walking], rotation=20)
+    label_axes(ax, "optimized FBL solution (parameter file)", "cost of transport (J/(kg m))",
+               "Figure 4: cost of transport of optimized FBL solutions")
+    ax.legend(fontsize=8)
+    return fig
 
 
 def step_asymmetry(summary: dict[str, Any]) -> float:
@@ -104,16 +102,7 @@ def golden(ctx: Context) -> Outcome:
     write_rows_csv(ctx.out / "golden_ratios.csv", rows)
     ok = [r for r in rows if not r["fell"] and all(math.isfinite(r[k]) for k in ("gr0", "gr1", "gr2"))]
     gr = {k: np.array([r[k] for r in ok]) for k in ("gr0", "gr1", "gr2")}
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
-    for i, k in enumerate(("gr0", "gr1", "gr2")):
-        ax.plot(np.full(len(gr[k]), i) + np.linspace(-0.15, 0.15, len(gr[k])), gr[k], "o", label=k.upper())
-    ax.axhline(GOLDEN_RATIO, color="k", ls="--", lw=1, label="golden ratio 1.618")
-    ax.set_xticks(range(3), ["GR0 cycle/stance", "GR1 stance/swing", "GR2 swing/double support"])
-    ax.set_title("Section 3.1.2: gait ratios of the optimized solutions")
-    ax.legend(fontsize=8)
-    save_figure(fig, ctx.out, "golden_ratios")
-    plt.close(fig)
+    save_figure(golden_figure(gr), ctx.out, "golden_ratios")
     n = len(ok)
     values = "; ".join(f"{k.upper()} " + ", ".join(f"{v:.3f}" for v in gr[k]) for k in gr)
     detail = f"{n} of {len(rows)} optimized solutions walked: {values}"
@@ -137,6 +126,19 @@ def golden(ctx: Context) -> Outcome:
         Row("golden.gr2_more_variable", claim(std["gr2"] > std["gr1"]), spread),
     ], [f"GR0 above the golden ratio means a stance shorter than 62 % of the cycle; the paper's reason for its own"
         f" longer swing (no toes: the leg leaves the ground early) holds for this model's foot too; {FAMILY_NOTE}"])
+
+
+def golden_figure(gr: Mapping[str, np.ndarray]) -> Any:
+    """The solutions' GR0, GR1, GR2 (key -> one value per solution) against the golden ratio."""
+    fig, ax = pyplot().subplots(figsize=(6, 4), constrained_layout=True)
+    for i, k in enumerate(("gr0", "gr1", "gr2")):
+        ax.plot(np.full(len(gr[k]), i) + np.linspace(-0.15, 0.15, len(gr[k])), gr[k], "o", label=k.upper())
+    mark_paper(ax, "golden.gr0_sigma", label=f"{paper_label('golden.gr0_sigma')} (golden ratio: GR0, GR1 close to it)")
+    ax.set_xticks(range(3), ["GR0 cycle/stance", "GR1 stance/swing", "GR2 swing/double support"])
+    label_axes(ax, "gait ratio", "ratio of durations (-)", "Section 3.1.2: gait ratios of the optimized solutions")
+    annotate_paper(ax, ["golden.gr1_below", "golden.gr2_above"], loc="upper right")
+    ax.legend(fontsize=8, loc="upper left")
+    return fig
 
 
 def torque_correlation(trace: Trace) -> dict[str, float]:
@@ -183,21 +185,7 @@ def fig5(ctx: Context) -> Outcome:
         rows.append(row)
     write_rows_csv(ctx.out / "correlations.csv", rows)
     ok = [r for r in rows if not r["fell"]]
-    plt = _plt()
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4), constrained_layout=True)
-    labels = [r["solution"].removesuffix(".toml") for r in ok]
-    for ax, prefix, title in ((axes[0], "angle_r_", "joint angle r (A)"), (axes[1], "torque_r_", "joint torque r (C)")):
-        for i, joint in enumerate(("hip", "knee", "ankle")):
-            ax.bar(np.arange(len(ok)) + 0.27 * (i - 1), [r[prefix + joint] for r in ok], 0.27, label=joint)
-        ax.set_xticks(range(len(ok)), labels, rotation=25, fontsize=7)
-        ax.set_ylim(-1, 1)
-        ax.set_title(f"Figure 5{title[-2]}: {title[:-4]} vs human")
-        ax.legend(fontsize=7)
-    if ok:
-        axes[2].bar(MUSCLES, [ok[0][f"emg_share_{m}"] for m in MUSCLES])
-    axes[2].set_title(f"Figure 5E: share of activation in human EMG-on ({labels[0] if labels else '-'})")
-    save_figure(fig, ctx.out, "figure5")
-    plt.close(fig)
+    save_figure(figure5(ok), ctx.out, "figure5")
     gh = next((r for r in ok if r["solution"] == GH2010), {})
     opt = [r for r in ok if r["solution"] != GH2010]
     torque_order = [r["torque_r_ankle"] > max(r["torque_r_hip"], r["torque_r_knee"]) for r in opt]
@@ -233,6 +221,43 @@ def fig5(ctx: Context) -> Outcome:
         Row("fig5.hip_rom_costliest_smaller", rom_claim, rom_detail),
     ], ["the GH2010 rows differ from the paper's port of the same gains: its contact model differs, as the paper"
         f" says of its own (section 2.3); {FAMILY_NOTE}"])
+
+
+FIG5_ANGLE_KEYS = {"hip": "fig5.hip_angle_r", "knee": "fig5.knee_angle_r", "ankle": "fig5.ankle_angle_r"}
+
+
+def figure5(ok: Sequence[Mapping[str, Any]]) -> Any:
+    """Joint angle and torque correlations with human data per walking parameter set (rows: solution,
+    angle_r_<joint>, torque_r_<joint>, emg_share_<muscle>), and the first set's activation inside human EMG-on."""
+    fig, axes = pyplot().subplots(1, 3, figsize=(13, 4.2), constrained_layout=True)
+    labels = [r["solution"].removesuffix(".toml") for r in ok]
+    width = 0.27
+    panels = ((axes[0], "angle_r_", "A", "joint angle"), (axes[1], "torque_r_", "C", "joint torque"))
+    for ax, prefix, panel, what in panels:
+        for i, joint in enumerate(("hip", "knee", "ankle")):
+            ax.bar(np.arange(len(ok)) + width * (i - 1), [r[prefix + joint] for r in ok], width, label=joint)
+        ax.set_xticks(range(len(ok)), labels, rotation=25, fontsize=7)
+        values = [float(r[prefix + j]) for r in ok for j in ("hip", "knee", "ankle")]
+        ax.set_ylim(min([-0.25, *(v - 0.1 for v in values if math.isfinite(v))]), 1.05)
+        label_axes(ax, "parameter set", f"{what} correlation r with human data (-)",
+                   f"Figure 5{panel}: {what} r vs human")
+    # the paper's angle correlations are of the GH2010 gains: short lines over that set's bars
+    at = labels.index(GH2010.removesuffix(".toml")) if GH2010.removesuffix(".toml") in labels else 0
+    centres = [at + width * (i - 1) for i in range(3)]
+    axes[0].hlines([paper_value(FIG5_ANGLE_KEYS[j]) for j in ("hip", "knee", "ankle")],
+                   [c - width / 2 for c in centres], [c + width / 2 for c in centres], colors="k", lw=2.5,
+                   label="paper, GH2010 gains: " + ", ".join(f"{j} {paper_value(k):g}"
+                                                            for j, k in FIG5_ANGLE_KEYS.items()))
+    axes[0].legend(fontsize=7, loc="lower left")
+    annotate_paper(axes[1], ["fig5.ankle_torque_highest"], loc="lower right")
+    axes[1].legend(fontsize=7, loc="lower left")
+    if ok:
+        axes[2].bar(MUSCLES, [ok[0][f"emg_share_{m}"] for m in MUSCLES], label=labels[0])
+    axes[2].set_ylim(0, 1.15)
+    label_axes(axes[2], "muscle (left leg)", "share of activation inside human EMG-on periods (-)",
+               f"Figure 5E: activation in human EMG-on ({labels[0] if labels else '-'})")
+    annotate_paper(axes[2], ["fig5.ankle_muscles_match", "fig5.hf_muscle_match"])
+    return fig
 
 
 def hip_range_of_motion(trace: Trace) -> float:
@@ -293,19 +318,7 @@ def synergies(ctx: Context) -> Outcome:
                 mean_at_4.append(float(np.nanmean(r)))
                 worst_at_4.append(float(np.nanmin(r)))
     write_rows_csv(ctx.out / "nmf.csv", table)
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
-    for name in dict.fromkeys(r["solution"] for r in table):
-        mine = [r for r in table if r["solution"] == name]
-        ax.plot([r["k"] for r in mine], [r["mean_r"] for r in mine], "o-", label=f"{name} (mean)")
-        ax.plot([r["k"] for r in mine], [r["min_r"] for r in mine], "x--", alpha=0.6, label=f"{name} (worst)")
-    ax.axhline(0.98, color="k", lw=1, ls=":", label="paper: 0.98 at k = 4")
-    ax.set_xlabel("synergies k")
-    ax.set_ylabel("correlation, rebuilt vs original")
-    ax.set_title("Section 4: feedback pathways from k NMF synergies")
-    ax.legend(fontsize=6)
-    save_figure(fig, ctx.out, "synergies")
-    plt.close(fig)
+    save_figure(synergies_figure(table), ctx.out, "synergies")
     return Outcome([Row("nmf.four_synergies", min(mean_at_4) if mean_at_4 else math.nan,
                         f"{len(mean_at_4)} optimized solutions, left leg, mean gait cycle of each gated |X_in| "
                         f"(rows scaled to max 1); lowest over the solutions of the mean r; the worst single pathway "
@@ -316,6 +329,20 @@ def synergies(ctx: Context) -> Outcome:
                         "(rows scaled to max 1); lowest over the solutions of the mean r" if mn_at_4 else "no walk")],
                    [f"the feedback pathways are rebuilt less well than the 7 motoneurons: sparse pathways (gated to a"
                     f" short phase) are the worst rebuilt; {FAMILY_NOTE}"])
+
+
+def synergies_figure(table: Sequence[Mapping[str, Any]]) -> Any:
+    """Mean and worst pathway correlation against the number of synergies (rows: solution, k, mean_r, min_r)."""
+    fig, ax = pyplot().subplots(figsize=(6, 4), constrained_layout=True)
+    for name in dict.fromkeys(r["solution"] for r in table):
+        mine = [r for r in table if r["solution"] == name]
+        ax.plot([r["k"] for r in mine], [r["mean_r"] for r in mine], "o-", label=f"{name} (mean)")
+        ax.plot([r["k"] for r in mine], [r["min_r"] for r in mine], "x--", alpha=0.6, label=f"{name} (worst)")
+    mark_paper(ax, "nmf.four_synergies", label=f"{paper_label('nmf.four_synergies')} with 4 synergies")
+    label_axes(ax, "number of synergies k (-)", "correlation r, rebuilt vs original pathway (-)",
+               "Section 4: feedback pathways from k NMF synergies")
+    ax.legend(fontsize=6)
+    return fig
 
 
 def motoneuron_matrix(trace: Trace, leg: str = "left") -> np.ndarray:
