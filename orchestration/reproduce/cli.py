@@ -8,6 +8,9 @@
 Heavy results (Table 4, Figures 6 and 8) run on the Dask pool (`--scheduler ADDRESS`, or a local cluster of
 `--workers` processes) and resume after an interruption (cells.csv in the result folder). `all --resume` keeps
 results already done in their folder, in whichever mode they were run (the table says which).
+
+Ctrl-C or SIGTERM stops with one line that says what was kept and the command that continues: `all` keeps the
+results it finished (continue with `--resume`), a heavy result its walked cells (the same command continues).
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ from pathlib import Path
 
 from ..errors import UserError
 from ..resources import project_dir
+from ..runs import interrupt
+from ..runs.partial import command_line
 from .core import Context, Outcome, Row
 from .registry import BY_NAME, RESULTS
 from .report import STATUS_JSON, Done, reproduction_markdown, write_result
@@ -108,7 +113,26 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--workers {args.workers}: expected at least 1")
     out = Path(args.out)
     names = list(BY_NAME) if args.name == "all" else [args.name]
-    done = []
+    done: list[Done] = []
+    try:
+        _run_results(args, out, names, done)
+    except KeyboardInterrupt:
+        print(_stopped_line(args, out, names, done), file=sys.stderr)
+        return interrupt.exit_status()
+    if args.name == "all":
+        from ..runs.atomic import write_text_atomic
+
+        command = "reflexwalk reproduce " + shlex.join(sys.argv[2:] if len(sys.argv) > 2 else ["all"])
+        text = reproduction_markdown(done, command)
+        write_text_atomic(out / "reproduction.md", text)
+        if args.docs:
+            write_text_atomic(DOCS, text)
+            print(f"wrote {DOCS}")
+    return 0
+
+
+def _run_results(args: argparse.Namespace, out: Path, names: list[str], done: list[Done]) -> None:
+    """Run (or, with --resume, keep) each named result, appending it to `done` as it finishes."""
     for name in names:
         folder = out / name if args.name == "all" else out
         previous = _load_done(name, folder, args.quick) if args.resume else None
@@ -120,13 +144,17 @@ def run(args: argparse.Namespace) -> int:
         print(f"{name}: {folder / 'RESULT.md'}{' (kept)' if previous else ''}")
         _print(d)
         done.append(d)
-    if args.name == "all":
-        from ..runs.atomic import write_text_atomic
 
-        command = "reflexwalk reproduce " + shlex.join(sys.argv[2:] if len(sys.argv) > 2 else ["all"])
-        text = reproduction_markdown(done, command)
-        write_text_atomic(out / "reproduction.md", text)
-        if args.docs:
-            write_text_atomic(DOCS, text)
-            print(f"wrote {DOCS}")
-    return 0
+
+def _stopped_line(args: argparse.Namespace, out: Path, names: list[str], done: list[Done]) -> str:
+    """The one line of a stopped `reproduce`: what is kept and the command that continues."""
+    head = f"reflexwalk reproduce: stopped by {interrupt.received() or 'SIGINT'}"
+    again = command_line(getattr(args, "argv", None) or ["reproduce", *names])
+    if args.name != "all":
+        if BY_NAME[args.name].heavy and any(out.glob("*.csv")):
+            return f"{head}; the cells walked so far are kept in {out}; continue with: {again}"
+        return f"{head}; {out} holds no new result; start again with: {again}"
+    head += f" after {len(done)}/{len(names)} results"
+    if not done:
+        return f"{head}; nothing to keep; start again with: {again}"
+    return f"{head}, kept in {out}; continue with: {again} --resume"
