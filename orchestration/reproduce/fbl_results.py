@@ -136,7 +136,7 @@ def golden_figure(gr: Mapping[str, np.ndarray]) -> Any:
     mark_paper(ax, "golden.gr0_sigma", label=f"{paper_label('golden.gr0_sigma')} (golden ratio: GR0, GR1 close to it)")
     ax.set_xticks(range(3), ["GR0 cycle/stance", "GR1 stance/swing", "GR2 swing/double support"])
     label_axes(ax, "gait ratio", "ratio of durations (-)", "Section 3.1.2: gait ratios of the optimized solutions")
-    annotate_paper(ax, ["golden.gr1_below", "golden.gr2_above"], loc="upper right")
+    annotate_paper(ax, ["golden.gr1_below", "golden.gr2_above"], loc="lower right")
     ax.legend(fontsize=8, loc="upper left")
     return fig
 
