@@ -50,6 +50,19 @@ class CompiledExchange(Protocol):
     q: np.ndarray  # (21,) written by the mechanics before every step() call
     qt: np.ndarray  # (21,)
     force: np.ndarray  # (21,) the generalized forces of the next body step, written by step()
+    # the discrete state step() decided, which the mechanics hands to exudyn (Mechanics._apply_compiled)
+    segment: np.ndarray  # (4,) ground-line segment of each contact point
+    anchor_x: np.ndarray  # (4,) stiction anchor, world x and y, and its coordinate along the line
+    anchor_y: np.ndarray
+    anchor_t: np.ndarray
+    mode: np.ndarray  # (4,) SLIDE 1, STICK 0
+    contact_active: np.ndarray  # (4,) connector switched on
+    ligament_active: np.ndarray  # (ligaments,)
+    forces: np.ndarray  # (4, 2) ground on each contact point (N), for sensors() after the run
+    points: np.ndarray  # (4, 2) contact point positions
+    refresh_jacobian: int
+    jacobians: int
+    extra_iterations: int
 
     def step(self, finish: int, jacobians: int, newton_steps: int, final: int) -> int:
         """One exchange step; returns the bits above."""
