@@ -221,8 +221,14 @@ def _run_and_write(scenario_path: str, out_dir: str, args: argparse.Namespace) -
     overrides = _parse_set(getattr(args, "set", None) or [])
     folder.probe()
     try:
-        with heartbeat(f"reflexwalk {args.command}: {scenario.name}"):  # off a terminal: a line every 20 s
-            result = simulate(scenario, overrides=overrides, progress=sys.stderr.isatty(),
+        simulated = [0.0]  # off a terminal: a line every 20 s with the simulated time and the time left
+
+        def walked(seconds: float) -> None:
+            simulated[0] = seconds
+
+        with heartbeat(f"reflexwalk {args.command}: {scenario.name}",
+                       done=lambda: (simulated[0], scenario.duration_s)):
+            result = simulate(scenario, overrides=overrides, progress=True if sys.stderr.isatty() else walked,
                               master=getattr(args, "master", "native"))
     except RunInterrupted as stop:
         if not getattr(args, "keep_partial", False):

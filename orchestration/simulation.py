@@ -12,7 +12,7 @@ import dataclasses
 import fnmatch
 import math
 import time as wallclock
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -123,6 +123,24 @@ class RunInterrupted(KeyboardInterrupt):
         self.result = result
 
 
+class _ProgressCall:
+    """simulate(progress=function): the function, called with the simulated time; update(1) as a bar's."""
+
+    def __init__(self, report: Callable[[float], None]) -> None:
+        self.report = report
+        self.seconds = 0
+
+    def at(self, simulated_s: float) -> None:
+        self.report(simulated_s)
+
+    def update(self, seconds: int) -> None:  # the Python path's once-per-second call
+        self.seconds += seconds
+        self.report(float(self.seconds))
+
+    def close(self) -> None:
+        pass
+
+
 MASTERS = ("native", "python")
 """The two implementations of the exchange step: the compiled one (orchestration/native, the default) and the
 Python reference path below. Both give the same trace, bit for bit (tests/orchestration/test_native_master.py)."""
@@ -165,13 +183,15 @@ def simulate(
     overrides: Mapping[str, float | int | bool] | None = None,
     fmu_path: Path | None = None,
     record: bool = True,
-    progress: bool = False,
+    progress: bool | Callable[[float], None] = False,
     master: str = "native",
 ) -> RunResult:
     """Run one scenario and return its summary (always) and trace (if `record`).
 
-    `master` chooses the implementation of the exchange step (MASTERS); "native" falls back to "python" where
-    the compiled step cannot be built (no C compiler), and the provenance says which one ran."""
+    `progress`: True shows a progress bar; a function is called with the simulated time (s) as the walk goes
+    (every 0.1 s simulated on the native step, every 1 s on the Python path). `master` chooses the
+    implementation of the exchange step (MASTERS); "native" falls back to "python" where the compiled step
+    cannot be built (no C compiler), and the provenance says which one ran."""
     if master not in MASTERS:
         raise ValueError(f"simulate(master={master!r}): expected one of {MASTERS}")
     fmu_path = Path(fmu_path) if fmu_path is not None else default_fmu_path()
@@ -183,8 +203,10 @@ def simulate(
         why_not = available()
         if why_not is not None:
             master_used = f"python (the compiled step is unavailable: {why_not})"
-    bar = None
-    if progress:
+    bar: Any = None
+    if callable(progress):
+        bar = _ProgressCall(progress)
+    elif progress:
         from tqdm import tqdm
 
         bar = tqdm(total=round(scenario.duration_s), unit="s", desc=scenario.name, leave=False)
@@ -347,8 +369,10 @@ def _step_native(setup: _Setup, outcome: _Outcome, bar: Any) -> None:
 
     recorder = setup.recorder
 
-    def tick() -> bool:  # every 0.1 s simulated: Ctrl-C or SIGTERM (runs/interrupt.py), and the progress bar
-        if bar is not None and exchange.step_index % 1000 == 999:
+    def tick() -> bool:  # every 0.1 s simulated: Ctrl-C or SIGTERM (runs/interrupt.py), and the progress
+        if isinstance(bar, _ProgressCall):
+            bar.at(exchange.step_index * EXCHANGE_STEP_S)
+        elif bar is not None and exchange.step_index % 1000 == 999:
             bar.update(1)
         return interrupt.requested is not None
 

@@ -105,9 +105,11 @@ class Progress:
 
 
 @contextlib.contextmanager
-def heartbeat(what: str, *, interval_s: float | None = None, stream: TextIO | None = None) -> Iterator[None]:
+def heartbeat(what: str, *, interval_s: float | None = None, stream: TextIO | None = None,
+              done: Callable[[], tuple[float, float]] | None = None) -> Iterator[None]:
     """For one long step whose progress is not counted here (one walk: on a terminal `simulate` shows its own
-    bar): off a terminal, a line 'what: 40 s elapsed' every `interval_s` while the block runs; nothing on one."""
+    bar): off a terminal, a line 'what: 40 s elapsed' every `interval_s` while the block runs; nothing on one.
+    `done()` -> (done, total), e.g. simulated seconds of a walk, adds how far it is and the time left."""
     stream = stream if stream is not None else sys.stderr
     if _is_terminal(stream):
         yield
@@ -118,7 +120,14 @@ def heartbeat(what: str, *, interval_s: float | None = None, stream: TextIO | No
 
     def beat() -> None:
         while not stop.wait(interval):
-            print(f"{what}: {duration_text(time.monotonic() - started)} elapsed", file=stream, flush=True)
+            elapsed = time.monotonic() - started
+            line = f"{what}: {duration_text(elapsed)} elapsed"
+            if done is not None:
+                part, total = done()
+                line += f", {part:.0f} of {total:.0f} s simulated"
+                if 0 < part < total:
+                    line += f", about {duration_text(elapsed * (total - part) / part)} left"
+            print(line, file=stream, flush=True)
 
     thread = threading.Thread(target=beat, name="progress heartbeat", daemon=True)
     thread.start()

@@ -91,3 +91,31 @@ def test_a_channel_selection_records_the_same_values_as_the_full_trace() -> None
     assert len(part.names) > 9 and part.time.tobytes() == full.time[::2].tobytes()
     for name in part.names:
         assert part[name].tobytes() == full[name][::2].tobytes(), name
+
+
+def test_progress_function_gets_the_simulated_time_on_both_paths() -> None:
+    # simulate(progress=function): the CLI's progress line off a terminal shows how far the walk is and the time left
+    scenario = dataclasses.replace(load_scenario(FLAT), duration_s=2.0)
+    for master, step in (("native", 0.1), ("python", 1.0)):  # how often each path reports
+        seen: list[float] = []
+        simulate(scenario, record=False, master=master, progress=seen.append)
+        assert seen == sorted(seen) and len(seen) >= 2, master
+        assert 2.0 - step <= seen[-1] <= 2.0 and max(np.diff(seen)) <= step + 1e-9, (master, seen)
+
+
+def test_heartbeat_says_how_far_and_the_time_left() -> None:
+    import io
+    import time as clock
+
+    from reflexwalk.runs.progress import heartbeat
+
+    class Pipe(io.StringIO):
+        def isatty(self) -> bool:
+            return False
+
+    stream = Pipe()
+    with heartbeat("reflexwalk run: walk_flat", interval_s=0.05, stream=stream, done=lambda: (5.0, 20.0)):
+        clock.sleep(0.2)
+    line = stream.getvalue().splitlines()[0]
+    assert line.startswith("reflexwalk run: walk_flat: ") and ", 5 of 20 s simulated, about " in line
+    assert line.endswith(" left")
