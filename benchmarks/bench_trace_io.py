@@ -2,7 +2,8 @@
 
     .venv/bin/python benchmarks/bench_trace_io.py [--repeats 5]
 
-Prints the median and spread of format, write and read times.
+Prints the median and spread of format (compiled rows, and Python's formatting: the same bytes), write and read
+times.
 """
 
 from __future__ import annotations
@@ -26,11 +27,12 @@ def main() -> None:
     rng = np.random.default_rng(0)
     values = np.sin(np.outer(t, rng.uniform(1, 10, 250))) * rng.uniform(0.1, 1000, 250)
     names = [f"s{j}" for j in range(250)]
-    timings: dict[str, list[float]] = {"format": [], "write": [], "read": []}
+    timings: dict[str, list[float]] = {"format": [], "format (Python)": [], "write": [], "read": []}
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "trace.csv"
         for _ in range(args.repeats):
             for key, action in (("format", lambda: format_trace(t, names, values)),
+                                ("format (Python)", lambda: format_trace(t, names, values, native=False)),
                                 ("write", lambda: write_trace(path, t, names, values)),
                                 ("read", lambda: read_trace(path))):
                 start = time.perf_counter()
@@ -39,7 +41,7 @@ def main() -> None:
         size = path.stat().st_size
     print(f"20 s x 1 ms x 250 columns ({size / 1e6:.1f} MB), {args.repeats} repeats")
     for key, values_s in timings.items():
-        print(f"{key:<8} median {statistics.median(values_s):.3f} s  "
+        print(f"{key:<16} median {statistics.median(values_s):.3f} s  "
               f"(min {min(values_s):.3f}, max {max(values_s):.3f})")
 
 

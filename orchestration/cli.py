@@ -286,7 +286,10 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The whole command line, or with `command` (what main() finds in argv) that command's options only: the
+    other commands are listed with their help line but their modules are not imported (they were a fifth of a
+    `reflexwalk run`'s start-up)."""
     parser = argparse.ArgumentParser(
         prog="reflexwalk",
         description="Reflex-based (Geyer & Herr 2010) and CPG-extended (Dzeladini et al. 2014) human walking: "
@@ -351,19 +354,11 @@ def build_parser() -> argparse.ArgumentParser:
     norm_option(p)
     p.set_defaults(func=cmd_report)
 
-    for name, module, help_text in (
-        ("compare", "reflexwalk.compare", "regression-compare two traces (csv-compare tube, cycles)"),
-        ("optimize", "reflexwalk.optimize.cli", "optimize the reflex parameters (PSO / CMA-ES on Dask)"),
-        ("cpg", "reflexwalk.cpg.cli", "3FBL: CPG patterns, passive check, grids and other studies"),
-        ("robustness", "reflexwalk.robustness", "push and initial-speed sweeps of a gait"),
-        ("export", "reflexwalk.export.cli", "the walker as a body FMU, an SSP or a container FMU (issue 30)"),
-    ):
-        _add_module_command(sub, name, module, help_text)
-    # issue 14: animate, view, reproduce (their parsers live in reflexwalk.visual and reflexwalk.reproduce)
-    from .visual.cli import register as register_visual
-
-    register_visual(sub)
-    _add_module_command(sub, "reproduce", "reflexwalk.reproduce.cli", "the seed paper's results beside this project's")
+    for name, module in MODULE_COMMANDS:
+        if command is None or command == name:
+            _add_module_command(sub, name, module)
+        else:
+            sub.add_parser(name, help=name)  # listed in --help (with COMMAND_HELP's line); never parsed
     for name, p in sub.choices.items():
         _describe(p, name)
     for listed in sub._choices_actions:  # `reflexwalk --help` lists each command with its own line's words
@@ -374,14 +369,39 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _add_module_command(sub: Any, name: str, module: str, help_text: str) -> None:
-    """Subcommands implemented in their own modules: each provides configure_parser(p) and run(args)."""
+# Subcommands implemented in their own modules: each module provides configure_parser(p, name) or
+# configure_parser(p), and run(args) (or sets func itself); their help lines are COMMAND_HELP's.
+MODULE_COMMANDS = (
+    ("compare", "reflexwalk.compare"),
+    ("optimize", "reflexwalk.optimize.cli"),
+    ("cpg", "reflexwalk.cpg.cli"),
+    ("robustness", "reflexwalk.robustness"),
+    ("export", "reflexwalk.export.cli"),
+    ("animate", "reflexwalk.visual.cli"),  # issue 14: animate, view, reproduce
+    ("view", "reflexwalk.visual.cli"),
+    ("reproduce", "reflexwalk.reproduce.cli"),
+)
+
+
+def _add_module_command(sub: Any, name: str, module: str) -> None:
     import importlib
 
     mod = importlib.import_module(module)
-    p = sub.add_parser(name, help=help_text, formatter_class=argparse.RawDescriptionHelpFormatter)
-    mod.configure_parser(p)
-    p.set_defaults(func=mod.run)
+    p = sub.add_parser(name, help=name, formatter_class=argparse.RawDescriptionHelpFormatter)
+    if hasattr(mod, "COMMANDS"):  # a module with several commands (visual.cli)
+        mod.configure_parser(p, name)
+    else:
+        mod.configure_parser(p)
+        p.set_defaults(func=mod.run)
+
+
+def _command_in(argv: Sequence[str]) -> str | None:
+    """The subcommand main() will run: the first argument that is not an option (None for `--help` alone)."""
+    known = {name for name, _ in MODULE_COMMANDS} | set(COMMAND_HELP)
+    for arg in argv:
+        if not arg.startswith("-"):
+            return arg if arg in known else None
+    return None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -390,8 +410,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     with interrupt.installed():  # first, so that Ctrl-C while the modules load is a clean stop too
         command = "reflexwalk"
         try:
-            args = build_parser().parse_args(argv)
-            args.argv = list(sys.argv[1:] if argv is None else argv)  # a stopped study's "continue with" line
+            arguments = sys.argv[1:] if argv is None else list(argv)
+            args = build_parser(_command_in(arguments)).parse_args(arguments)
+            args.argv = arguments  # a stopped study's "continue with" line
             command = f"reflexwalk {args.command}"
             return int(args.func(args) or 0)
         except UserError as exc:

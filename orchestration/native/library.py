@@ -1,9 +1,10 @@
 """The compiled exchange step's shared library: where it is, how it is built, and its struct as ctypes sees it.
 
-The library (exchange.c, plain C99 with no Python API) is compiled on first use with the system C compiler
-into `build/native/` of a checkout, or into the user cache folder of an installed reflexwalk, and rebuilt when
-its sources change. `reflexwalk build` builds it beside the FMU. Without a C compiler the master falls back to
-the Python reference path (simulation.py says so in the run's provenance).
+The library (exchange.c, and trace_text.c for the rows of trace.csv; plain C99 with no Python API) is compiled on
+first use with the system C compiler into `build/native/` of a checkout, or into the user cache folder of an
+installed reflexwalk, and rebuilt when its sources change. `reflexwalk build` builds it beside the FMU. Without a
+C compiler the master falls back to the Python reference path (simulation.py says so in the run's provenance),
+and trace files are formatted in Python (the same bytes).
 """
 
 from __future__ import annotations
@@ -22,7 +23,8 @@ from ..errors import UserError
 from ..resources import checkout_root, user_cache_dir
 
 SOURCE_DIR = Path(__file__).resolve().parent
-SOURCES = ("exchange.c", "exchange.h")
+SOURCES = ("exchange.c", "exchange.h", "trace_text.c")
+C_FILES = [name for name in SOURCES if name.endswith(".c")]
 # -ffp-contract=off: no fused multiply-add where Python rounds twice (the bits of both paths must agree)
 CFLAGS = ["-std=c99", "-O2", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
           "-fPIC", "-shared"]
@@ -108,7 +110,7 @@ def library_name() -> str:
 
 
 def compile_library(folder: Path) -> Path:
-    """Compile exchange.c into folder/library_name() (atomically: a concurrent build finds a whole library or
+    """Compile the C files into folder/library_name() (atomically: a concurrent build finds a whole library or
     none); returns its path."""
     cc = compiler()
     if cc is None:
@@ -117,10 +119,10 @@ def compile_library(folder: Path) -> Path:
     target = folder / library_name()
     with tempfile.TemporaryDirectory(dir=folder) as tmp:
         out = Path(tmp) / LIB_NAME
-        result = subprocess.run([cc, *CFLAGS, str(SOURCE_DIR / "exchange.c"), "-o", str(out), "-lm"],
+        result = subprocess.run([cc, *CFLAGS, *(str(SOURCE_DIR / name) for name in C_FILES), "-o", str(out), "-lm"],
                                 capture_output=True, text=True)
         if result.returncode != 0:
-            raise NativeUnavailable(f"{cc} could not build {SOURCE_DIR / 'exchange.c'}: "
+            raise NativeUnavailable(f"{cc} could not build {', '.join(C_FILES)} in {SOURCE_DIR}: "
                                     f"{result.stderr.strip()[-800:]}")
         os.replace(out, target)
     return target

@@ -8,27 +8,27 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import LineCollection
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from reflexwalk.mechanics import BodyParameters, Terrain
+from reflexwalk.mechanics.kinematics import BodyLayout, stick_figure
 
-from reflexwalk.mechanics import BodyParameters, Terrain  # noqa: E402
-from reflexwalk.mechanics.kinematics import BodyLayout, stick_figure  # noqa: E402
-
-from ..gait import symmetry  # noqa: E402
-from ..gait.cycles import CycleView, human_norm_scores  # noqa: E402
-from ..gait.metrics import BODY_WEIGHT_N  # noqa: E402
-from ..gait.norms import (  # noqa: E402
+from ..gait import symmetry
+from ..gait.cycles import CycleView, human_norm_scores
+from ..gait.metrics import BODY_WEIGHT_N
+from ..gait.norms import (
     DEFAULT_NORM,
     NORM_LABELS,
     emg_on_periods,
     geyer_to_clinical_deg,
     norm_band,
 )
-from .atomic import write_bytes_atomic  # noqa: E402
-from .channels import MUSCLES, SEGMENTS  # noqa: E402
-from .trace_io import Trace  # noqa: E402
+from .atomic import write_bytes_atomic
+from .channels import MUSCLES, SEGMENTS
+from .trace_io import Trace
 
 PCT = np.linspace(0.0, 100.0, 101)
 SIDE_STYLE = {"left": dict(color="tab:blue", ls="-"), "right": dict(color="tab:red", ls="--")}
@@ -56,13 +56,16 @@ def _stick_figures(ax: Any, trace: Trace, views: dict[str, CycleView], terrain: 
     times = np.arange(t0, t1 + 1e-9, 0.08)
     poses = np.stack([[np.interp(times, trace.time, trace[f"pose.{seg}.{a}"]) for a in ("x", "y", "angle")]
                       for seg in SEGMENTS])  # (7, 3, n)
-    cmap = plt.get_cmap("viridis")
-    for k in range(len(times)):
-        colour = cmap(k / max(1, len(times) - 1))
-        ends = stick_figure(layout, poses[:, :, k])  # (7, 2 ends, xy)
-        for b, segment in enumerate(SEGMENTS):
-            ax.plot(ends[b, :, 0], ends[b, :, 1], color=colour, alpha=0.85,
-                    lw=0.9 if segment.startswith("right") else 1.8)
+    cmap = matplotlib.colormaps["viridis"]
+    # one collection per leg width instead of a line per segment and pose (190 artists drew in 0.15 s)
+    thin = np.array([segment.startswith("right") for segment in SEGMENTS])
+    figures = [stick_figure(layout, poses[:, :, k]) for k in range(len(times))]  # each (7, 2 ends, xy)
+    colours = [cmap(k / max(1, len(times) - 1)) for k in range(len(times))]
+    for selected, width in ((thin, 0.9), (~thin, 1.8)):
+        ax.add_collection(LineCollection([ends[b] for ends in figures for b in np.flatnonzero(selected)],
+                                         colors=[c for c in colours for _ in range(int(selected.sum()))],
+                                         linewidths=width, alpha=0.85))
+    ax.autoscale_view()
     x0, x1 = ax.get_xlim()
     ground_x = np.linspace(x0, x1, 400)
     ground_y = terrain.height(ground_x) if terrain is not None else np.zeros_like(ground_x)
@@ -108,7 +111,9 @@ def render_report(trace: Trace, summary: dict[str, Any], title: str, terrain: Te
         scores = human_norm_scores(trace, norm)
     # fixed margins instead of constrained_layout, which measured every text of the 20 panels several times
     # (0.65 of the report's 1.65 s)
-    fig = plt.figure(figsize=(16, 15), layout="none")
+    # a Figure of its own rather than pyplot's: no global state, and pyplot's import is a tenth of a `run`'s start-up
+    fig = Figure(figsize=(16, 15), layout="none")
+    FigureCanvasAgg(fig)
     grid = fig.add_gridspec(5, 4, height_ratios=[1, 1, 1, 1.1, 0.9], left=0.045, right=0.99, top=0.9, bottom=0.04,
                             hspace=0.45, wspace=0.2)
     fig.suptitle(title + _headline(summary), fontsize=12)
@@ -173,15 +178,14 @@ def render_report(trace: Trace, summary: dict[str, Any], title: str, terrain: Te
         ax.plot(trace.time[window - 1:], np.convolve(vx, np.ones(window) / window, mode="valid"),
                 color="k", lw=1.5, label="1 s moving average")
     for side, view in views.items():
-        for td in view.events.touchdown:
-            ax.axvline(td, color=SIDE_STYLE[side]["color"], lw=0.3, alpha=0.4)
+        ax.vlines(view.events.touchdown, 0, 1, transform=ax.get_xaxis_transform(), color=SIDE_STYLE[side]["color"],
+                  lw=0.3, alpha=0.4)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("forward speed (m/s)")
     ax.legend(fontsize=8, loc="lower right")
 
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=80)
-    plt.close(fig)
     return buffer.getvalue()
 
 

@@ -25,6 +25,8 @@ stay readable (``784.8``) and about 35 % smaller than with ``repr``, which also 
 long. Measured (20 s at 1 ms, 250 columns, 62 MB; medians of 5 on the shared 2-core machine under
 load): formatting 1.2 to 1.3 s CPU, repr 3 s; a NumPy-vectorised exponent-form writer was tried and
 gained only 20 % for 30 % larger, less readable files, so it was not kept (docs/compare.md).
+Since issue 26 the rows are formatted by the compiled library of the native step (native/trace_text.c, the
+same bytes, about 5 times faster: `benchmarks/bench_trace_io.py`); without a C compiler Python formats them.
 """
 
 from __future__ import annotations
@@ -37,7 +39,8 @@ from pathlib import Path
 
 import numpy as np
 
-from reflexwalk.runs.atomic import write_text_atomic
+from reflexwalk.native import trace_text
+from reflexwalk.runs.atomic import write_bytes_atomic
 
 TIME_COLUMN = "time"
 VALUE_FORMAT = "%.10g"  # see the module docstring for why ten significant digits
@@ -182,8 +185,10 @@ def read_trace(path: Path | str) -> Trace:
     return Trace(time=time, names=names, values=np.ascontiguousarray(data[:, 1:]), source=where)
 
 
-def format_trace(time: np.ndarray, names: Sequence[str], values: np.ndarray) -> str:
-    """The exact text write_trace puts in a file (deterministic for the same data)."""
+def format_trace(time: np.ndarray, names: Sequence[str], values: np.ndarray, *, native: bool = True) -> bytes:
+    """The exact bytes write_trace puts in a file (deterministic for the same data). The rows come from the
+    compiled formatter (native/trace_text.c) when it is available and `native`, else from Python's own
+    formatting: the same bytes (tests/orchestration/test_trace_text.py)."""
     time = np.asarray(time, dtype=np.float64)
     values = np.asarray(values, dtype=np.float64)
     if time.ndim != 1:
@@ -196,15 +201,18 @@ def format_trace(time: np.ndarray, names: Sequence[str], values: np.ndarray) -> 
     _check_names(names, "write_trace")
     _check_time(time, "write_trace")
     _check_finite(np.column_stack([time, values]), names, "write_trace (data row numbers + 1)")
-    header = ",".join(f'"{n}"' for n in (TIME_COLUMN, *names))
-    row_format = ",".join(["%r", *[VALUE_FORMAT] * len(names)])
-    rows = (row_format % tuple(row) for row in np.column_stack([time, values]).tolist())
-    return header + "\n" + "\n".join(rows) + "\n"
+    header = ",".join(f'"{n}"' for n in (TIME_COLUMN, *names)).encode("utf-8") + b"\n"
+    rows = trace_text.format_rows(time, values) if native else None
+    if rows is None:
+        row_format = ",".join(["%r", *[VALUE_FORMAT] * len(names)])
+        rows = "".join(row_format % tuple(row) + "\n"
+                       for row in np.column_stack([time, values]).tolist()).encode("ascii")
+    return header + rows
 
 
 def write_trace(path: Path | str, time: np.ndarray, names: Sequence[str], values: np.ndarray) -> None:
     """Write a trace atomically and deterministically (see the module docstring for the format)."""
-    write_text_atomic(path, format_trace(time, names, values))
+    write_bytes_atomic(path, format_trace(time, names, values))
 
 
 def write_trace_object(path: Path | str, trace: Trace) -> None:

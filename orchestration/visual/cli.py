@@ -86,15 +86,12 @@ def run_view(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS = (
-    ("animate", "the walker of a run as an MP4 or GIF", configure_animate, run_animate),
-    ("view", "a run as one interactive HTML page (walker playback + plots)", configure_view, run_view),
-)
+COMMANDS = (("animate", configure_animate, run_animate), ("view", configure_view, run_view))
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the visual subcommands to the `reflexwalk` parser."""
-    for name, help_text, configure, func in COMMANDS:
-        p = sub.add_parser(name, help=help_text, formatter_class=argparse.RawDescriptionHelpFormatter)
-        configure(p)
-        p.set_defaults(func=func)
+def configure_parser(p: argparse.ArgumentParser, name: str) -> None:
+    """The options of the visual subcommand `name` of the `reflexwalk` parser."""
+    for command, configure, func in COMMANDS:
+        if command == name:
+            configure(p)
+            p.set_defaults(func=func)

@@ -55,3 +55,15 @@ def test_the_command_list_says_what_each_command_help_says() -> None:
 
 def test_every_command_has_its_help_line() -> None:
     assert sorted(c[0] for c in COMMANDS if len(c) == 1) == sorted(COMMAND_HELP)
+
+
+def test_a_command_imports_only_its_own_module() -> None:
+    """`reflexwalk run` does not pay for importing the optimizer, the 3FBL studies or the exporter (start-up)."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from reflexwalk.cli import build_parser; build_parser('run').parse_args(['run', 'x']); "
+            "print(' '.join(m for m in ('reflexwalk.optimize.cli', 'reflexwalk.cpg.cli', 'reflexwalk.export.cli', "
+            "'reflexwalk.compare.command', 'reflexwalk.reproduce.cli', 'matplotlib.pyplot') if m in sys.modules))")
+    loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert loaded == []
