@@ -1,0 +1,14 @@
+#!/bin/sh
+# Run (or continue) the given seeds of the family one after the other on one worker, e.g. one queue per core:
+#   nohup studies/optimize/paper_fbl/run_queue.sh 03 05 07 09 > /tmp/queue_a.log 2>&1 &
+#   nohup studies/optimize/paper_fbl/run_queue.sh 04 06 08 10 > /tmp/queue_b.log 2>&1 &
+# A seed with a checkpoint continues exactly (--resume), one without starts cleanly. A SIGTERM to
+# this script's process group stops the running seed after its last complete generation is checkpointed.
+set -e
+cd "$(dirname "$0")/../../.."
+for seed in "$@"; do
+    out="studies/optimize/paper_fbl/seed$seed"
+    resume=""
+    if [ -f "$out/checkpoint.json" ]; then resume="--resume"; fi
+    .venv/bin/reflexwalk optimize "studies/optimize/paper_fbl/seed$seed.toml" --out "$out" --workers 1 $resume
+done
