@@ -191,8 +191,9 @@ def cmd_init(args: argparse.Namespace) -> int:
 
     check_folder_path(args.dir, args.dir, "expected a new folder for init")
     target = Path(args.dir)
-    pairs = [(src, target / folder.name / src.name) for folder in (scenarios_dir(), params_dir())
-             for src in sorted(folder.iterdir()) if src.is_file()]
+    pairs = [(src, target / folder.name / src.relative_to(folder)) for folder in (scenarios_dir(), params_dir())
+             for pattern in ("*", "*/*.toml", "*/README.md")  # the families of params/ (fbl_paper/) too
+             for src in sorted(folder.glob(pattern)) if src.is_file()]
     existing = [str(dst) for _, dst in pairs if dst.exists()]
     if existing:
         raise UserError(f"{existing[0]}: already exists ({len(existing)} of the example files do); "

@@ -114,16 +114,20 @@ def default_fmu_path() -> Path:
 
 
 def shipped_names(folder: Path) -> list[str]:
-    return sorted(p.stem for p in folder.glob("*.toml"))
+    """NAME of every `folder`/NAME.toml, and FAMILY/NAME of the families in its subfolders (fbl_paper/sol01)."""
+    families = [f"{p.parent.name}/{p.stem}" for p in folder.glob("*/*.toml")]
+    return sorted([p.stem for p in folder.glob("*.toml")] + families)
 
 
 def shipped_file(folder: Path, text: str | Path) -> Path | None:
-    """The shipped file `folder`/NAME.toml that a bare name ("walk_slopes", "fbl_opt_seed1.toml") names, or None
-    (a path with a folder in it, or no such file)."""
+    """The shipped file that a name names: `folder`/NAME.toml for a bare name ("walk_slopes", "fbl_opt_seed1.toml"),
+    `folder`/FAMILY/NAME.toml for "fbl_paper/sol01"; None for any other path or no such file."""
     path = Path(text)
     name = path.name[:-5] if path.name.endswith(".toml") else path.name
-    candidate = folder / f"{name}.toml"
-    return candidate if path.parent == Path(".") and candidate.is_file() else None
+    if len(path.parts) not in (1, 2) or ".." in path.parts or path.is_absolute():
+        return None
+    candidate = folder / path.parent / f"{name}.toml"
+    return candidate if candidate.is_file() else None
 
 
 def _resolve(text: str | Path, folder: Path, what: str, shipped: str) -> Path:

@@ -15,17 +15,35 @@ from ..gait.cycles import CycleView, joint_angle_correlation
 from ..gait.norms import DEFAULT_NORM, NORM_LABELS, correlation, emg_on_periods, joint_moment_band
 from ..runs.channels import MUSCLES
 from ..runs.trace_io import Trace
-from .core import Context, Outcome, Row, params_file, save_figure, write_rows_csv
+from .core import PARAMS, Context, Outcome, Row, params_file, save_figure, write_rows_csv
 from .figures import annotate_paper, label_axes, mark_paper, paper_label, paper_value, pyplot
 from .nmf import nmf, row_correlations
 from .walks import recorded_walk
 
-OPTIMIZED = ("fbl_opt_seed1.toml", "fbl_opt_seed2.toml", "fbl_opt_seed3.toml", "fbl_opt_seed4.toml")
+SMALL_BUDGET = ("fbl_opt_seed1.toml", "fbl_opt_seed2.toml", "fbl_opt_seed3.toml", "fbl_opt_seed4.toml")
+FAMILY = "fbl_paper"  # params/fbl_paper/sol01.toml ...: the family by the paper's procedure (issue 27)
+FAMILY_SIZE = 10
 GH2010 = "gh2010.toml"
 HUMAN_COT = paper_value("fig4.human_cot") / 1.25  # J/(kg m), Weyand et al. 2010 (paper 3.1.1: "within 25 %")
-FAMILY_NOTE = ("the optimized solutions here are the 4 small-budget ones (params/fbl_opt_seed*.toml: 3 terrains"
-               " x 15 s), not the paper's family of 10; the family by the paper's procedure is under way:"
-               " studies/optimize/paper_fbl/README.md (issue 27 item 1)")
+
+
+def optimized() -> tuple[str, ...]:
+    """The optimized FBL solutions these results walk: the paper-procedure family once any of it is shipped
+    (ordered by CoT as the paper's Figure 4), else the 4 small-budget solutions."""
+    family = sorted((PARAMS / FAMILY).glob("sol[0-9][0-9].toml"))
+    return tuple(f"{FAMILY}/{p.name}" for p in family) if family else SMALL_BUDGET
+
+
+def family_note() -> str:
+    """Which solutions the results walk, for every FBL result's notes."""
+    names = optimized()
+    if names == SMALL_BUDGET:
+        return ("the optimized solutions here are the 4 small-budget ones (params/fbl_opt_seed*.toml: 3 terrains"
+                " x 15 s), not the paper's family of 10; the family by the paper's procedure is under way:"
+                " studies/optimize/paper_fbl/README.md (issue 27 item 1)")
+    return (f"the optimized solutions are the {len(names)} of {FAMILY_SIZE} of the paper-procedure family finished"
+            f" so far (params/fbl_paper/, studies/optimize/paper_fbl/README.md: 12 particles x 40 generations,"
+            f" 1/7.5 of the paper's assumed budget)")
 
 
 def _walk(ctx: Context, name: str) -> tuple[Trace | None, dict[str, Any]]:
@@ -35,7 +53,7 @@ def _walk(ctx: Context, name: str) -> tuple[Trace | None, dict[str, Any]]:
 
 def fig4(ctx: Context) -> Outcome:
     rows = []
-    for name in OPTIMIZED:
+    for name in optimized():
         _, s = _walk(ctx, name)
         rows.append({"solution": name, "fell": s.get("fell"), "cot_j_per_kg_m": s.get("cot_j_per_kg_m"),
                      "steady_speed_m_s": s.get("steady_speed_m_s"), "duration_s": s.get("duration_s"),
@@ -93,7 +111,7 @@ def golden(ctx: Context) -> Outcome:
     """Section 3.1.2: GR0 = cycle / stance, GR1 = stance / swing, GR2 = swing / double support of the optimized
     solutions (the walk summary's gr0, gr1, gr2)."""
     rows = []
-    for name in OPTIMIZED:
+    for name in optimized():
         _, s = _walk(ctx, name)
         if s.get("fell"):
             rows.append({"solution": name, "fell": True})
@@ -125,7 +143,7 @@ def golden(ctx: Context) -> Outcome:
         Row("golden.gr2_above", claim(mean["gr2"] > GOLDEN_RATIO), f"mean GR2 {mean['gr2']:.3f}"),
         Row("golden.gr2_more_variable", claim(std["gr2"] > std["gr1"]), spread),
     ], [f"GR0 above the golden ratio means a stance shorter than 62 % of the cycle; the paper's reason for its own"
-        f" longer swing (no toes: the leg leaves the ground early) holds for this model's foot too; {FAMILY_NOTE}"])
+        f" longer swing (no toes: the leg leaves the ground early) holds for this model's foot too; {family_note()}"])
 
 
 def golden_figure(gr: Mapping[str, np.ndarray]) -> Any:
@@ -171,7 +189,7 @@ def emg_agreement(trace: Trace) -> dict[str, float]:
 
 def fig5(ctx: Context) -> Outcome:
     rows = []
-    for name in (GH2010, *OPTIMIZED):
+    for name in (GH2010, *optimized()):
         trace, s = _walk(ctx, name)
         if trace is None or s.get("fell"):
             rows.append({"solution": name, "fell": True})
@@ -220,7 +238,7 @@ def fig5(ctx: Context) -> Outcome:
             f"ankle angle r below hip and knee in {ankle_low} of {len(opt)} optimized solutions"),
         Row("fig5.hip_rom_costliest_smaller", rom_claim, rom_detail),
     ], ["the GH2010 rows differ from the paper's port of the same gains: its contact model differs, as the paper"
-        f" says of its own (section 2.3); {FAMILY_NOTE}"])
+        f" says of its own (section 2.3); {family_note()}"])
 
 
 FIG5_ANGLE_KEYS = {"hip": "fig5.hip_angle_r", "knee": "fig5.knee_angle_r", "ankle": "fig5.ankle_angle_r"}
@@ -298,7 +316,7 @@ def synergies(ctx: Context) -> Outcome:
     mean_at_4: list[float] = []
     overall_at_4: list[float] = []
     mn_at_4: list[float] = []
-    for name in OPTIMIZED:
+    for name in optimized():
         trace, s = _walk(ctx, name)
         if trace is None or s.get("fell"):
             continue
@@ -328,7 +346,7 @@ def synergies(ctx: Context) -> Outcome:
                         f"{len(mn_at_4)} optimized solutions, left leg, mean gait cycle of the 7 muscle stimulations "
                         "(rows scaled to max 1); lowest over the solutions of the mean r" if mn_at_4 else "no walk")],
                    [f"the feedback pathways are rebuilt less well than the 7 motoneurons: sparse pathways (gated to a"
-                    f" short phase) are the worst rebuilt; {FAMILY_NOTE}"])
+                    f" short phase) are the worst rebuilt; {family_note()}"])
 
 
 def synergies_figure(table: Sequence[Mapping[str, Any]]) -> Any:

@@ -7,7 +7,8 @@ from .core import Result
 
 RESULTS: tuple[Result, ...] = (
     Result("fig4", "CoT of the optimized FBL solutions", "Figure 4, section 3.1.1",
-           "reflexwalk optimize studies/optimize/... (committed: params/fbl_opt_seed*.toml)", fbl_results.fig4),
+           "studies/optimize/paper_fbl/run_queue.sh, finish.sh, ship.py (committed: params/fbl_paper/sol*.toml)",
+           fbl_results.fig4),
     Result("golden", "golden ratios GR0, GR1, GR2 of the optimized FBL solutions", "section 3.1.2",
            "reflexwalk run scenarios/walk_flat.toml --params params/<solution>.toml (summary gr0, gr1, gr2)",
            fbl_results.golden),

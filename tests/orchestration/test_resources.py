@@ -51,8 +51,9 @@ def test_unknown_name_lists_the_shipped_ones(capsys: pytest.CaptureFixture[str])
 def test_init_copies_the_examples_and_they_run_from_there(tmp_path: Path) -> None:
     assert main(["init", str(tmp_path / "mine")]) == 0
     for folder in ("scenarios", "params"):
-        for src in (REPO / folder).iterdir():
-            assert (tmp_path / "mine" / folder / src.name).read_bytes() == src.read_bytes()
+        files = [*(REPO / folder).glob("*"), *(REPO / folder).glob("*/*.toml")]  # with families (fbl_paper/)
+        for src in (f for f in files if f.is_file()):
+            assert (tmp_path / "mine" / folder / src.relative_to(REPO / folder)).read_bytes() == src.read_bytes()
     # the copied scenario finds the copied parameter file, not the checkout's
     copied = load_scenario(tmp_path / "mine" / "scenarios" / "walk_slopes.toml")
     assert copied.params_file == (tmp_path / "mine" / "params" / "gh2010.toml").resolve()

@@ -18,7 +18,7 @@ from reflexwalk.reproduce import cpg_results, fbl_results
 from reflexwalk.reproduce.core import save_figure
 from reflexwalk.runs.channels import MUSCLES
 
-SOLUTIONS = ("gh2010.toml", *fbl_results.OPTIMIZED)
+SOLUTIONS = ("gh2010.toml", *fbl_results.optimized())
 
 
 def _fbl_rows() -> list[dict[str, Any]]:
