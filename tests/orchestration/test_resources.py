@@ -72,3 +72,15 @@ def test_build_hash_names_do_not_depend_on_the_layout(tmp_path: Path, monkeypatc
     monkeypatch.setattr(build, "CONTROLLER_DIR", copy)
     assert [name for name, _ in build._input_files()] == names
 
+
+
+def test_a_shipped_family_member_resolves_by_name() -> None:
+    """`--params fbl_paper/sol01` names params/fbl_paper/sol01.toml (issue 27's family); paths out of params/ do not."""
+    from reflexwalk.resources import params_dir, shipped_file
+
+    family = sorted((params_dir() / "fbl_paper").glob("sol*.toml"))
+    assert family, "params/fbl_paper/ ships at least one solution"
+    assert shipped_file(params_dir(), f"fbl_paper/{family[0].stem}") == family[0]
+    assert shipped_file(params_dir(), f"fbl_paper/{family[0].name}") == family[0]
+    assert shipped_file(params_dir(), "../params/gh2010") is None
+    assert shipped_file(params_dir(), "fbl_paper/sol99") is None
