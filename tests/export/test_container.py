@@ -65,3 +65,30 @@ def test_fmpy_simulates_it_three_seconds_as_the_native_master(walker_fmu: Path, 
         assert np.array_equal(result[name][:-1], column(name)[1:]), name
     assert result["body.hip.height"].min() > 0.8
     assert result["body.com.x"][-1] > 3.0
+
+
+def test_libcosim_runs_the_container_as_the_native_master(walker_fmu: Path, walk_flat: Scenario) -> None:
+    """libcosim steps the FMUs of an SSP in parallel (a 1 ms longer loop delay, docs/fmu_walker.md); the container
+    as its one slave keeps the master's order inside, so libcosim walks the native master's walk bit for bit.
+    Its observer reads the values after each step: row k is the master's row k + 1."""
+    pytest.importorskip("libcosimpy", reason="libcosim runs through libcosimpy")
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    log_output_level(CosimLogLevel.ERROR)
+    execution = CosimExecution.from_step_size(step_size=1_000_000)  # ns
+    index = execution.add_local_slave(local_slave=CosimLocalSlave(fmu_path=str(walker_fmu), instance_name="walker"))
+    refs = {v.name.decode(): v.reference for v in execution.slave_variables(index)}
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer=observer)
+    names = [*ch.TORQUES, "body.com.x", "body.com.vx"]
+    rows = []
+    for _ in range(2000):
+        assert execution.step()
+        rows.append(observer.last_real_values(index, [refs[n] for n in names]))
+    reference = simulate(dataclasses.replace(walk_flat, duration_s=2.0), master="native").trace
+    expected = np.column_stack([reference.values[1:, reference.names.index(n)] for n in names])
+    assert np.array_equal(np.array(rows), expected)
+    assert rows[-1][names.index("body.com.x")] > 2.0
