@@ -23,6 +23,17 @@ PARAMS = params_dir()
 WALK = scenarios_dir() / "walk_flat.toml"
 
 
+EXPLANATIONS = Path(__file__).resolve().parent / "explanations.toml"
+EXPLANATION_KINDS = ("simulator", "missing detail", "disagreement", "model choice", "budget")
+
+
+@lru_cache(maxsize=1)
+def explanations() -> dict[str, dict[str, str]]:
+    """'fig4.human_cot' -> {study, kind, reason}: why that row differs (explanations.toml)."""
+    with open(EXPLANATIONS, "rb") as fh:
+        return tomllib.load(fh)
+
+
 @lru_cache(maxsize=1)
 def paper_values() -> dict[str, dict[str, Any]]:
     """'fig4.cot_range' -> its table in paper_values.toml."""
