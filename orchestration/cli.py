@@ -23,7 +23,7 @@ EXAMPLES = """\
 examples:
   reflexwalk walk                                   build if needed, walk 20 s on flat ground -> runs/walk/
   reflexwalk run scenarios/push.toml --out runs/push
-  reflexwalk run walk_slopes --params fbl_opt_seed1 shipped scenario and parameter set by name -> runs/walk_slopes/
+  reflexwalk run walk_slopes --params fbl_paper/sol01  shipped scenario and parameter set by name -> runs/walk_slopes/
   reflexwalk init my_study                          copy the shipped scenarios/ and params/ into my_study/
   reflexwalk run scenarios/walk_slopes.toml --out runs/slopes --seed 3 --duration 30
   reflexwalk run scenarios/walk_flat.toml --out runs/k --set reflex.G_VAS=1.2 --set reflex.k_d=0.2
@@ -44,7 +44,7 @@ COMMAND_HELP = {
               ("reflexwalk build", "reflexwalk build --platforms all --fmi3")),
     "run": ("Run one scenario and write its run folder: trace, provenance, summary and report.",
             ("reflexwalk run scenarios/push.toml --out runs/push",
-             "reflexwalk run walk_slopes --params fbl_opt_seed1 --duration 10")),
+             "reflexwalk run walk_slopes --params fbl_paper/sol01 --duration 10")),
     "walk": ("Walk on flat ground with the Geyer & Herr 2010 gains (building the FMU if needed).",
              ("reflexwalk walk", "reflexwalk walk --duration 5 --out runs/short")),
     "init": ("Copy the shipped scenarios and parameter files into a folder of your own, for editing.",
@@ -312,7 +312,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 
     def run_options(p: argparse.ArgumentParser) -> None:
         p.add_argument("--params", metavar="FILE", help="controller parameter file or shipped name, e.g. "
-                       "fbl_opt_seed1 (replaces the scenario's)")
+                       "fbl_paper/sol01 (replaces the scenario's)")
         p.add_argument("--duration", type=float, metavar="S", help="simulated time in seconds")
         p.add_argument("--seed", type=int, metavar="N", help="seed (selects the random terrain)")
         p.add_argument("--set", action="append", metavar="NAME=VALUE",

@@ -120,7 +120,7 @@ def shipped_names(folder: Path) -> list[str]:
 
 
 def shipped_file(folder: Path, text: str | Path) -> Path | None:
-    """The shipped file that a name names: `folder`/NAME.toml for a bare name ("walk_slopes", "fbl_opt_seed1.toml"),
+    """The shipped file that a name names: `folder`/NAME.toml for a bare name ("walk_slopes", "gh2010.toml"),
     `folder`/FAMILY/NAME.toml for "fbl_paper/sol01"; None for any other path or no such file."""
     path = Path(text)
     name = path.name[:-5] if path.name.endswith(".toml") else path.name
@@ -148,9 +148,41 @@ def resolve_scenario(text: str | Path) -> Path:
     return _resolve(text, scenarios_dir(), "scenario file", "scenario")
 
 
+#: Parameter sets that were shipped in params/ and left it: NAME -> where the file went (in the source repository)
+#: and what it is there. `--params NAME` (or `params/NAME.toml`, a scenario's `params = "NAME"`) says so in one
+#: line instead of "not found".
+MOVED_PARAMS: dict[str, tuple[str, str]] = {
+    f"fbl_opt_seed{n}": (f"studies/optimize/quick_fbl/fbl_opt_seed{n}.toml",
+                         "the small-budget history: 3 terrains x 15 s, 8 particles x 20 generations")
+    for n in (1, 2, 3, 4)
+}
+#: What replaces them: the optimized FBL family by the paper's procedure (issue 27).
+OPTIMIZED_FBL = "fbl_paper/sol01"
+OPTIMIZED_FBL_README = "params/fbl_paper/README.md"
+
+
+def moved_params(text: str | Path) -> str | None:
+    """The one-line note for a parameter set that left params/ (MOVED_PARAMS), named bare ("fbl_opt_seed1",
+    "fbl_opt_seed1.toml") or as params/NAME.toml; None for any other name."""
+    path = Path(text)
+    name = path.name[:-5] if path.name.endswith(".toml") else path.name
+    if name not in MOVED_PARAMS or (len(path.parts) > 1 and path.parent.name != "params"):
+        return None
+    where, what = MOVED_PARAMS[name]
+    return (f"{text}: moved to {where} ({what}); the optimized FBL family is {OPTIMIZED_FBL} ... "
+            f"({OPTIMIZED_FBL_README}): use --params {OPTIMIZED_FBL}, or give the moved file's path in a checkout")
+
+
 def resolve_params(text: str | Path) -> Path:
-    """A `--params` value: a path if that file exists, else a shipped parameter set (`fbl_opt_seed1`)."""
-    return _resolve(text, params_dir(), "parameter file", "parameter set")
+    """A `--params` value: a path if that file exists, else a shipped parameter set (`fbl_paper/sol01`, `gh2010`);
+    a set that left params/ (MOVED_PARAMS) gets a note saying where it went."""
+    try:
+        return _resolve(text, params_dir(), "parameter file", "parameter set")
+    except UserError:
+        note = moved_params(text)
+        if note is None:
+            raise
+        raise UserError(note) from None
 
 
 def project_dir() -> Path:

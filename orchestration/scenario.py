@@ -31,7 +31,7 @@ from reflexwalk.mechanics.terrain import KIND_FIELDS, unused_terrain_fields
 from .config_tables import dataclass_from_table, read_toml
 from .errors import ScenarioError, UserError
 from .params import ParamValue, SourcedValues, flatten, load_params, load_speed_map
-from .resources import params_dir, resolve_params, resolve_scenario, shipped_file
+from .resources import moved_params, params_dir, resolve_params, resolve_scenario, shipped_file
 
 EXCHANGE_STEP_S = 1e-3  # the co-simulation exchange step (docs/architecture.md); fixed by design
 
@@ -227,10 +227,15 @@ def _check_top_level(path: Path, table: dict[str, Any]) -> None:
 
 
 def _params_path(scenario_path: Path, value: str) -> Path:
-    """The scenario's `params`: a path relative to the scenario file, else (a bare name such as "fbl_opt_seed1" with
-    no such file beside the scenario) the shipped parameter set of that name, as `--params` resolves it."""
+    """The scenario's `params`: a path relative to the scenario file, else (a bare name such as "gh2010" or
+    "fbl_paper/sol01" with no such file beside the scenario) the shipped parameter set of that name, as `--params`
+    resolves it; a set that left params/ (resources.MOVED_PARAMS) is refused with a note saying where it went."""
     beside = (scenario_path.parent / value).resolve()
     shipped = None if beside.is_file() else shipped_file(params_dir(), value)
+    if shipped is None and not beside.is_file():
+        note = moved_params(value)
+        if note is not None:
+            raise ScenarioError(f"{scenario_path}: params = {value!r}: {note}")
     return beside if shipped is None else shipped.resolve()
 
 

@@ -84,7 +84,7 @@ HOW: dict[str, How] = {
     "pip install 'dist/reflexwalk-0.1.0-*.whl'": How(skip="tests/test_wheel.py installs the wheel"),
     "reflexwalk walk": How(SHORT),
     "reflexwalk init my_study": How(walks=False),
-    "reflexwalk run walk_slopes --params fbl_opt_seed1": How(SHORT),
+    "reflexwalk run walk_slopes --params fbl_paper/sol01": How(SHORT),
     "reflexwalk run my_study/scenarios/push.toml --out runs/push": How(("--duration", "10"), needs=("my_study",)),
 }
 

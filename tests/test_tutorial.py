@@ -8,7 +8,7 @@ interpreter's `-m reflexwalk.cli`.
 
 What differs from a user's session, and why:
 - **Shorter walks.** Where the command takes `--duration`, the test appends a shorter one (argparse keeps the last),
-  e.g. the 20 s walks become 8 s: `make walk` and the seed 1 run alike, so that `compare` still sees two traces of
+  e.g. the 20 s walks become 8 s: `make walk` and the sol01 run alike, so that `compare` still sees two traces of
   the same length; the push walk 10 s (its first push is at 8 s); the speed scenario 19 s (the hold of its first speed
   command, 9 to 18 s, with the reached speed beside the command).
 - **Not run:** `git clone URL reflexwalk` and `cd reflexwalk` (the scratch folder is the clone) and
@@ -90,10 +90,10 @@ HOW: dict[str, How] = {
     "reflexwalk report runs/walk --norm schwartz2008": How(writes=("runs/walk/report.png", "runs/walk/summary.json")),
     "reflexwalk run scenarios/push.toml --out runs/push": How("--duration 10",
                                                               writes=tuple(f"runs/push/{f}" for f in RUN_FOLDER)),
-    "reflexwalk run scenarios/walk_flat.toml --params params/fbl_opt_seed1.toml --out runs/seed1":
-        How("--duration 8", writes=tuple(f"runs/seed1/{f}" for f in RUN_FOLDER)),
-    "reflexwalk compare runs/walk runs/seed1 --signals 'left.*.angle' --report runs/compare_seed1":
-        How(exits=(1,), writes=("runs/compare_seed1/index.html", "runs/compare_seed1/cycle_left.ankle.angle.png"),
+    "reflexwalk run scenarios/walk_flat.toml --params params/fbl_paper/sol01.toml --out runs/sol01":
+        How("--duration 8", writes=tuple(f"runs/sol01/{f}" for f in RUN_FOLDER)),
+    "reflexwalk compare runs/walk runs/sol01 --signals 'left.*.angle' --report runs/compare_sol01":
+        How(exits=(1,), writes=("runs/compare_sol01/index.html", "runs/compare_sol01/cycle_left.ankle.angle.png"),
             prints="DIFFERENCES FOUND"),
     "mkdir -p runs": How(walks=False),
     "reflexwalk cpg transition --scenario runs/speed.toml --out runs/speed":
@@ -107,8 +107,8 @@ PICTURE: dict[str, tuple[str, str]] = {
     "tutorial_walk_report.png": ("make walk", "runs/walk/report.png"),
     "tutorial_report_children.png": ("reflexwalk report runs/walk --norm schwartz2008", "runs/walk/report.png"),
     "tutorial_push_report.png": ("reflexwalk run scenarios/push.toml --out runs/push", "runs/push/report.png"),
-    "tutorial_compare_ankle.png": ("reflexwalk compare runs/walk runs/seed1 --signals 'left.*.angle' --report "
-                                   "runs/compare_seed1", "runs/compare_seed1/cycle_left.ankle.angle.png"),
+    "tutorial_compare_ankle.png": ("reflexwalk compare runs/walk runs/sol01 --signals 'left.*.angle' --report "
+                                   "runs/compare_sol01", "runs/compare_sol01/cycle_left.ankle.angle.png"),
     "tutorial_speed.png": ("reflexwalk cpg transition --scenario runs/speed.toml --out runs/speed",
                            "runs/speed/speed.png"),
 }

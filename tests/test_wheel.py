@@ -89,7 +89,8 @@ def test_wheel_contents_and_tag(dist: dict[str, Path]) -> None:
         "reflexwalk/data/fmu/" + FMU, "reflexwalk/data/controller_c/CMakeLists.txt",
         "reflexwalk/gait/norm_data/Schwartz2008_sagittal_bands.csv", "reflexwalk/fmu_build/variables.py",
         *(f"reflexwalk/data/scenarios/{p.name}" for p in (REPO / "scenarios").glob("*.toml")),
-        *(f"reflexwalk/data/params/{p.name}" for p in (REPO / "params").iterdir()),
+        *(f"reflexwalk/data/params/{p.relative_to(REPO / 'params')}" for p in (REPO / "params").rglob("*")
+          if p.is_file()),  # with the families' subfolders (fbl_paper/)
         *(f"reflexwalk/data/controller_c/src/{p.name}" for p in (REPO / "controller_c" / "src").iterdir()),
     }
     assert shipped <= names, sorted(shipped - names)
@@ -139,9 +140,10 @@ def test_fresh_environment_runs_the_wheel(fresh: dict, tmp_path: Path) -> None:
     assert (work / "runs" / "walk" / "trace.csv").read_bytes() == (reference / "trace.csv").read_bytes()
 
     _ok(_run(["reflexwalk", "init", "examples"], cwd=work, env=env))
-    for folder in ("scenarios", "params"):
-        names = sorted(p.name for p in (REPO / folder).iterdir())
-        assert sorted(p.name for p in (work / "examples" / folder).iterdir()) == names
+    for folder in ("scenarios", "params"):  # every file, with the families' subfolders (params/fbl_paper/)
+        names = sorted(str(p.relative_to(REPO / folder)) for p in (REPO / folder).rglob("*") if p.is_file())
+        copied = work / "examples" / folder
+        assert sorted(str(p.relative_to(copied)) for p in copied.rglob("*") if p.is_file()) == names
         match, mismatch, errors = filecmp.cmpfiles(REPO / folder, work / "examples" / folder, names, shallow=False)
         assert not mismatch and not errors
 
@@ -152,7 +154,7 @@ def test_fresh_environment_runs_the_wheel(fresh: dict, tmp_path: Path) -> None:
 
     wrong = _run(["reflexwalk", "run", "walk_slopes", "--params", "no_such_set"], cwd=work, env=env)
     assert wrong.returncode == 2 and len(wrong.stderr.strip().splitlines()) == 1, wrong.stderr
-    assert "fbl_opt_seed1" in wrong.stderr and "gh2010" in wrong.stderr
+    assert "fbl_paper/sol01" in wrong.stderr and "gh2010" in wrong.stderr
 
     build = _ok(_run(["reflexwalk", "build"], cwd=work, env=env))
     assert build.stdout.strip() == str(site / "reflexwalk" / "data" / "fmu" / FMU)

@@ -1,7 +1,8 @@
 """The FBL results: Figure 4 (CoT of the optimized solutions), Figure 5 (correlations with human data, muscle
 activity) and the section 4 remark on 4 NMF synergies. They walk the committed optimized parameter files
-(`params/fbl_opt_seed*.toml`, made by `reflexwalk optimize`, docs/optimize.md) and the GH2010 gains; the
-optimization itself is not rerun here (hours of Dask time, see docs/optimize.md)."""
+(the paper-procedure family `params/fbl_paper/solNN.toml`, made by `reflexwalk optimize`,
+studies/optimize/paper_fbl/README.md) and the GH2010 gains; the optimization itself is not rerun here (hours of
+Dask time, see docs/optimize.md)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import UserError
 from ..gait.cycles import CycleView, joint_angle_correlation
 from ..gait.norms import DEFAULT_NORM, NORM_LABELS, correlation, emg_on_periods, joint_moment_band
 from ..runs.channels import MUSCLES
@@ -20,7 +22,6 @@ from .figures import annotate_paper, label_axes, mark_paper, paper_label, paper_
 from .nmf import nmf, row_correlations
 from .walks import recorded_walk
 
-SMALL_BUDGET = ("fbl_opt_seed1.toml", "fbl_opt_seed2.toml", "fbl_opt_seed3.toml", "fbl_opt_seed4.toml")
 FAMILY = "fbl_paper"  # params/fbl_paper/sol01.toml ...: the family by the paper's procedure (issue 27)
 FAMILY_SIZE = 10
 GH2010 = "gh2010.toml"
@@ -28,19 +29,18 @@ HUMAN_COT = paper_value("fig4.human_cot") / 1.25  # J/(kg m), Weyand et al. 2010
 
 
 def optimized() -> tuple[str, ...]:
-    """The optimized FBL solutions these results walk: the paper-procedure family once any of it is shipped
-    (ordered by CoT as the paper's Figure 4), else the 4 small-budget solutions."""
+    """The optimized FBL solutions these results walk: the shipped solutions of the paper-procedure family,
+    params/fbl_paper/solNN.toml (ordered by CoT as the paper's Figure 4); UserError when none is shipped."""
     family = sorted((PARAMS / FAMILY).glob("sol[0-9][0-9].toml"))
-    return tuple(f"{FAMILY}/{p.name}" for p in family) if family else SMALL_BUDGET
+    if not family:
+        raise UserError(f"{PARAMS / FAMILY}: no optimized FBL solution (solNN.toml) shipped; "
+                        "studies/optimize/paper_fbl/ship.py writes them (studies/optimize/paper_fbl/README.md)")
+    return tuple(f"{FAMILY}/{p.name}" for p in family)
 
 
 def family_note() -> str:
     """Which solutions the results walk, for every FBL result's notes."""
     names = optimized()
-    if names == SMALL_BUDGET:
-        return ("the optimized solutions here are the 4 small-budget ones (params/fbl_opt_seed*.toml: 3 terrains"
-                " x 15 s), not the paper's family of 10; the family by the paper's procedure is under way:"
-                " studies/optimize/paper_fbl/README.md (issue 27 item 1)")
     return (f"the optimized solutions are the {len(names)} of {FAMILY_SIZE} of the paper-procedure family finished"
             f" so far (params/fbl_paper/, studies/optimize/paper_fbl/README.md: 12 particles x 40 generations,"
             f" 1/7.5 of the paper's assumed budget)")

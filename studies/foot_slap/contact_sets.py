@@ -26,8 +26,8 @@ from reflexwalk.scenario import load_scenario
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 DURATION_S = 20.0
-SETS = ["params/gh2010.toml", "params/fbl_opt_seed1.toml", "params/fbl_opt_seed2.toml", "params/fbl_opt_seed3.toml",
-        "params/fbl_opt_seed4.toml", "params/fbl_humanlike.toml",
+QUICK = "studies/optimize/quick_fbl"  # the small-budget sets, shipped in params/ when this study ran
+SETS = ["params/gh2010.toml", *(f"{QUICK}/fbl_opt_seed{n}.toml" for n in (1, 2, 3, 4)), "params/fbl_humanlike.toml",
         "studies/optimize/humanlike_probes/impact/best.toml", "studies/optimize/humanlike_probes/band/best.toml"]
 CONTACTS: list[tuple[str, dict[str, float]]] = [
     ("published (v_y,max 0.03 m/s)", {}),

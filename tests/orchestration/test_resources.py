@@ -32,7 +32,8 @@ def test_name_then_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None
     monkeypatch.chdir(tmp_path)
     assert resources.resolve_scenario("walk_slopes") == REPO / "scenarios" / "walk_slopes.toml"
     assert resources.resolve_scenario("walk_slopes.toml") == REPO / "scenarios" / "walk_slopes.toml"
-    assert resources.resolve_params("fbl_opt_seed1") == REPO / "params" / "fbl_opt_seed1.toml"
+    assert resources.resolve_params("gh2010") == REPO / "params" / "gh2010.toml"
+    assert resources.resolve_params("fbl_paper/sol01") == REPO / "params" / "fbl_paper" / "sol01.toml"
     # a file of that name in the current folder wins over the shipped one
     (tmp_path / "walk_slopes.toml").write_text("")
     assert resources.resolve_scenario("walk_slopes.toml") == Path("walk_slopes.toml")
@@ -84,3 +85,35 @@ def test_a_shipped_family_member_resolves_by_name() -> None:
     assert shipped_file(params_dir(), f"fbl_paper/{family[0].name}") == family[0]
     assert shipped_file(params_dir(), "../params/gh2010") is None
     assert shipped_file(params_dir(), "fbl_paper/sol99") is None
+
+
+@pytest.mark.parametrize("given", ["fbl_opt_seed1", "fbl_opt_seed1.toml", "params/fbl_opt_seed1.toml"])
+def test_a_moved_parameter_set_says_where_it_went(given: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    """The small-budget sets left params/ (issue 27): their old names get one line with the new place and the
+    optimized family to use instead, and every table entry names a file that is there."""
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(UserError) as info:
+        resources.resolve_params(given)
+    message = str(info.value)
+    assert "\n" not in message
+    assert message.startswith(f"{given}: moved to studies/optimize/quick_fbl/fbl_opt_seed1.toml (the small-budget")
+    assert "fbl_paper/sol01" in message and "params/fbl_paper/README.md" in message
+    assert main(["run", "walk_slopes", "--params", given, "--out", "unused"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "moved to studies/optimize/quick_fbl/fbl_opt_seed1.toml" in err
+    assert not (tmp_path / "unused").exists()
+    for name, (where, _) in resources.MOVED_PARAMS.items():
+        assert (REPO / where).is_file() and not (REPO / "params" / f"{name}.toml").exists(), name
+    assert (REPO / "params" / f"{resources.OPTIMIZED_FBL}.toml").is_file()
+    assert (REPO / resources.OPTIMIZED_FBL_README).is_file()
+
+
+def test_a_moved_name_elsewhere_or_on_disk_is_an_ordinary_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(UserError, match="elsewhere/fbl_opt_seed1: parameter file not found"):
+        resources.resolve_params("elsewhere/fbl_opt_seed1")
+    (tmp_path / "fbl_opt_seed1.toml").write_text("")  # a file of that name is that file
+    assert resources.resolve_params("fbl_opt_seed1.toml") == Path("fbl_opt_seed1.toml")
+    moved = REPO / "studies" / "optimize" / "quick_fbl" / "fbl_opt_seed1.toml"
+    assert resources.resolve_params(moved) == moved  # and by its new path it runs as before

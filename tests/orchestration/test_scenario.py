@@ -81,13 +81,29 @@ def test_params_may_name_a_shipped_set_unless_a_file_beside_the_scenario_has_tha
     from reflexwalk.resources import params_dir
 
     scenario = tmp_path / "s.toml"
-    scenario.write_text('duration_s = 1.0\nparams = "fbl_opt_seed1"\n')
-    assert load_scenario(scenario).params_file == (params_dir() / "fbl_opt_seed1.toml").resolve()
-    (tmp_path / "fbl_opt_seed1").write_text("[reflex]\nG_SOL = 1.0\n")  # a local file wins
-    assert load_scenario(scenario).params_file == (tmp_path / "fbl_opt_seed1").resolve()
-    scenario.write_text('duration_s = 1.0\nparams = "sub/fbl_opt_seed1.toml"\n')  # a path is only a path
-    with pytest.raises(ParamsError, match="sub/fbl_opt_seed1.toml"):
+    scenario.write_text('duration_s = 1.0\nparams = "gh2010"\n')
+    assert load_scenario(scenario).params_file == (params_dir() / "gh2010.toml").resolve()
+    (tmp_path / "gh2010").write_text("[reflex]\nG_SOL = 1.0\n")  # a local file wins
+    assert load_scenario(scenario).params_file == (tmp_path / "gh2010").resolve()
+    scenario.write_text('duration_s = 1.0\nparams = "fbl_paper/sol01"\n')  # a family member, by name
+    assert load_scenario(scenario).params_file == (params_dir() / "fbl_paper" / "sol01.toml").resolve()
+    (tmp_path / "fbl_paper").mkdir()
+    (tmp_path / "fbl_paper" / "sol01").write_text("[reflex]\nG_SOL = 1.0\n")  # a local file wins here too
+    assert load_scenario(scenario).params_file == (tmp_path / "fbl_paper" / "sol01").resolve()
+    scenario.write_text('duration_s = 1.0\nparams = "sub/gh2010.toml"\n')  # a path is only a path
+    with pytest.raises(ParamsError, match="sub/gh2010.toml"):
         load_scenario(scenario)
+
+
+def test_a_moved_parameter_set_named_in_a_scenario_says_where_it_went(tmp_path: Path) -> None:
+    scenario = tmp_path / "s.toml"
+    scenario.write_text('duration_s = 1.0\nparams = "fbl_opt_seed1"\n')
+    with pytest.raises(ScenarioError, match="fbl_opt_seed1.*moved to studies/optimize/quick_fbl/fbl_opt_seed1.toml"
+                       ".*fbl_paper/sol01"):
+        load_scenario(scenario)
+    (tmp_path / "fbl_opt_seed1.toml").write_text("[reflex]\nG_SOL = 1.0\n")  # a file of that name beside it wins
+    scenario.write_text('duration_s = 1.0\nparams = "fbl_opt_seed1.toml"\n')
+    assert load_scenario(scenario).params_file == (tmp_path / "fbl_opt_seed1.toml").resolve()
 
 
 def test_the_contact_table_sets_the_ground_law_and_is_checked(tmp_path: Path) -> None:

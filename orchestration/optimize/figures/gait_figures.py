@@ -1,6 +1,6 @@
 """The human-likeness figures of parameter sets side by side (issue 13), for params/README.md.
 
-    python -m reflexwalk.optimize.figures.gait_figures params/gh2010.toml params/fbl_opt_seed1.toml ... \
+    python -m reflexwalk.optimize.figures.gait_figures params/gh2010.toml params/fbl_paper/sol01.toml ... \
         [--duration 20] [--survival runs/validate20/walks.jsonl]
 
 Each file walks `scenarios/walk_flat.toml` for `--duration` seconds (recorded at 1 kHz) and is scored

@@ -1,14 +1,15 @@
 """Pick the final parameter set of an optimization on longer walks over fresh terrains (a selection set).
 
-    python -m reflexwalk.optimize.selection.reselect CONFIG RUN_DIR --out params/fbl_opt_seedN.toml \
-        [--top 5] [--duration 60]
+    python -m reflexwalk.optimize.selection.reselect CONFIG RUN_DIR \
+        --out studies/optimize/quick_fbl/fbl_opt_seedN.toml [--top 5] [--duration 60]
 
-Why: an optimization scores each candidate on a few short terrains (quick_fbl: 3 x 15 s), so its best candidate
-can be the one that was luckiest there; the quick seed-2 and seed-3 bests fell on an unseen terrain after 54 s
-and 26 s (params/README.md). This step re-walks the `top` fittest distinct candidates of RUN_DIR/history.jsonl on
-the SELECTION_SEEDS terrains for `duration` seconds each and keeps the candidate whose worst walk is fittest under
-the CONFIG's own staged fitness. The selection terrains are disjoint from the optimization's and from the
-validation terrains (`validate.VALIDATION_SEEDS`), which therefore stay unseen: selection set vs test set.
+Why: an optimization scores each candidate on a few short terrains (quick_fbl: 3 x 15 s), so its best candidate can
+be the one that was luckiest there; the quick seed-2 and seed-3 bests fell on an unseen terrain after 54 s and 26 s
+(studies/optimize/quick_fbl/README.md). This step re-walks the `top` fittest distinct candidates of
+RUN_DIR/history.jsonl on the SELECTION_SEEDS terrains for `duration` seconds each and keeps the candidate whose
+worst walk is fittest under the CONFIG's own staged fitness. The selection terrains are disjoint from the
+optimization's and from the validation terrains (`validate.VALIDATION_SEEDS`), which therefore stay unseen:
+selection set vs test set.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Validate parameter sets on terrains an optimization never saw (issues 5 and 13).
 
-    python -m reflexwalk.optimize.selection.validate params/fbl_opt_seed1.toml [...] [--duration 60] [--workers 2]
+    python -m reflexwalk.optimize.selection.validate params/fbl_paper/sol01.toml [...] [--duration 60] [--workers 2]
     python -m reflexwalk.optimize.selection.validate params/*.toml --seeds 1001-1020 --no-flat --jsonl runs/v20.jsonl
 
 Each file walks `scenarios/walk_flat.toml` (unless `--no-flat`) and `scenarios/walk_slopes.toml` with the
