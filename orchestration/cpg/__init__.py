@@ -7,6 +7,7 @@ Dask sweeps, `cli` the `reflexwalk cpg` commands. Two concepts have their own su
 - `fdb_min/`: the paper's fdb_min procedure rerun (`fdb_min_search`) and its gait acceptance test
   (`gait_criterion`);
 - `speed/`: the speed commanded by omega and mu: the measured speed map (`speed_map`), the speed transition
-  (`transition`), the modulability optimization's model (`speed_model`) and the push-off analysis
-  (`push_off`).
+  (`transition`), the modulability optimization's model (`speed_model`), a speed study's CONFIG moved onto a
+  model rebuilt on another FBL base (`rebase`) and the push-off analysis (`push_off`).
+The rebuild of every model and study on another FBL base (`cpg models --base FILE`, ...): studies/cpg_rebuild.
 """

@@ -1,8 +1,8 @@
 """`reflexwalk cpg ...`: the 3FBL commands (docs/cpg.md).
 
-    reflexwalk cpg models   [--out DIR]              FBL reference walk -> DIR/3fbl_<model>.toml
+    reflexwalk cpg models   [--base FILE] [--out DIR]  FBL reference walk -> DIR/3fbl_<model>.toml
     reflexwalk cpg passive  [--params FILE]          section 3.2.1 check (predictor vs feedback r >= 0.98)
-    reflexwalk cpg grid     MODEL [--out DIR]        omega x mu 11 x 11 grid on Dask -> grid.csv + heat maps
+    reflexwalk cpg grid     MODEL [--params FILE]    omega x mu 11 x 11 grid on Dask -> grid.csv + heat maps
     reflexwalk cpg replacement [--out DIR]           beta sweep per pathway -> feedback sensitivity table
     reflexwalk cpg alpha    [--out DIR]              alpha sweeps, cst and osc -> Figure 6 plots
     reflexwalk cpg transition [--out DIR]            speed-transition scenario -> speed over time plot
@@ -42,14 +42,20 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
     q.add_argument("--out", metavar="DIR", help=f"output folder (default {MODELS_OUT}; with --update-committed "
                    "params/ of the checkout, else of the current folder)")
     q.add_argument("--duration", type=float, default=30.0, metavar="S", help="reference walk length (30 s)")
+    q.add_argument("--base", metavar="FILE", help="FBL parameter file (path or shipped name, as `reflexwalk run "
+                   "--params`) whose gains the models get and whose walk the CPG shapes are learnt from (default: "
+                   "scenarios/walk_flat.toml's own, params/gh2010.toml)")
     committed.add_option(q, "params/")
-    _example(q, f"reflexwalk cpg models --duration 30                 -> {MODELS_OUT}/3fbl_*.toml")
+    _example(q, f"reflexwalk cpg models --base fbl_opt_seed1 --out runs/seed1   -> runs/seed1/3fbl_*.toml "
+              f"(default {MODELS_OUT}/)")
 
     q = sub.add_parser("passive", help="check that each CPG predictor follows its feedback (the CPGs do not act)",
                        description="The passive check (paper 3.2.1): the CPGs run without acting; each "
                        "predictor must follow its feedback (r >= 0.98).")
     q.add_argument("--params", default=str(PARAMS_DIR / "3fbl_passive.toml"), metavar="FILE")
     q.add_argument("--duration", type=float, default=20.0, metavar="S")
+    q.add_argument("--out", metavar="FILE", help="also write the result (the printed table and whether it passed) "
+                   "to this JSON file")
     _example(q, "reflexwalk cpg passive --duration 20")
 
     q = sub.add_parser("speedmap", help="write a model's measured speed map into a copy of its parameter file",
@@ -71,12 +77,21 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
 
 
 def _models(args: argparse.Namespace) -> int:
-    from .model_files import reference_patterns, write_model_files
+    from ..resources import resolve_params
+    from .model_files import base_name, reference_patterns, write_model_files
+    from .runs import check_model_file
 
     out = Path(args.out or (project_dir() / "params" if args.update_committed else MODELS_OUT))
     committed.refuse_committed(out, args.update_committed)
-    ref = reference_patterns(duration_s=args.duration)
+    base = None
     command = f"reflexwalk cpg models --duration {args.duration:g}"  # the same header wherever it writes
+    if args.base is not None:
+        base = resolve_params(args.base)
+        check_model_file(base)  # a mistake in it: one line naming it, before the reference walk
+        command += f" --base {base_name(base)}"
+    # without --base exactly the call it always was (the default reference walk, scenarios/walk_flat.toml's own file)
+    ref = reference_patterns(duration_s=args.duration) if base is None else \
+        reference_patterns(duration_s=args.duration, base=base)
     for path in write_model_files(out, ref, command):
         print(f"wrote {path}")
     print(f"omega = {ref.patterns.frequency_hz:.4f} Hz from {ref.patterns.n_cycles} gait cycles")
@@ -93,7 +108,17 @@ def _passive(args: argparse.Namespace) -> int:
         print(f"reflexwalk cpg passive: the walk did not complete: {result.stop_reason}", file=sys.stderr)
         return 1
     check = correlations(result.trace)
-    print(format_result(check))
+    text = format_result(check)
+    print(text)
+    if args.out:
+        import json
+
+        from ..runs.atomic import write_text_atomic
+
+        worst, r = check.worst_muscle_pathway
+        write_text_atomic(Path(args.out), json.dumps(
+            {"params": str(args.params), "duration_s": args.duration, "passed": check.passed,
+             "worst_muscle_pathway": worst, "worst_r": r, "correlation": check.correlation}, indent=2) + "\n")
     return 0 if check.passed else 1
 
 

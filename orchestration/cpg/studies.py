@@ -189,7 +189,10 @@ def _truthy(v: Any) -> bool:
 
 # -- single-pathway sweeps (replacement, alpha) ---------------------------------------------------------------
 
-def sweep_cells(kinds: Sequence[str], steps: int = 11, pathways: Sequence[str] | None = None) -> list[Cell]:
+SWEEP_STEPS = 11  # beta = 0, 0.1, ..., 1 (paper 3.2.2, 3.2.3)
+
+
+def sweep_cells(kinds: Sequence[str], steps: int = SWEEP_STEPS, pathways: Sequence[str] | None = None) -> list[Cell]:
     names = pathways or [p.name for p in PATHWAYS if p.muscle_sensor]
     cells = []
     for kind in kinds:
@@ -260,6 +263,10 @@ def configure_study_parsers(sub: Any) -> None:
         q.add_argument("--resume", action="store_true",
                        help=f"walk only the cells a stopped study did not finish (DIR/{study}.partial.json)")
 
+    def steps_option(q: argparse.ArgumentParser) -> None:
+        q.add_argument("--steps", type=int, default=SWEEP_STEPS, metavar="N",
+                       help=f"shares per pathway, evenly from 0 to 1 ({SWEEP_STEPS}: steps of 0.1)")
+
     def example(q: argparse.ArgumentParser, text: str) -> None:
         q.epilog = f"example:\n  {text}"
         q.formatter_class = argparse.RawDescriptionHelpFormatter
@@ -268,6 +275,8 @@ def configure_study_parsers(sub: Any) -> None:
                        description="The omega x mu grid of one 3FBL model on Dask (Figure 8): grid.csv and "
                        "heat_maps.png.")
     q.add_argument("model", choices=MODELS)
+    q.add_argument("--params", metavar="FILE", help="the model's parameter file (path or shipped name; default "
+                   "params/3fbl_<MODEL>.toml), e.g. a model rebuilt on another FBL base (studies/cpg_rebuild)")
     q.add_argument("--n", type=int, default=GRID_N, help="points per axis (11)")
     q.add_argument("--replot", action="store_true", help="only redraw heat_maps.png from an existing grid.csv")
     common(q, "grid")
@@ -276,18 +285,23 @@ def configure_study_parsers(sub: Any) -> None:
                        description="Feedback replacement: a beta sweep per pathway with the osc predictor "
                        "(Table 4): replacement.csv and sensitivity.csv.")
     q.add_argument("--params", default=str(params_dir() / "3fbl_passive.toml"), metavar="FILE")
+    steps_option(q)
     common(q, "replacement")
     example(q, "reflexwalk cpg replacement --duration 10            -> runs/cpg_replacement/")
     q = sub.add_parser("alpha", help="sweep alpha per pathway with cst and osc (Figure 6)",
                        description="Alpha sweeps with the cst and osc predictors per pathway (Figure 6): "
                        "alpha.csv and figure6.png.")
     q.add_argument("--params", default=str(params_dir() / "3fbl_passive.toml"), metavar="FILE")
+    steps_option(q)
     common(q, "alpha")
     example(q, "reflexwalk cpg alpha --duration 10                  -> runs/cpg_alpha/")
     q = sub.add_parser("transition", help="walk a speed-transition scenario and plot the speed over time",
                        description="Walk a speed-transition scenario: the speed over time in speed.png, each "
                        "hold's speed in summary.json.")
     q.add_argument("--scenario", default=str(scenarios_dir() / "speed_transition.toml"), metavar="FILE")
+    q.add_argument("--params", metavar="FILE", help="walk the scenario with this parameter file (path or shipped "
+                   "name, as `reflexwalk run --params`; default: the scenario's own), e.g. a 3FBL_hipA rebuilt on "
+                   "another FBL base")
     q.add_argument("--duration", type=float, metavar="S", help="simulated seconds (default: the scenario's)")
     out_option(q, "transition")
     example(q, "reflexwalk cpg transition --scenario speed_sweep_direct --duration 85   -> runs/cpg_transition/")
@@ -313,8 +327,9 @@ def _relative(value: Any) -> Any:
     return value
 
 
-def write_provenance(out: Path, args: argparse.Namespace) -> None:
-    """The command and the code it ran on (git HEAD, and whether the tree had local changes)."""
+def write_provenance(out: Path, args: argparse.Namespace, params: Path | None = None) -> None:
+    """The command and the code it ran on (git HEAD, and whether the tree had local changes); with `params`, the
+    model file the study walked and the FBL base its header names (`model_files.fbl_base_of`)."""
     import json
     import subprocess
     import sys
@@ -330,6 +345,11 @@ def write_provenance(out: Path, args: argparse.Namespace) -> None:
                                                                               "controller_c", "fmu_build",
                                                                               "mechanics", "orchestration",
                                                                               "params"))}
+    if params is not None:
+        from .model_files import fbl_base_of
+
+        info["params_file"] = _relative(Path(params).resolve())
+        info["fbl_base"] = fbl_base_of(Path(params))
     (out / "provenance.json").write_text(json.dumps(info, indent=2, default=str) + "\n")
 
 
@@ -375,6 +395,10 @@ def run_study(args: argparse.Namespace) -> int:
         out = study_out(args, "grid")
         folder = study_folder(out, "grid")
         params = params_dir() / f"3fbl_{args.model}.toml"
+        if getattr(args, "params", None):
+            from ..resources import resolve_params
+
+            params = resolve_params(args.params)
         if args.replot:
             grid_csv = Path(out) / "grid.csv"
             if not grid_csv.is_file():
@@ -392,7 +416,7 @@ def run_study(args: argparse.Namespace) -> int:
         rows = found
 
         def fill_grid(tmp: Path) -> None:
-            write_provenance(tmp, args)
+            write_provenance(tmp, args, params)
             write_csv(tmp / "grid.csv", rows, GRID_COLUMNS)
             grid_heat_maps(rows, tmp / "heat_maps.png", f"3FBL_{args.model}")
 
@@ -403,14 +427,17 @@ def run_study(args: argparse.Namespace) -> int:
         folder = study_folder(study_out(args, args.cpg_command), args.cpg_command)
         check_model_file(Path(args.params))
         kinds = ["osc"] if args.cpg_command == "replacement" else ["cst", "osc"]
-        found = _walk_cells(args, folder, sweep_cells(kinds), Path(args.params))
+        steps = getattr(args, "steps", SWEEP_STEPS)
+        if steps < 2:
+            raise UserError(f"--steps {steps}: expected at least 2 (the shares 0 and 1)")
+        found = _walk_cells(args, folder, sweep_cells(kinds, steps), Path(args.params))
         if found is None:
             return interrupt.exit_status()
         rows = found
         table = sensitivity(rows) if args.cpg_command == "replacement" else []
 
         def fill_sweep(tmp: Path) -> None:
-            write_provenance(tmp, args)
+            write_provenance(tmp, args, Path(args.params))
             write_csv(tmp / f"{args.cpg_command}.csv", rows, SWEEP_COLUMNS)
             if args.cpg_command == "replacement":
                 write_csv(tmp / "sensitivity.csv", table, ("pathway", "fdb_sen", "replaceable"))
@@ -421,11 +448,13 @@ def run_study(args: argparse.Namespace) -> int:
         for r in table:
             print(f"{r['pathway']:30s} FDB_sen {r['fdb_sen']:.1f}")
         return 0
-    from ..resources import resolve_scenario
+    from ..resources import resolve_params, resolve_scenario
     from .speed.transition import run_transition
 
+    params = getattr(args, "params", None)
     return run_transition(resolve_scenario(args.scenario), Path(study_out(args, "transition")),
-                          duration_s=getattr(args, "duration", None))
+                          duration_s=getattr(args, "duration", None),
+                          params_file=resolve_params(params) if params else None)
 
 
 def _print_range(rows: Sequence[Mapping[str, Any]]) -> None:

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ...params import load_params
 from ...runs.atomic import write_bytes_atomic, write_text_atomic
 from ...runs.folder import OutputFolder
 from ...runs.progress import heartbeat
@@ -38,8 +39,10 @@ def held_speed_command(points: Sequence[SupraspinalPoint], a: float, b: float) -
     return start if start is not None and end == start else None
 
 
-def run_transition(scenario_path: Path, out_dir: Path | str, duration_s: float | None = None) -> int:
-    """Walk the scenario (for `duration_s` if given, e.g. to stop before a final jump) and write the plot."""
+def run_transition(scenario_path: Path, out_dir: Path | str, duration_s: float | None = None,
+                   params_file: Path | None = None) -> int:
+    """Walk the scenario (for `duration_s` if given, e.g. to stop before a final jump; with `params_file` in place
+    of its own parameter file, as `reflexwalk run --params`) and write the plot."""
     import dataclasses
 
     import matplotlib
@@ -52,7 +55,12 @@ def run_transition(scenario_path: Path, out_dir: Path | str, duration_s: float |
 
     folder = OutputFolder(out_dir, owned=lambda name: name in TRANSITION_FILES)
     scenario = load_scenario(scenario_path)
-    check_model_file(scenario.params_file)  # its [speed_map] too, which the walk reads only for speed commands
+    if params_file is not None:
+        check_model_file(params_file)  # a mistake in it: one line naming it, before the scenario's commands use it
+        scenario = dataclasses.replace(scenario, params=load_params(params_file), params_file=params_file.resolve())
+        check_runnable(scenario)  # its speed commands through this file's [speed_map]
+    else:
+        check_model_file(scenario.params_file)  # its [speed_map] too, which the walk reads only for speed commands
     if duration_s is not None:
         problem = duration_problem(duration_s)
         if problem:
@@ -86,7 +94,10 @@ def run_transition(scenario_path: Path, out_dir: Path | str, duration_s: float |
             if command is not None:  # a hold of a speed command: what was asked and how close the walk came
                 plateau.update(speed_command_m_s=command, speed_error_m_s=plateau["mean_speed_m_s"] - command)
             plateaus.append(plateau)
-    summary = {"fell": result.fell, "stop_reason": result.stop_reason, "plateaus": plateaus,
+    from ..model_files import base_name, fbl_base_of
+
+    summary = {"params_file": base_name(scenario.params_file), "fbl_base": fbl_base_of(scenario.params_file),
+               "fell": result.fell, "stop_reason": result.stop_reason, "plateaus": plateaus,
                "steady_speed_m_s": result.summary.get("steady_speed_m_s")}
 
     def fill(tmp: Path) -> None:
@@ -99,3 +110,73 @@ def run_transition(scenario_path: Path, out_dir: Path | str, duration_s: float |
         print(f"{p['from_s']:6.1f} .. {p['to_s']:6.1f} s: {p['mean_speed_m_s']:.3f} m/s{asked}")
     print("fell: " + str(result.stop_reason) if result.fell else "walked the whole scenario")
     return 0 if not result.fell else 1
+
+
+# -- the transition scenario on another model (the rebuild, studies/cpg_rebuild) -----------------------------------
+
+NOMINAL_TOLERANCE = 1e-3  # a schedule value this close to the template model's start value is its nominal command
+
+
+def scenario_on_model(template: Path, params_file: Path, out: Path) -> str:
+    """`template`'s text (scenarios/speed_transition.toml) walked by `params_file` instead of its own model: `params`
+    points at it, and every `frequency` / `amplitude` of the schedule that is the template model's nominal command
+    (its `supraspinal.frequency_start` / `amplitude_start`: 0.9502 Hz, the GH2010 gait's) becomes `params_file`'s.
+    The other commands (0.3 Hz) stay as they are. A schedule holds its first point from t = 0, so without this a model
+    with another gait frequency would be commanded the GH2010 frequency from the start (the rebuilt 3FBL_hipA on
+    fbl_paper/sol01, nominal 0.760 Hz, fell at 8 s so)."""
+    import os
+    import re
+
+    scenario = load_scenario(template)
+    old, new = load_params(scenario.params_file), load_params(params_file)
+    nominal = {key: (float(old.get(f"supraspinal.{start}", 1.0)), float(new.get(f"supraspinal.{start}", 1.0)))
+               for key, start in (("frequency", "frequency_start"), ("amplitude", "amplitude_start"))}
+    params_rel = Path(os.path.relpath(Path(params_file).resolve(), Path(out).resolve().parent)).as_posix()
+    lines = []
+    for line in template.read_text(encoding="utf-8").splitlines():
+        found = re.match(r"^(\s*)(frequency|amplitude)(\s*=\s*)([0-9.eE+-]+)(.*)$", line)
+        if found and abs(float(found.group(4)) - nominal[found.group(2)][0]) <= NOMINAL_TOLERANCE:
+            line = f"{found.group(1)}{found.group(2)}{found.group(3)}{nominal[found.group(2)][1]!r}{found.group(5)}"
+        elif re.match(r"^\s*params\s*=", line):
+            line = f'params = "{params_rel}"'
+        lines.append(line)
+    head = [f"# written by python -m reflexwalk.cpg.speed.transition {params_file} --out {out} --scenario {template}:",
+            f"# the nominal command {nominal['frequency'][0]:g} Hz, mu {nominal['amplitude'][0]:g} of "
+            f"{Path(scenario.params_file).name} replaced by {Path(params_file).name}'s own "
+            f"{nominal['frequency'][1]:g} Hz, mu {nominal['amplitude'][1]:g}; the other commands as they were"]
+    return "\n".join(head + lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+
+    from ...errors import UserError
+    from ...resources import resolve_params, scenarios_dir
+    from ...runs import committed
+
+    p = argparse.ArgumentParser(prog="python -m reflexwalk.cpg.speed.transition",
+                                description="Write the speed-transition scenario for another 3FBL model: its params "
+                                "and its own nominal command (scenario_on_model).")
+    p.add_argument("params", help="the model's parameter file (path or shipped name), e.g. a rebuilt 3fbl_hipA.toml")
+    p.add_argument("--out", type=Path, required=True, help="the scenario file to write")
+    p.add_argument("--scenario", type=Path, default=scenarios_dir() / "speed_transition.toml",
+                   help="the template (default scenarios/speed_transition.toml)")
+    committed.add_option(p, "a tracked scenario such as scenarios/speed_transition.toml")
+    args = p.parse_args(argv)
+    try:
+        committed.refuse_committed(args.out, args.update_committed)
+        params = resolve_params(args.params)
+        check_model_file(params)
+        text = scenario_on_model(args.scenario, params, args.out)
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(args.out, text)
+    load_scenario(args.out)  # what it wrote loads (and its schedule is runnable)
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
