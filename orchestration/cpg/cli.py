@@ -46,7 +46,7 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
                    "--params`) whose gains the models get and whose walk the CPG shapes are learnt from (default: "
                    "scenarios/walk_flat.toml's own, params/gh2010.toml)")
     committed.add_option(q, "params/")
-    _example(q, f"reflexwalk cpg models --base fbl_opt_seed1 --out runs/seed1   -> runs/seed1/3fbl_*.toml "
+    _example(q, f"reflexwalk cpg models --base fbl_paper/sol01 --out runs/sol01   -> runs/sol01/3fbl_*.toml "
               f"(default {MODELS_OUT}/)")
 
     q = sub.add_parser("passive", help="check that each CPG predictor follows its feedback (the CPGs do not act)",
