@@ -65,3 +65,15 @@ def test_figures_table_row_and_norm_row() -> None:
     assert "0.950 / 0.950 / 0.950" in row and "+3.0 / +3.0 / +3.0" in row and "| 3.30 | 59.5 |" in row
     assert row.endswith("| 1.20 | 2.50 | walked 17 of 20 |")
     assert "| adult norm |" in text and "1.05 / 1.14 / 0.80" in text
+
+
+def test_the_jsonl_folder_is_made_before_the_first_walk(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A --jsonl in a folder that does not exist yet gets its folder at the start (before, the first finished walk
+    failed to append and was lost)."""
+    monkeypatch.setattr(validate, "default_fmu_path", lambda: Path("x.fmu"))
+    walked: list = []
+    monkeypatch.setattr(validate, "_one", lambda job: walked.append(job) or {
+        "params_file": job[0], "terrain": "flat", "terrain_seed": None, "fell": False})
+    out = tmp_path / "new" / "deeper" / "v.jsonl"
+    validate.validate([Path("a.toml")], 60.0, 1, seeds=(), flat=True, jsonl=out)
+    assert len(walked) == 1 and len(validate.read_jsonl(out)) == 1

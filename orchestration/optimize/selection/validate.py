@@ -103,6 +103,7 @@ def validate(files: list[Path], duration: float, workers: int, seeds: tuple[int,
     jobs = jobs_for(files, seeds, duration, flat, record)
     done: dict[str, dict[str, Any]] = {}
     if jsonl is not None:
+        jsonl.parent.mkdir(parents=True, exist_ok=True)  # before the first walk, not after it
         done = {_key(r["params_file"], r["terrain"]): r for r in read_jsonl(jsonl)
                 if float(r.get("validation_duration_s", -1)) == duration}
     todo = [j for j in jobs if _key(j[0], "flat" if j[2] is None else f"slopes seed {j[2]}") not in done]
