@@ -1,5 +1,5 @@
 """The data rows of trace.csv formatted by trace_text.c: the same bytes as trace_io.format_trace's Python
-formatting, about ten times faster (docs/performance.md, "The native step")."""
+formatting, about 3 to 5 times faster (docs/performance.md, "The native step")."""
 
 from __future__ import annotations
 
