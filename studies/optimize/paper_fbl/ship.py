@@ -130,8 +130,8 @@ def main(argv: list[str] | None = None) -> int:
             solutions.append(found)
     solutions.sort(key=lambda s: s.flat["cot_j_per_kg_m"])
     text = table(solutions, pending)
-    print(text)
     if args.check:
+        print(text)
         return 0
     OUT.mkdir(parents=True, exist_ok=True)
     for old in OUT.glob("sol[0-9][0-9].toml"):
@@ -155,6 +155,7 @@ def main(argv: list[str] | None = None) -> int:
     from reflexwalk.runs.atomic import write_text_atomic
 
     write_text_atomic(OUT / "README.md", readme)
+    print(text)  # after the files: a closed pipe (| head) cannot stop them being written
     return 0
 
 
