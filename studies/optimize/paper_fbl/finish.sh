@@ -5,7 +5,8 @@
 #    -> seedNN/solution.toml;
 # 2. validate: that solution walks 60 s on flat ground and on the 20 fresh slope terrains 1001-1020, which neither
 #    the optimization nor the selection used -> seedNN/validation.jsonl (a restart skips the walks already there).
-# Then `.venv/bin/python studies/optimize/paper_fbl/ship.py` writes params/fbl_paper/ from every finished seed.
+# Then `.venv/bin/python studies/optimize/paper_fbl/ship.py --update-committed` writes params/fbl_paper/ from every
+# finished seed (without the option, runs/fbl_paper/).
 set -e
 cd "$(dirname "$0")/../../.."
 for seed in "$@"; do

@@ -5,7 +5,9 @@
 #   nohup studies/optimize/paper_fbl/run_queue.sh 04 06 08 10 > /tmp/queue_b.log 2>&1 &
 # A seed with a checkpoint continues exactly (--resume), one without starts cleanly. A SIGTERM to this script's
 # process group stops the running seed after its last complete generation is checkpointed. Afterwards
-# `.venv/bin/python studies/optimize/paper_fbl/ship.py` writes params/fbl_paper/ from every finished seed.
+# `.venv/bin/python studies/optimize/paper_fbl/ship.py --update-committed` writes params/fbl_paper/ from every
+# finished seed. This script and finish.sh continue the committed run folders of this study on purpose (the
+# study's record); nothing else under params/ or studies/ is written.
 set -e
 cd "$(dirname "$0")/../../.."
 for seed in "$@"; do

@@ -1,13 +1,14 @@
 """Write the paper-procedure FBL family into params/fbl_paper/ from the finished seeds of this study.
 
-    .venv/bin/python studies/optimize/paper_fbl/ship.py [--check]
+    .venv/bin/python studies/optimize/paper_fbl/ship.py [--check] [--out DIR] [--update-committed]
 
 A seed counts once its run is complete (all its generations in checkpoint.json) and finish.sh has written its
 selection (seedNN/solution.toml) and its validation (seedNN/validation.jsonl: 60 s on flat ground and on the 20
 fresh slope terrains 1001-1020). The solutions are numbered as the paper numbers them (Figure 4): solution 1 has
 the lowest cost of transport on flat ground. Each params/fbl_paper/solKK.toml is its seed's solution with a
 header giving the seed, the budget, the flat-ground CoT and speed and the validation rate; params/fbl_paper/
-README.md tabulates them. `--check` only prints the table. Run it again when more seeds finish: the numbering
+README.md tabulates them. Without `--update-committed` they go to runs/fbl_paper/ (or `--out DIR`), so a trial
+never dirties the checkout; `--check` only prints the table. Run it again when more seeds finish: the numbering
 follows the CoT, so files may be renumbered (their headers name their seed).
 """
 
@@ -20,13 +21,17 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from reflexwalk.optimize.selection.seeds import FRESH_SEEDS as VALIDATION_SEEDS
+from reflexwalk.optimize.selection.validate import read_jsonl
+from reflexwalk.runs import committed
+
 ROOT = Path(__file__).resolve().parents[3]
 STUDY = Path(__file__).resolve().parent
 sys.path.insert(0, str(STUDY))
 import status  # noqa: E402  (this study's status.py: the budget of a run folder)
 
-OUT = ROOT / "params" / "fbl_paper"
-VALIDATION_SEEDS = tuple(range(1001, 1021))
+COMMITTED_OUT = ROOT / "params" / "fbl_paper"
+DEFAULT_OUT = Path("runs") / "fbl_paper"
 BAR_WALKED = 18  # issue 27: at least 8 of the 10 solutions walk 60 s on at least 18 of the 20 fresh terrains
 
 
@@ -50,10 +55,6 @@ class Solution:
         return ", ".join(f"{r['terrain_seed']} at {r['fall_time_s']:.1f} s" for r in self.slopes if r["fell"]) or "none"
 
 
-def _read_jsonl(path: Path) -> list[dict]:
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
-
-
 def finished_solution(config: Path) -> Solution | str:
     """The seed of `config` as a Solution, or why it is not finished (one line)."""
     settings = tomllib.loads(config.read_text())
@@ -66,7 +67,7 @@ def finished_solution(config: Path) -> Solution | str:
         return f"{state['generations_done']} of {settings['generations']} generations"
     if not (run / "solution.toml").is_file():
         return "finished; no selection yet (finish.sh)"
-    rows = _read_jsonl(run / "validation.jsonl") if (run / "validation.jsonl").is_file() else []
+    rows = read_jsonl(run / "validation.jsonl")
     flat = [r for r in rows if r["terrain"] == "flat"]
     slopes = {r["terrain_seed"]: r for r in rows if r["terrain"] != "flat"}
     missing = [s for s in VALIDATION_SEEDS if s not in slopes]
@@ -117,7 +118,12 @@ def table(solutions: list[Solution], pending: dict[str, str]) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--check", action="store_true", help="print the table, write nothing")
+    parser.add_argument("--out", type=Path, default=None,
+                        help=f"folder to write (default {DEFAULT_OUT}; with --update-committed params/fbl_paper)")
+    committed.add_option(parser, "params/fbl_paper/")
     args = parser.parse_args(argv)
+    out = args.out or (COMMITTED_OUT if args.update_committed else DEFAULT_OUT)
+    from reflexwalk.errors import UserError
     from reflexwalk.params import load_params, write_params
 
     solutions: list[Solution] = []
@@ -133,12 +139,17 @@ def main(argv: list[str] | None = None) -> int:
     if args.check:
         print(text)
         return 0
-    OUT.mkdir(parents=True, exist_ok=True)
-    for old in OUT.glob("sol[0-9][0-9].toml"):
+    try:
+        committed.refuse_committed(out, args.update_committed)
+    except UserError as exc:
+        print(f"ship.py: error: {exc}", file=sys.stderr)
+        return 2
+    out.mkdir(parents=True, exist_ok=True)
+    for old in out.glob("sol[0-9][0-9].toml"):
         old.unlink()
     for k, s in enumerate(solutions, 1):
         settings = tomllib.loads((STUDY / f"{s.run.name}.toml").read_text())
-        write_params(OUT / f"sol{k:02d}.toml", load_params(s.run / "solution.toml"), header=header(k, s, settings))
+        write_params(out / f"sol{k:02d}.toml", load_params(s.run / "solution.toml"), header=header(k, s, settings))
     met = sum(s.walked >= BAR_WALKED for s in solutions)
     best = solutions[0].flat["cot_j_per_kg_m"] if solutions else float("nan")
     readme = (
@@ -147,14 +158,14 @@ def main(argv: list[str] | None = None) -> int:
         "5 random slope terrains with the worst counting, one random initial swarm per seed), each followed by a "
         "final selection and a validation on 20 fresh terrains. How they were run, their budget and their "
         "convergence: [studies/optimize/paper_fbl](../../studies/optimize/paper_fbl/README.md). Written by "
-        "`.venv/bin/python studies/optimize/paper_fbl/ship.py` (do not edit by hand).\n\n"
+        "`.venv/bin/python studies/optimize/paper_fbl/ship.py --update-committed` (do not edit by hand).\n\n"
         f"{len(solutions)} of 10 solutions finished; {met} of them walk 60 s on at least {BAR_WALKED} of the 20 "
         f"fresh terrains (1001-1020); the lowest flat-ground CoT is {best:.2f} J/(kg m).\n\n"
         + text + "\n"
     )
     from reflexwalk.runs.atomic import write_text_atomic
 
-    write_text_atomic(OUT / "README.md", readme)
+    write_text_atomic(out / "README.md", readme)
     print(text)  # after the files: a closed pipe (| head) cannot stop them being written
     return 0
 
