@@ -26,7 +26,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ...errors import UserError
+from ...errors import exit_status
 from ...optimize.evaluation import EvaluationRequest
 from ...optimize.selection.best_design import best_design
 from ...params import load_params, write_params
@@ -104,11 +104,7 @@ def main(argv: list[str] | None = None) -> int:
                    "(params/3fbl_fdb_min*.toml are the greedy search's)")
     committed.add_option(p, "best.toml, history.jsonl and checkpoint.json next to the CONFIG")
     args = p.parse_args(argv)
-    try:
-        return ship(args)
-    except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    return exit_status(lambda: ship(args))
 
 
 def ship(args: argparse.Namespace) -> int:

@@ -30,7 +30,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ...errors import UserError
+from ...errors import exit_status
 from ...optimize.modulability import split_design
 from ...optimize.selection.best_design import best_design
 from ...params import write_params
@@ -81,11 +81,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="default: history.jsonl next to --out (with --update-committed next to the CONFIG)")
     committed.add_option(p, f"{COMMITTED_OUT}, path and history in the CONFIG's folder")
     args = p.parse_args(argv)
-    try:
-        return ship(args)
-    except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    return exit_status(lambda: ship(args))
 
 
 def ship(args: argparse.Namespace) -> int:
